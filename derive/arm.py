@@ -1,0 +1,291 @@
+"""Cybotech WV15 (Table 1): forward kinematics and closed-form inverse kinematics.
+
+Every closed form here is *derived* from the DH chain of Table 1 by SymPy (and
+asserted as an identity on the way), not transcribed from the paper's print:
+
+* forward kinematics ``B_T_6(q)`` (eq. 16);
+* the wrist centre ``p`` (the flange origin: ``a4 = a5 = d5 = d6 = 0``) depends on
+  ``q1..q3`` only, which partitions the problem (eq. 17-18);
+* ``theta1`` from the arm plane, two shoulder branches (eq. 17);
+* ``H^2 = a2^2 + d4^2 - 2 a2 d4 sin(theta3)``, hence ``sin(theta3)`` from ``H``;
+  two elbow branches (eqs. 18-21); ``H = C = (a2 + d4)/2`` gives ``sin(theta3) = 1/2``
+  for the WV15 (the paper's 30 deg; 150 deg on the other elbow branch, eq. 22);
+* ``(cos theta23, sin theta23)`` from a 2x2 linear system in ``H1, H2`` (the
+  appendix's ``xi_23 / (2 d4 H^2)`` and ``eta_23 / (2 d4 H^2)``);
+* ``theta4..theta6`` from ``3_R_6 = (0_R_3)^T 0_R_6``, two wrist branches;
+* ``cos(theta5)`` as a function of the wrist position ``p`` and approach ``a``
+  alone (eq. 48 and the appendix).
+
+Symbols: joint angles ``q1..q6`` (rad); lengths ``d1, a2, d4`` (mm, positive);
+the pose ``B_T_6`` entries ``T[i, j]`` in the arm base frame B; branch signs
+``s1`` (shoulder), ``s3`` (elbow), ``s5`` (wrist), each +1 or -1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+
+import sympy as sp
+
+from .dh import DHRow, dh_chain
+
+__all__ = [
+    "BRANCHES",
+    "WV15",
+    "ArmIK",
+    "ArmSymbols",
+    "arm_ik",
+    "arm_rows",
+    "branch_label",
+    "cos_theta5_appendix",
+    "forward_kinematics",
+    "singularity_measures",
+]
+
+#: Table 1 of the paper: d1 = a2 = d4 = 1000 mm.
+WV15: dict[str, int] = {"d1": 1000, "a2": 1000, "d4": 1000}
+
+#: The eight IK branches as sign triples (shoulder, elbow, wrist), in kernel order.
+BRANCHES: tuple[tuple[int, int, int], ...] = tuple(product((1, -1), repeat=3))
+
+
+def branch_label(signs: tuple[int, int, int]) -> str:
+    """``(1, -1, 1) -> "+-+"`` (shoulder/elbow/wrist), as in trajectory.csv."""
+    return "".join("+" if s > 0 else "-" for s in signs)
+
+
+@dataclass(frozen=True)
+class ArmSymbols:
+    """The symbols the arm derivation is written in."""
+
+    q: tuple[sp.Symbol, ...]
+    d1: sp.Symbol
+    a2: sp.Symbol
+    d4: sp.Symbol
+    T: sp.Matrix  # 4x4 of symbols T_i_j, the pose B_T_6
+    s1: sp.Symbol
+    s3: sp.Symbol
+    s5: sp.Symbol
+    eps_len: sp.Symbol  # mm: rho and H below this are singular
+    eps_ang: sp.Symbol  # sin(theta5) below this is the wrist singularity
+
+    @staticmethod
+    def make() -> ArmSymbols:
+        q = sp.symbols("q1:7", real=True)
+        d1, a2, d4 = sp.symbols("d1 a2 d4", positive=True)
+        T = sp.Matrix(4, 4, lambda i, j: sp.Symbol(f"T_{i}_{j}", real=True))
+        s1, s3, s5 = sp.symbols("s1 s3 s5", real=True)
+        eps_len, eps_ang = sp.symbols("eps_len eps_ang", positive=True)
+        return ArmSymbols(q, d1, a2, d4, T, s1, s3, s5, eps_len, eps_ang)
+
+
+def arm_rows(sym: ArmSymbols) -> list[DHRow]:
+    """Table 1 as standard DH rows (alpha, a, d), offsets zero."""
+    h = sp.pi / 2
+    return [
+        DHRow(h, 0, sym.d1),
+        DHRow(0, sym.a2, 0),
+        DHRow(-h, 0, 0),
+        DHRow(h, 0, sym.d4),
+        DHRow(-h, 0, 0),
+        DHRow(0, 0, 0),
+    ]
+
+
+def forward_kinematics(sym: ArmSymbols) -> list[sp.Matrix]:
+    """``0_T_i`` for i = 1..6 of the WV15 (eq. 16); the last is ``B_T_6``."""
+    return dh_chain(sym.q, arm_rows(sym))
+
+
+def _is_zero(expr: sp.Expr) -> bool:
+    return sp.simplify(sp.trigsimp(sp.expand(expr))) == 0
+
+
+def _require(identity: sp.Expr, what: str) -> None:
+    if not _is_zero(identity):
+        raise AssertionError(f"derivation step failed: {what} is not an identity")
+
+
+@dataclass(frozen=True)
+class ArmIK:
+    """Closed-form inverse kinematics of one branch, as expressions in ``T``.
+
+    ``q`` holds theta1..theta6 (rad); ``status`` is an integer bit mask:
+    1 = out of reach (eq. 19 violated), 2 = shoulder singular (rho < eps_len,
+    theta1 free: 0 is chosen on the '+' shoulder, pi on the '-'), 4 = wrist
+    singular (|sin theta5| < eps_ang, theta4 free: 0 is chosen and theta6 carries
+    theta4 + theta6), 8 = wrist centre on the shoulder (H < eps_len).
+    """
+
+    q: tuple[sp.Expr, ...]
+    status: sp.Expr
+    H: sp.Expr
+    rho: sp.Expr
+    cos_q5: sp.Expr
+
+
+def _flag(cond: sp.Basic, bit: int) -> sp.Expr:
+    return sp.Piecewise((bit, cond), (0, True))
+
+
+def arm_ik(sym: ArmSymbols) -> ArmIK:
+    """Derive the closed-form IK of the WV15 for the branch ``(s1, s3, s5)``.
+
+    The branch signs stay symbolic; substitute +-1 for each of the eight branches.
+    Each derivation step is asserted as a symbolic identity against the chain.
+    """
+    frames = forward_kinematics(sym)
+    T06 = frames[-1]
+    q1, q2, q3, q4, q5, q6 = sym.q
+    d1, a2, d4 = sym.d1, sym.a2, sym.d4
+
+    # Wrist partition: the flange origin is the wrist centre, a function of q1..q3.
+    p_fk = T06[:3, 3]
+    if p_fk.free_symbols & {q4, q5, q6}:
+        raise AssertionError("wrist centre depends on the wrist joints")
+
+    # Eq. 17: the wrist centre lies in the plane of the arm, -s1 px + c1 py = 0.
+    _require(-sp.sin(q1) * p_fk[0] + sp.cos(q1) * p_fk[1], "arm-plane condition")
+    # H1 = c1 px + s1 py and H2 = pz - d1 in terms of the joints.
+    H1_fk = sp.trigsimp(sp.cos(q1) * p_fk[0] + sp.sin(q1) * p_fk[1])
+    H2_fk = sp.trigsimp(p_fk[2] - d1)
+    # Eqs. 18-21: H^2 depends on theta3 alone.
+    sin3 = sp.Symbol("sin3")
+    Hsq_fk = sp.trigsimp(sp.expand(H1_fk**2 + H2_fk**2))
+    Hsq_lin = sp.expand(Hsq_fk.subs(sp.sin(q3), sin3))
+    if Hsq_lin.free_symbols & {q1, q2, q3}:
+        raise AssertionError(f"H^2 is not a function of sin(theta3): {Hsq_lin}")
+    Hsq_sym = sp.Symbol("Hsq", positive=True)
+    (sin3_of_H,) = sp.solve(sp.Eq(Hsq_lin, Hsq_sym), sin3)
+
+    # (cos q23, sin q23) from H1, H2: a linear system with determinant H^2.
+    c3s, s3s, c23, s23 = sp.symbols("c3s s3s c23 s23", real=True)
+    H1s, H2s = sp.symbols("H1s H2s", real=True)
+    to_23 = {
+        sp.cos(q2): c23 * c3s + s23 * s3s,
+        sp.sin(q2): s23 * c3s - c23 * s3s,
+        sp.cos(q3): c3s,
+        sp.sin(q3): s3s,
+    }
+    eqs = [
+        sp.expand(sp.expand_trig(H1_fk).subs(to_23)) - H1s,
+        sp.expand(sp.expand_trig(H2_fk).subs(to_23)) - H2s,
+    ]
+    A, rhs = sp.linear_eq_to_matrix(eqs, [c23, s23])
+    det = sp.expand(A.det())
+    # The determinant is H^2 once c3^2 = 1 - s3^2 and s3 = sin3_of_H (the
+    # appendix's 2 d4 H^2 denominator): assert it, then divide by H^2 itself.
+    _require(
+        det.subs(c3s**2, 1 - s3s**2).subs(s3s, sin3_of_H) - Hsq_sym, "2x2 determinant = H^2"
+    )
+    adj = A.adjugate() * rhs
+    sol23 = {c23: sp.expand(adj[0]) / Hsq_sym, s23: sp.expand(adj[1]) / Hsq_sym}
+
+    # Numeric form, written in the pose entries.
+    T = sym.T
+    px, py, pz = T[0, 3], T[1, 3], T[2, 3]
+    ax, ay, az = T[0, 2], T[1, 2], T[2, 2]
+    rho = sp.sqrt(px**2 + py**2)
+    rho_small = px**2 + py**2 < sym.eps_len**2
+    c1 = sp.Piecewise((sym.s1, rho_small), (sym.s1 * px / rho, True))
+    s1 = sp.Piecewise((0, rho_small), (sym.s1 * py / rho, True))
+    H1 = c1 * px + s1 * py
+    H2 = pz - d1
+    Hsq = H1**2 + H2**2
+    k3 = sin3_of_H.subs(Hsq_sym, Hsq)  # sin(theta3), eq. 20 rearranged
+    # cos^2(theta3) = 1 - sin^2, factored by SymPy into
+    # ((a2 + d4)^2 - H^2) (H^2 - (a2 - d4)^2) / (4 a2^2 d4^2): eq. 21's reach bound
+    # as a product, free of the cancellation of 1 - k^2 near |k| = 1.
+    cos3_sq_of_H = sp.factor(1 - sin3_of_H**2)
+    _require(cos3_sq_of_H - (1 - sin3_of_H**2), "factored cos^2(theta3)")
+    cos3_sq = cos3_sq_of_H.subs(Hsq_sym, Hsq)
+    out_of_reach = cos3_sq < 0
+    c3 = sym.s3 * sp.sqrt(sp.Max(0, cos3_sq))
+    theta3 = sp.atan2(k3, c3)
+    sub = {c3s: c3, s3s: k3, H1s: H1, H2s: H2, Hsq_sym: Hsq}
+    C23 = sol23[c23].subs(sub)
+    S23 = sol23[s23].subs(sub)
+    theta1 = sp.atan2(s1, c1)
+    theta23 = sp.atan2(S23, C23)
+    theta2 = theta23 - theta3
+
+    # Wrist: 3_R_6 = (0_R_3)^T 0_R_6 with 0_R_3 from (c1, s1, c23, s23).
+    R03_fk = frames[2][:3, :3]
+    R03 = _substitute_q123(R03_fk, sym, c1, s1, C23, S23)
+    R06 = T[:3, :3]
+    R36 = R03.T * R06
+    # Structure of 3_R_6(q4, q5, q6), derived from the chain:
+    R36_fk = sp.simplify(frames[2][:3, :3].T * T06[:3, :3])
+    a3 = R36_fk[:, 2]  # (-c4 s5, -s4 s5, c5)
+    _require(a3[0] + sp.cos(q4) * sp.sin(q5), "3_a_6 x component")
+    _require(a3[1] + sp.sin(q4) * sp.sin(q5), "3_a_6 y component")
+    _require(a3[2] - sp.cos(q5), "3_a_6 z component")
+    ax3, ay3, az3 = R36[0, 2], R36[1, 2], R36[2, 2]
+    s5 = sym.s5 * sp.sqrt(ax3**2 + ay3**2)
+    wrist_small = ax3**2 + ay3**2 < sym.eps_ang**2
+    theta4 = sp.Piecewise((0, wrist_small), (sp.atan2(-sym.s5 * ay3, -sym.s5 * ax3), True))
+    theta5 = sp.atan2(s5, az3)
+    # theta6 from 5_R_6 = Rz(theta6) = (3_R_5)^T 3_R_6, valid also at theta5 = 0.
+    R35_fk = sp.simplify(frames[2][:3, :3].T * frames[4][:3, :3])
+    c4, s4, c5 = sp.cos(theta4), sp.sin(theta4), az3
+    R35 = R35_fk.subs({sp.cos(q4): c4, sp.sin(q4): s4, sp.cos(q5): c5, sp.sin(q5): s5})
+    R56 = R35.T * R36
+    theta6 = sp.atan2(R56[1, 0], R56[0, 0])
+
+    H = sp.sqrt(Hsq)
+    status = (
+        _flag(out_of_reach, 1)
+        + _flag(rho_small, 2)
+        + _flag(wrist_small, 4)
+        + _flag(Hsq < sym.eps_len**2, 8)
+    )
+    cos_q5 = az3
+    return ArmIK((theta1, theta2, theta3, theta4, theta5, theta6), status, H, rho, cos_q5)
+
+
+def _substitute_q123(
+    M: sp.Matrix, sym: ArmSymbols, c1: sp.Expr, s1: sp.Expr, c23: sp.Expr, s23: sp.Expr
+) -> sp.Matrix:
+    """Write a matrix of ``q1, q2 + q3`` in given cosines and sines."""
+    q1, q2, q3 = sym.q[:3]
+    q23 = sp.Symbol("q23")
+    M = M.applyfunc(lambda e: sp.trigsimp(e).subs(q2, q23 - q3))
+    M = M.applyfunc(sp.simplify)
+    if M.free_symbols & {q2, q3}:
+        raise AssertionError("0_R_3 does not depend on q2 + q3 alone")
+    return M.subs({sp.cos(q1): c1, sp.sin(q1): s1, sp.cos(q23): c23, sp.sin(q23): s23})
+
+
+def singularity_measures(sym: ArmSymbols) -> dict[str, sp.Expr]:
+    """``H`` (eq. 18), ``rho`` (eq. 23) and ``cos theta5`` (eq. 48) from p and a.
+
+    Returned expressions use only the wrist position ``p = T[:3, 3]`` and the
+    approach vector ``a = T[:3, 2]``; ``cos_q5`` depends on the shoulder and elbow
+    signs ``s1, s3``.
+    """
+    ik = arm_ik(sym)
+    return {"H": ik.H, "rho": ik.rho, "cos_q5": ik.cos_q5}
+
+
+def cos_theta5_appendix(sym: ArmSymbols) -> sp.Expr:
+    """The appendix's form of ``cos theta5``, with its ``eta_D`` corrected.
+
+    ``cos q5 = (-xi1 eta23 + az xi23 H1) / (2 d4 H1 H^2)`` with
+    ``H1 = s1 rho``, ``xi_D = H^2 + d4^2 - a2^2``,
+    ``eta_D = s3 sqrt(4 d4^2 H^2 - xi_D^2)`` (the print has ``H`` for ``H^2``),
+    ``xi23 = H1 eta_D + H2 xi_D`` and ``eta23 = H2 eta_D - H1 xi_D``. Used by the
+    tests and the report to judge eq. 48 against :func:`arm_ik`.
+    """
+    T = sym.T
+    px, py, pz = T[0, 3], T[1, 3], T[2, 3]
+    ax, ay, az = T[0, 2], T[1, 2], T[2, 2]
+    H1 = sym.s1 * sp.sqrt(px**2 + py**2)
+    H2 = pz - sym.d1
+    Hsq = H1**2 + H2**2
+    xiD = Hsq + sym.d4**2 - sym.a2**2
+    etaD = sym.s3 * sp.sqrt(4 * sym.d4**2 * Hsq - xiD**2)
+    xi23 = H1 * etaD + H2 * xiD
+    eta23 = H2 * etaD - H1 * xiD
+    xi1 = px * ax + py * ay
+    return (-xi1 * eta23 + az * xi23 * H1) / (2 * sym.d4 * H1 * Hsq)

@@ -1,0 +1,119 @@
+"""Expression printers: SymPy -> C99 and SymPy -> NumPy, with inputs mapped to slots.
+
+Both printers map each input symbol to its array slot (``T[5]`` in C, ``T[..., 1, 1]``
+in NumPy, STYLE.md practice 4), print rationals as double literals (no run-time
+division for a constant), expand small integer powers into products in C, and
+print ``Piecewise`` as a conditional (ternary in C, ``numpy.where`` in NumPy).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+from sympy.printing.numpy import NumPyPrinter
+
+__all__ = ["CPrinter", "NumpyPrinter", "float_literal"]
+
+_MAX_EXPANDED_POWER = 4
+
+
+def float_literal(value: sp.Rational | float) -> str:
+    """Shortest round-trip double literal, always with a decimal point or exponent."""
+    text = repr(float(value))
+    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        text += ".0"
+    return text
+
+
+class CPrinter(C99CodePrinter):
+    """C99 printer; ``slots`` maps a Symbol to the C text that reads it."""
+
+    def __init__(self, slots: Mapping[sp.Symbol, str]) -> None:
+        super().__init__({"strict": False})
+        self._slots = dict(slots)
+
+    def _print_Symbol(self, expr: sp.Symbol) -> str:
+        return self._slots.get(expr) or super()._print_Symbol(expr)
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        return float_literal(expr)
+
+    def _print_Integer(self, expr: sp.Integer) -> str:
+        return float_literal(expr)
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return float_literal(expr)
+
+    def _print_Pow(self, expr: sp.Pow) -> str:
+        base, exp = expr.base, expr.exp
+        b = self.parenthesize(base, sp.printing.precedence.PRECEDENCE["Mul"] + 1)
+        if exp == sp.S.Half:
+            return f"sqrt({self._print(base)})"
+        if exp == -sp.S.Half:
+            return f"(1.0/sqrt({self._print(base)}))"
+        if exp.is_Integer and 1 < exp <= _MAX_EXPANDED_POWER:
+            return "(" + "*".join([b] * int(exp)) + ")"
+        if exp == -1:
+            return f"(1.0/{b})"
+        if exp.is_Integer and -_MAX_EXPANDED_POWER <= exp < -1:
+            return "(1.0/(" + "*".join([b] * int(-exp)) + "))"
+        return f"pow({self._print(base)}, {self._print(exp)})"
+
+    def _print_Piecewise(self, expr: sp.Piecewise) -> str:
+        *pairs, (last_val, last_cond) = expr.args
+        if last_cond != sp.true:
+            raise ValueError("Piecewise without a final True branch has no C value")
+        text = self._print(last_val)
+        for val, cond in reversed(pairs):
+            text = f"(({self._print(cond)}) ? ({self._print(val)}) : ({text}))"
+        return text
+
+    def _print_BooleanTrue(self, expr: sp.Basic) -> str:
+        return "1"
+
+    def _print_BooleanFalse(self, expr: sp.Basic) -> str:
+        return "0"
+
+
+class NumpyPrinter(NumPyPrinter):
+    """NumPy printer; ``slots`` maps a Symbol to the Python text that reads it."""
+
+    def __init__(self, slots: Mapping[sp.Symbol, str]) -> None:
+        super().__init__({"fully_qualified_modules": True, "strict": False})
+        self._slots = dict(slots)
+
+    def _print_Symbol(self, expr: sp.Symbol) -> str:
+        return self._slots.get(expr) or super()._print_Symbol(expr)
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        return float_literal(expr)
+
+    def _print_Piecewise(self, expr: sp.Piecewise) -> str:
+        *pairs, (last_val, last_cond) = expr.args
+        if last_cond != sp.true:
+            raise ValueError("Piecewise without a final True branch cannot be vectorised")
+        text = self._print(last_val)
+        for val, cond in reversed(pairs):
+            text = f"numpy.where({self._print(cond)}, {self._print(val)}, {text})"
+        return text
+
+    def _print_Pow(self, expr: sp.Pow) -> str:
+        if expr.exp == -1:
+            return f"(1.0/{self.parenthesize(expr.base, 60)})"
+        return super()._print_Pow(expr)
+
+    def _print_Max(self, expr: sp.Max) -> str:
+        args = [self._print(a) for a in expr.args]
+        text = args[0]
+        for a in args[1:]:
+            text = f"numpy.maximum({text}, {a})"
+        return text
+
+    def _print_Min(self, expr: sp.Min) -> str:
+        args = [self._print(a) for a in expr.args]
+        text = args[0]
+        for a in args[1:]:
+            text = f"numpy.minimum({text}, {a})"
+        return text

@@ -1,0 +1,72 @@
+"""Standard (distal) Denavit-Hartenberg transforms, symbolically.
+
+Convention (CONTRACT.md, docs/conventions.md): link ``i`` is
+``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, and a chain is the
+ordered product ``A_1 A_2 ... A_n`` (eq. 16 of the paper for the arm).
+Lengths in mm, angles in rad.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import sympy as sp
+
+__all__ = ["DHRow", "dh_chain", "dh_transform", "rot_x", "rot_z"]
+
+
+@dataclass(frozen=True)
+class DHRow:
+    """One standard DH row; any field may be a SymPy expression or a number."""
+
+    alpha: sp.Expr
+    a: sp.Expr
+    d: sp.Expr
+    offset: sp.Expr = sp.Integer(0)
+
+
+def rot_z(angle: sp.Expr) -> sp.Matrix:
+    """3x3 rotation about z by ``angle`` (rad)."""
+    c, s = sp.cos(angle), sp.sin(angle)
+    return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def rot_x(angle: sp.Expr) -> sp.Matrix:
+    """3x3 rotation about x by ``angle`` (rad)."""
+    c, s = sp.cos(angle), sp.sin(angle)
+    return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def dh_transform(theta: sp.Expr, row: DHRow) -> sp.Matrix:
+    """4x4 link transform ``Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)``.
+
+    Written out (not multiplied) so that exact angles such as ``pi/2`` give exact
+    zeros and ones.
+    """
+    th = theta + row.offset
+    ct, st = sp.cos(th), sp.sin(th)
+    ca, sa = sp.cos(row.alpha), sp.sin(row.alpha)
+    return sp.Matrix(
+        [
+            [ct, -st * ca, st * sa, row.a * ct],
+            [st, ct * ca, -ct * sa, row.a * st],
+            [0, sa, ca, row.d],
+            [0, 0, 0, 1],
+        ]
+    )
+
+
+def dh_chain(thetas: Sequence[sp.Expr], rows: Sequence[DHRow]) -> list[sp.Matrix]:
+    """Cumulative transforms ``0_T_i`` for ``i = 1..n`` of a DH chain (eq. 16).
+
+    Returns a list whose last element is the whole chain ``0_T_n``.
+    """
+    if len(thetas) != len(rows):
+        raise ValueError(f"{len(thetas)} joint variables for {len(rows)} DH rows")
+    out: list[sp.Matrix] = []
+    T = sp.eye(4)
+    for theta, row in zip(thetas, rows, strict=True):
+        T = (T * dh_transform(theta, row)).applyfunc(sp.expand_trig)
+        out.append(T)
+    return out

@@ -1,0 +1,518 @@
+"""Down-hand inverse kinematics of a two-axis positioner (Section II eqs. 14-15, Section V).
+
+Paper: Ahmad & Luo, Section II "Kinematic Coordination of the Table" and "Inverse
+Kinematics Of The Welding Table" (eqs. 14-15), Section V item 1 (the pitch-roll table).
+Angles in rad; only rotations matter here (translations of the table do not change
+which way the normal points).
+
+The table is a chain of standard DH rows ``(alpha, a, d, offset)``,
+``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, of which exactly two
+revolute joints ``a < b`` are variable and the others are held at fixed values.  Its
+rotation is therefore
+
+    ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2``
+
+with constant rotations (see :func:`table_constants`)
+``C0 = prod_{i<a} Rz(theta_i + off_i) Rx(alpha_i) . Rz(off_a)``,
+``C1 = Rx(alpha_a) . prod_{a<i<b} (...) . Rz(off_b)`` and
+``C2 = Rx(alpha_b) . prod_{i>b} (...)``; ``q_a, q_b`` are the joint variables
+``theta_a, theta_b`` (offsets excluded).
+
+Down-hand condition (eq. 14)
+----------------------------
+``O_R_Torg Torg_R_Tbl(q) Tbl_R_Part Part_R_sur = R_F = Rz(psi)``: the sur frame's z axis
+(the outward surface normal ``a_sur``) maps to world ``+z``; ``psi`` is the remaining
+rotation about world z.  With ``g = O_R_Torg^T e_z`` (world up in Torg) and
+``m = Tbl_R_Part a_part`` (the normal in Tbl) the third column reads
+``Rz(q_a) C1 Rz(q_b) w = h`` with ``w = C2 m``, ``h = C0^T g``.  Rotations about z
+keep the z component, so with ``c = C1^T e_z`` (third row of C1):
+
+    ``A cos q_b + B sin q_b + D = 0``,
+    ``A = c_x w_x + c_y w_y``, ``B = c_y w_x - c_x w_y``, ``D = c_z w_z - h_z``
+
+(eq. 15's "``a c + b s + c = 0``"), so ``q_b = atan2(B, A) + sigma acos(-D / sqrt(A^2 + B^2))``,
+``sigma = +-1``.  Then ``v = C1 Rz(q_b) w`` has ``v_z = h_z`` and
+``q_a = atan2(v_x h_y - v_y h_x, v_x h_x + v_y h_y)`` turns ``(v_x, v_y)`` onto
+``(h_x, h_y)``; finally ``psi = atan2(R_F[1, 0], R_F[0, 0])``.
+
+Faults and the free angle
+-------------------------
+* ``A^2 + B^2 = 0``: ``w`` lies along the ``q_b`` axis (the normal along the roll axis),
+  ``q_b`` is free.  The runtime keeps the previous sample's ``q_b`` and evaluates
+  :attr:`DownhandForms.qa_of_qb` and :attr:`DownhandForms.psi_of_q` with it.
+* ``D^2 - (A^2 + B^2) > 0``: no ``q_b`` makes this normal vertical (unreachable).
+  The ``acos`` argument is clamped to ``[-1, 1]`` so the kernel returns the nearest
+  attitude instead of NaN; the runtime must flag ``disc > tol`` as an error.
+* ``v_x^2 + v_y^2 = 0``: the ``q_a`` axis is vertical and ``q_a`` is free (same rule).
+
+Section V table
+---------------
+Rows ``alpha = (-pi/2, +pi/2, 0)``, ``a = d = offset = 0``, joint 1 fixed at 0:
+``C0 = Rx(-pi/2)``, ``C1 = Rx(pi/2)``, ``C2 = I``.  With ``O_R_Torg = I`` (g = e_z):
+``h = (0, -1, 0)``, ``c = (0, 1, 0)``, hence ``A = m_y``, ``B = m_x``, ``D = 0`` (every normal
+is reachable), ``theta3 = q_b = atan2(m_x, m_y) + sigma pi/2`` (roll brings the normal into
+the pitch plane) and ``theta2 = q_a = atan2(sigma sqrt(m_x^2 + m_y^2), m_z)`` (pitch by the
+normal's angle from the table axis); ``q_b`` is free for ``m = +-e_z``.
+
+Where the print is wrong
+------------------------
+eq. 15's double sum ``[sum_j sum_i u_i r_ij q_j]`` has lost its indices: it is the
+matrix product ``Torg_R_Tbl = [u_ij] R_F [q_ij]``, entry ``(k, l) = sum_i sum_j u_ki r_ij q_jl``
+with ``[u_ij] = O_R_Torg^T`` and ``[q_ij] = (Tbl_R_Part Part_R_sur)^T``.
+The paper's triangular equation "``a c_psi + b s_psi + c = 0``" is in ``psi``: it is what
+an entry of ``Torg_R_Tbl(q)`` that does not depend on the joints gives.  For the
+Section V table ``Torg_R_Tbl[1, 2] = 0`` identically, so ``([u] Rz(psi) [q])[1, 2] = 0`` is
+such an equation (checked in the tests: the ``psi`` derived here satisfies it).  A
+general two-joint table need not have a constant entry, so this module eliminates
+through the normal column instead; the triangular equation is then in ``q_b`` and
+``psi`` follows from the joints.  Both routes give the same solutions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+from numpy.typing import NDArray
+
+from ._rot import rot_z
+
+__all__ = [
+    "DownhandForms",
+    "TableConstants",
+    "TableInputs",
+    "check_downhand",
+    "check_downhand_branches",
+    "derive_downhand",
+    "full_joint_vector",
+    "matrix_symbols",
+    "normal_in_tbl",
+    "solve_psi",
+    "solve_qa",
+    "solve_qb",
+    "table_constants",
+    "triangular_coefficients",
+    "world_up_in_torg",
+]
+
+Mat = sp.ImmutableMatrix
+FloatArray = NDArray[np.float64]
+E_Z = sp.ImmutableMatrix([0, 0, 1])
+
+
+def matrix_symbols(name: str) -> Mat:
+    """3x3 matrix of real symbols ``name_ij`` (row ``i``, column ``j``, from 0)."""
+    return Mat(3, 3, lambda i, j: sp.Symbol(f"{name}_{i}{j}", real=True))
+
+
+@dataclass(frozen=True)
+class TableInputs:
+    """Symbolic inputs of the down-hand kernel (one kernel serves every table).
+
+    Per cell: ``O_R_Torg`` (table base in world), ``C0, C1, C2`` (:func:`table_constants`),
+    ``Tbl_R_Part``.  Per sample: ``Part_R_sur = [n_sur o_sur a_sur]`` and the branch
+    sign ``sigma`` (+1 or -1).
+    """
+
+    O_R_Torg: Mat = field(default_factory=lambda: matrix_symbols("O_R_Torg"))
+    C0: Mat = field(default_factory=lambda: matrix_symbols("C0"))
+    C1: Mat = field(default_factory=lambda: matrix_symbols("C1"))
+    C2: Mat = field(default_factory=lambda: matrix_symbols("C2"))
+    Tbl_R_Part: Mat = field(default_factory=lambda: matrix_symbols("Tbl_R_Part"))
+    Part_R_sur: Mat = field(default_factory=lambda: matrix_symbols("Part_R_sur"))
+    sigma: sp.Symbol = field(default_factory=lambda: sp.Symbol("sigma", real=True))
+
+    def symbols(self) -> tuple[sp.Symbol, ...]:
+        """All 55 inputs in kernel order: the six matrices row-major, then ``sigma``."""
+        mats = (self.O_R_Torg, self.C0, self.C1, self.C2, self.Tbl_R_Part, self.Part_R_sur)
+        return (*(s for M in mats for s in M), self.sigma)
+
+
+# ----------------------------------------------------------------- derivation steps
+
+
+def world_up_in_torg(O_R_Torg: Mat) -> Mat:
+    """``g = O_R_Torg^T e_z``: world up in the table base frame (3x1)."""
+    return Mat(O_R_Torg.T * E_Z)
+
+
+def normal_in_tbl(Tbl_R_Part: Mat, Part_R_sur: Mat) -> Mat:
+    """``m = Tbl_R_Part a_part``: the surface normal in the table-top frame (3x1)."""
+    return Mat(Tbl_R_Part * Part_R_sur[:, 2])
+
+
+def triangular_coefficients(C1: Mat, w: Mat, h: Mat) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """``(A, B, D)`` of ``A cos q_b + B sin q_b + D = 0`` (eq. 15's triangular equation).
+
+    The z component of ``Rz(q_a) C1 Rz(q_b) w = h`` with ``w = C2 m``, ``h = C0^T g``;
+    ``c = C1[2, :]``: ``A = c_x w_x + c_y w_y``, ``B = c_y w_x - c_x w_y``,
+    ``D = c_z w_z - h_z``.
+    """
+    cx, cy, cz = C1[2, 0], C1[2, 1], C1[2, 2]
+    return cx * w[0] + cy * w[1], cy * w[0] - cx * w[1], cz * w[2] - h[2]
+
+
+def solve_qb(A: sp.Expr, B: sp.Expr, D: sp.Expr, sigma: sp.Expr) -> sp.Expr:
+    """``q_b = atan2(B, A) + sigma acos(clamp(-D / sqrt(A^2 + B^2), -1, 1))`` (rad).
+
+    Both roots of ``A cos q_b + B sin q_b + D = 0`` (``sigma = +-1``).  Singular for
+    ``A^2 + B^2 = 0`` (``q_b`` free); clamped when ``|D| > sqrt(A^2 + B^2)`` (unreachable).
+    """
+    ratio = -D / sp.sqrt(A**2 + B**2)
+    return sp.atan2(B, A) + sigma * sp.acos(sp.Min(1, sp.Max(-1, ratio)))
+
+
+def _qa_terms(C1: Mat, w: Mat, h: Mat, qb: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """``(Y, X, v_x^2 + v_y^2)`` with ``q_a = atan2(Y, X)``, ``v = C1 Rz(q_b) w``."""
+    v = C1 * rot_z(qb) * w
+    return v[0] * h[1] - v[1] * h[0], v[0] * h[0] + v[1] * h[1], v[0] ** 2 + v[1] ** 2
+
+
+def solve_qa(C1: Mat, w: Mat, h: Mat, qb: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``q_a`` turning ``v = C1 Rz(q_b) w`` onto ``h`` about z, and ``v_x^2 + v_y^2``.
+
+    Returns ``(atan2(v_x h_y - v_y h_x, v_x h_x + v_y h_y), v_x^2 + v_y^2)``; the
+    second is zero when the ``q_a`` axis carries the normal (``q_a`` free).
+    """
+    y, x, axis_norm2 = _qa_terms(C1, w, h, qb)
+    return sp.atan2(y, x), axis_norm2
+
+
+def _first_column(inputs: TableInputs, rz_a: Mat, qb: sp.Expr) -> Mat:
+    """``R_F[:, 0]`` up to a positive factor, with ``rz_a`` standing for ``Rz(q_a)``."""
+    u = inputs.Tbl_R_Part * inputs.Part_R_sur[:, 0]
+    for M in (inputs.C2, rot_z(qb), inputs.C1, rz_a, inputs.C0, inputs.O_R_Torg):
+        u = M * u
+    return Mat(u)
+
+
+def solve_psi(inputs: TableInputs, qa: sp.Expr, qb: sp.Expr) -> sp.Expr:
+    """``psi = atan2(R_F[1, 0], R_F[0, 0])`` with ``R_F`` the full product of eq. 14 (rad).
+
+    Only the first column of ``R_F`` is formed, as a chain of matrix-vector products
+    applied to ``n_part = Part_R_sur[:, 0]``.
+    """
+    u = _first_column(inputs, rot_z(qa), qb)
+    return sp.atan2(u[1], u[0])
+
+
+def _solve_psi_scaled(inputs: TableInputs, y: sp.Expr, x: sp.Expr, qb: sp.Expr) -> sp.Expr:
+    """:func:`solve_psi` with ``q_a = atan2(y, x)`` substituted compactly.
+
+    ``Rz(atan2(y, x)) = N^-1 [[x, -y, 0], [y, x, 0], [0, 0, N]]``, ``N = sqrt(x^2 + y^2)``;
+    ``atan2`` is invariant under the positive factor ``N``, so it is dropped.
+    """
+    nrm = sp.sqrt(x**2 + y**2)
+    u = _first_column(inputs, Mat([[x, -y, 0], [y, x, 0], [0, 0, nrm]]), qb)
+    return sp.atan2(u[1], u[0])
+
+
+@dataclass(frozen=True)
+class DownhandForms:
+    """Closed forms of the down-hand table IK (inputs: :meth:`TableInputs.symbols`).
+
+    Attributes
+    ----------
+    inputs
+        The input symbols.
+    qa_sym, qb_sym
+        Free joint symbols used by the ``*_of_*`` forms (for the free-angle case).
+    A, B, D
+        Coefficients of ``A cos q_b + B sin q_b + D = 0``.
+    ab2
+        ``A^2 + B^2`` (zero: ``q_b`` free).
+    disc
+        ``D^2 - (A^2 + B^2)`` (positive: normal unreachable).
+    qb
+        Joint ``b`` (rad), branch ``sigma``.
+    qa_of_qb, axis_a_norm2_of_qb
+        Joint ``a`` and ``v_x^2 + v_y^2`` as functions of ``qb_sym``.
+    psi_of_q
+        ``psi`` as a function of ``qa_sym, qb_sym``.
+    qa, axis_a_norm2, psi
+        The same with ``qb`` (and ``qa``) substituted: functions of the inputs only.
+    """
+
+    inputs: TableInputs
+    qa_sym: sp.Symbol
+    qb_sym: sp.Symbol
+    A: sp.Expr
+    B: sp.Expr
+    D: sp.Expr
+    ab2: sp.Expr
+    disc: sp.Expr
+    qb: sp.Expr
+    qa_of_qb: sp.Expr
+    axis_a_norm2_of_qb: sp.Expr
+    psi_of_q: sp.Expr
+    qa: sp.Expr
+    axis_a_norm2: sp.Expr
+    psi: sp.Expr
+
+
+def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
+    """Derive the down-hand joint angles of a two-variable-joint table (eqs. 14-15).
+
+    Parameters
+    ----------
+    inputs
+        The symbolic inputs (default: a fresh :class:`TableInputs`).  Any entries may be
+        replaced by numbers, e.g. to specialise to one table.
+
+    Returns
+    -------
+    DownhandForms
+        See its attributes; ``qa, qb, psi, ab2, disc, axis_a_norm2`` depend on the
+        inputs and ``sigma`` only.
+    """
+    inp = inputs if inputs is not None else TableInputs()
+    qa_sym = sp.Symbol("q_a", real=True)
+    qb_sym = sp.Symbol("q_b", real=True)
+    g = world_up_in_torg(inp.O_R_Torg)
+    m = normal_in_tbl(inp.Tbl_R_Part, inp.Part_R_sur)
+    w = Mat(inp.C2 * m)
+    h = Mat(inp.C0.T * g)
+    A, B, D = triangular_coefficients(inp.C1, w, h)
+    qb = solve_qb(A, B, D, inp.sigma)
+    qa_of_qb, axis_of_qb = solve_qa(inp.C1, w, h, qb_sym)
+    psi_of_q = solve_psi(inp, qa_sym, qb_sym)
+    y, x, axis_norm2 = _qa_terms(inp.C1, w, h, qb)
+    return DownhandForms(
+        inputs=inp,
+        qa_sym=qa_sym,
+        qb_sym=qb_sym,
+        A=A,
+        B=B,
+        D=D,
+        ab2=A**2 + B**2,
+        disc=D**2 - (A**2 + B**2),
+        qb=qb,
+        qa_of_qb=qa_of_qb,
+        axis_a_norm2_of_qb=axis_of_qb,
+        psi_of_q=psi_of_q,
+        qa=sp.atan2(y, x),
+        axis_a_norm2=axis_norm2,
+        psi=_solve_psi_scaled(inp, y, x, qb),
+    )
+
+
+# ------------------------------------------------------------ numeric (run time too)
+
+
+def _rx(t: float) -> FloatArray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _rz(t: float) -> FloatArray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class TableConstants:
+    """Constant factors of ``Torg_R_Tbl = C0 Rz(q_a) C1 Rz(q_b) C2`` (NumPy, 3x3 each).
+
+    ``a``, ``b`` are the 0-based indices of the two variable joints (``a < b``).
+    """
+
+    C0: FloatArray
+    C1: FloatArray
+    C2: FloatArray
+    a: int
+    b: int
+
+
+def table_constants(
+    dh_rows: Sequence[Sequence[float]], q_fixed: Sequence[float | None]
+) -> TableConstants:
+    """Constant rotations ``C0, C1, C2`` of a table with exactly two variable joints.
+
+    NumPy only (usable at run time).
+
+    Parameters
+    ----------
+    dh_rows
+        ``[(alpha, a, d, offset), ...]`` standard DH rows (rad, mm, mm, rad).
+    q_fixed
+        One entry per row: the joint value ``theta_i`` (rad, offset excluded) of a fixed
+        joint, or ``None`` for a variable one.  Exactly two entries must be ``None``.
+
+    Returns
+    -------
+    TableConstants
+        ``C0 = prod_{i<a} Rz(theta_i + off_i) Rx(alpha_i) . Rz(off_a)``,
+        ``C1 = Rx(alpha_a) . prod_{a<i<b} (...) . Rz(off_b)``,
+        ``C2 = Rx(alpha_b) . prod_{i>b} (...)``.
+
+    Raises
+    ------
+    ValueError
+        If the lengths differ or the number of variable joints is not two.
+    """
+    if len(dh_rows) != len(q_fixed):
+        raise ValueError(f"{len(dh_rows)} DH rows but {len(q_fixed)} joint entries")
+    free = [i for i, q in enumerate(q_fixed) if q is None]
+    if len(free) != 2:
+        raise ValueError(f"the down-hand table needs exactly two variable joints, got {len(free)}")
+    a, b = free
+    mats = [np.eye(3), np.eye(3), np.eye(3)]
+    seg = 0
+    for (alpha, _a, _d, offset), q in zip(dh_rows, q_fixed, strict=True):
+        if q is None:  # a variable joint closes one factor and opens the next
+            mats[seg] = mats[seg] @ _rz(offset)
+            seg += 1
+            mats[seg] = mats[seg] @ _rx(alpha)
+        else:
+            mats[seg] = mats[seg] @ _rz(float(q) + offset) @ _rx(alpha)
+    return TableConstants(mats[0], mats[1], mats[2], a, b)
+
+
+def full_joint_vector(
+    q_fixed: Sequence[float | None], qa: FloatArray, qb: FloatArray
+) -> FloatArray:
+    """All table joints ``(..., K)``: the fixed values with ``qa``, ``qb`` in the two gaps."""
+    qa = np.asarray(qa, float)
+    qb = np.asarray(qb, float)
+    shape = np.broadcast(qa, qb).shape
+    free = [i for i, q in enumerate(q_fixed) if q is None]
+    out = np.empty((*shape, len(q_fixed)))
+    for i, q in enumerate(q_fixed):
+        if q is not None:
+            out[..., i] = q
+    out[..., free[0]] = qa
+    out[..., free[1]] = qb
+    return out
+
+
+# ------------------------------------------------------------------ numeric check
+
+
+def _dh_matrix(theta: float, d: float, a: float, alpha: float) -> FloatArray:
+    """The textbook closed form of the standard DH link (independent of C0, C1, C2)."""
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def _chain(dh_rows: Sequence[Sequence[float]], q: Sequence[float]) -> FloatArray:
+    T = np.eye(4)
+    for (alpha, a, d, offset), theta in zip(dh_rows, q, strict=True):
+        T = T @ _dh_matrix(theta + offset, d, a, alpha)
+    return T
+
+
+def _random_rotation(rng: np.random.Generator) -> FloatArray:
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q * np.sign(np.diag(r))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+@dataclass(frozen=True)
+class _Case:
+    """One random table, base, part mounting, reachable sur frame and the joints used."""
+
+    dh: list[tuple[float, ...]]
+    q_fixed: list[float | None]
+    O_R_Torg: FloatArray
+    Tbl_R_Part: FloatArray
+    Part_R_sur: FloatArray
+    q_true: FloatArray
+
+
+def _random_case(rng: np.random.Generator) -> _Case:
+    k = int(rng.integers(2, 6))
+    free = sorted(int(i) for i in rng.choice(k, 2, replace=False))
+    dh = [
+        tuple(
+            float(v)
+            for v in (
+                rng.uniform(-np.pi, np.pi),
+                *rng.uniform(-500, 500, 2),
+                rng.uniform(-np.pi, np.pi),
+            )
+        )
+        for _ in range(k)
+    ]
+    q_fixed = [None if i in free else float(rng.uniform(-np.pi, np.pi)) for i in range(k)]
+    O_R_Torg, Tbl_R_Part = _random_rotation(rng), _random_rotation(rng)
+    q_true = full_joint_vector(q_fixed, *rng.uniform(-np.pi, np.pi, 2))
+    m = _chain(dh, q_true)[:3, :3].T @ O_R_Torg[2]  # reachable by construction
+    a_part = Tbl_R_Part.T @ m
+    n_part = np.cross(a_part, rng.normal(size=3))
+    n_part /= np.linalg.norm(n_part)
+    S = np.column_stack([n_part, np.cross(a_part, n_part), a_part])
+    return _Case(dh, q_fixed, O_R_Torg, Tbl_R_Part, S, q_true)
+
+
+def _evaluate_branches(
+    cases: list[_Case],
+) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
+    """``(qa, qb, psi)`` of both branches (sigma = +1, -1) from the derived closed forms."""
+    forms = derive_downhand()
+    f = sp.lambdify(
+        forms.inputs.symbols(), [forms.qa, forms.qb, forms.psi], modules="numpy", cse=True
+    )
+    consts = [table_constants(c.dh, c.q_fixed) for c in cases]
+    mats = [
+        np.array([c.O_R_Torg for c in cases]),
+        *(np.array([getattr(k, name) for k in consts]) for name in ("C0", "C1", "C2")),
+        np.array([c.Tbl_R_Part for c in cases]),
+        np.array([c.Part_R_sur for c in cases]),
+    ]
+    flat = [M[:, i, j] for M in mats for i in range(3) for j in range(3)]
+    n = len(cases)
+    out = []
+    for sigma in (1.0, -1.0):
+        qa, qb, psi = (np.broadcast_to(v, (n,)) for v in f(*flat, np.full(n, sigma)))
+        out.append((qa, qb, psi))
+    return out
+
+
+def check_downhand(*, seed: int = 0, n: int = 1000) -> float:
+    """Max down-hand residual of :func:`derive_downhand` over ``n`` random tables.
+
+    Each case draws a table of 2-5 DH rows (random constants, two random variable
+    joints, random fixed values), random ``O_R_Torg`` and ``Tbl_R_Part``, and a normal
+    that some joint values make vertical.  Both branches (``sigma = +-1``) are evaluated
+    from the derived closed forms; the residual is recomputed from the full numeric DH
+    product (the textbook 4x4 link matrix, not ``C0, C1, C2``):
+    ``max(|R_F e_z - e_z|, |R_F - Rz(psi)|)`` with
+    ``R_F = O_R_Torg Torg_R_Tbl(q) Tbl_R_Part Part_R_sur``.
+    """
+    rng = np.random.default_rng(seed)
+    cases = [_random_case(rng) for _ in range(n)]
+    worst = 0.0
+    for qa, qb, psi in _evaluate_branches(cases):
+        for c, qa_k, qb_k, psi_k in zip(cases, qa, qb, psi, strict=True):
+            R_tbl = _chain(c.dh, full_joint_vector(c.q_fixed, qa_k, qb_k))[:3, :3]
+            R_F = c.O_R_Torg @ R_tbl @ c.Tbl_R_Part @ c.Part_R_sur
+            res = max(np.abs(R_F[:, 2] - [0.0, 0.0, 1.0]).max(), np.abs(R_F - _rz(psi_k)).max())
+            worst = max(worst, float(res))
+    return worst
+
+
+def check_downhand_branches(*, seed: int = 0, n: int = 1000) -> FloatArray:
+    """Per case, the distance (rad) from the joints that generated the normal to the
+    nearer of the two derived branches (wrapped to ``[-pi, pi]``), shape ``(n,)``.
+
+    Generically a reachable normal has exactly these two solutions, so the generating
+    joints must be one of them; the distance grows like ``sqrt(eps)`` only where the
+    two branches merge (``disc -> 0``).
+    """
+    rng = np.random.default_rng(seed)
+    cases = [_random_case(rng) for _ in range(n)]
+    truth = np.array([[c.q_true[i] for i, q in enumerate(c.q_fixed) if q is None] for c in cases])
+    dist = []
+    for qa, qb, _psi in _evaluate_branches(cases):
+        d = np.angle(np.exp(1j * (np.stack([qa, qb], -1) - truth)))
+        dist.append(np.abs(d).max(axis=-1))
+    return np.minimum(*dist)

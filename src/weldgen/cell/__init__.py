@@ -1,0 +1,68 @@
+"""The welding cell: loading, validating and resolving a cell file.
+
+A cell file (TOML, see ``docs/cell-file.md`` and CONTRACT.md) describes the arm,
+the track, the positioner table, the part surface, the seam, the torch, the
+process and the redundancy constraints. :func:`load_cell` turns it into a
+frozen :class:`Cell` in mm and rad, with every default filled in;
+:meth:`Cell.to_json_dict` gives the resolved ``cell.json``.
+
+Expressions (the surface and the seam) are parsed by :func:`parse_expression`,
+a whitelist parser that never evaluates Python.
+"""
+
+from ._example import EXAMPLE_TOML
+from ._expr import CONSTANTS, FUNCTIONS, parse_expression
+from ._messages import MESSAGES
+from ._model import (
+    BACKENDS,
+    Cell,
+    Constraints,
+    Part,
+    Process,
+    Robot,
+    Seam,
+    Table,
+    Torch,
+    Track,
+    Weave,
+)
+from ._pose import pose_matrix, rotation_rpy_deg
+from ._schema import (
+    ARM_MODELS,
+    DEFAULTS,
+    SEAM_VARIABLES,
+    SECTIONS,
+    SURFACE_VARIABLES,
+    load_cell,
+    loads_cell,
+    parse_cell,
+)
+
+__all__ = [
+    "ARM_MODELS",
+    "BACKENDS",
+    "CONSTANTS",
+    "DEFAULTS",
+    "EXAMPLE_TOML",
+    "FUNCTIONS",
+    "MESSAGES",
+    "SEAM_VARIABLES",
+    "SECTIONS",
+    "SURFACE_VARIABLES",
+    "Cell",
+    "Constraints",
+    "Part",
+    "Process",
+    "Robot",
+    "Seam",
+    "Table",
+    "Torch",
+    "Track",
+    "Weave",
+    "load_cell",
+    "loads_cell",
+    "parse_cell",
+    "parse_expression",
+    "pose_matrix",
+    "rotation_rpy_deg",
+]

@@ -1,0 +1,323 @@
+"""The resolved cell: frozen dataclasses in internal units (mm, rad).
+
+Every matrix is a read-only ``float64`` NumPy array. Frames follow CONTRACT.md:
+O world (z up), B arm base on the track, Torg table base, Tbl table top,
+Part the part frame, 6 the arm flange.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import sympy
+
+__all__ = [
+    "BACKENDS",
+    "Cell",
+    "Constraints",
+    "Part",
+    "Process",
+    "Robot",
+    "Seam",
+    "Table",
+    "Torch",
+    "Track",
+    "Weave",
+]
+
+BACKENDS = ("c", "numpy")
+"""Values accepted for ``weldgen.backend`` in ``cell.json``."""
+
+
+def frozen_array(values: Any, shape: tuple[int | None, ...]) -> np.ndarray:
+    """A read-only float64 copy of ``values``, checked against ``shape`` (None: any)."""
+    array = np.array(values, dtype=float)
+    if array.ndim != len(shape) or any(
+        want is not None and have != want for have, want in zip(array.shape, shape, strict=True)
+    ):
+        raise ValueError(f"expected an array of shape {shape}, got {array.shape}")
+    array.setflags(write=False)
+    return array
+
+
+def _plain(values: np.ndarray) -> list[Any]:
+    """Nested lists of plain Python floats (``-0.0`` written as ``0.0``)."""
+    return (np.asarray(values, dtype=float) + 0.0).tolist()
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """The six-axis arm.
+
+    Attributes
+    ----------
+    model : str or None
+        Built-in model name (``"wv15"``), or None when the cell gave its own ``dh``.
+    dh : numpy.ndarray, shape (6, 4)
+        Standard DH rows ``[alpha, a, d, offset]``: rad, mm, mm, rad;
+        ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``.
+    tool : numpy.ndarray, shape (4, 4)
+        ``6_T_tip``: flange frame 6 to torch tip, mm.
+    joint_limits : numpy.ndarray, shape (6, 2)
+        ``[lo, hi]`` per joint, rad.
+    """
+
+    model: str | None
+    dh: np.ndarray
+    tool: np.ndarray
+    joint_limits: np.ndarray
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "model": self.model,
+            "dh": _plain(self.dh),
+            "tool": _plain(self.tool),
+            "joint_limits": _plain(self.joint_limits),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Track:
+    """The linear track carrying the arm base frame B.
+
+    Attributes
+    ----------
+    origin : numpy.ndarray, shape (4, 4)
+        ``O_T_B`` at ``d = 0``, mm.
+    axis : numpy.ndarray, shape (3,)
+        Unit vector in O along which B translates.
+    limits : numpy.ndarray, shape (2,)
+        ``[d_min, d_max]``, mm.
+    """
+
+    origin: np.ndarray
+    axis: np.ndarray
+    limits: np.ndarray
+
+    def base_pose(self, d: float) -> np.ndarray:
+        """``O_T_B(d)``: the rotation of ``origin``, its position moved by ``axis * d`` (mm)."""
+        pose = np.array(self.origin)
+        pose[:3, 3] += self.axis * d
+        return pose
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "origin": _plain(self.origin),
+            "axis": _plain(self.axis),
+            "limits": _plain(self.limits),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Table:
+    """The part positioner.
+
+    Attributes
+    ----------
+    base : numpy.ndarray, shape (4, 4)
+        ``O_T_Torg``, mm.
+    dh : numpy.ndarray, shape (K, 4)
+        Standard DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad), K >= 1.
+    fixed : Mapping[int, float]
+        Joints held fixed: 1-based joint number -> joint value, rad. Read-only by
+        convention; sorted by joint number.
+    part : numpy.ndarray, shape (4, 4)
+        ``Tbl_T_Part``: part frame in the table-top frame, mm.
+    """
+
+    base: np.ndarray
+    dh: np.ndarray
+    fixed: Mapping[int, float]
+    part: np.ndarray
+
+    @property
+    def n_joints(self) -> int:
+        """Number of table joints K (fixed ones included)."""
+        return int(self.dh.shape[0])
+
+    @property
+    def free_joints(self) -> tuple[int, ...]:
+        """1-based numbers of the joints that are not fixed, ascending."""
+        return tuple(j for j in range(1, self.n_joints + 1) if j not in self.fixed)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "base": _plain(self.base),
+            "dh": _plain(self.dh),
+            "fixed": {str(joint): float(value) + 0.0 for joint, value in self.fixed.items()},
+            "part": _plain(self.part),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """The part surface ``surf(r, alpha, z) = 0`` in cylindrical part-frame coordinates.
+
+    Attributes
+    ----------
+    surface_text : str
+        The expression as written in the cell file.
+    surface : sympy.Expr
+        The parsed expression in real symbols ``r`` (mm), ``alpha`` (rad), ``z`` (mm).
+    """
+
+    surface_text: str
+    surface: sympy.Expr
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"surface": self.surface_text}
+
+
+@dataclass(frozen=True, eq=False)
+class Seam:
+    """The weld contour ``(r(lam), alpha(lam), z(lam))`` in the part frame (eq. 9).
+
+    Attributes
+    ----------
+    r_text, alpha_text, z_text : str
+        The expressions as written in the cell file.
+    r, alpha, z : sympy.Expr
+        Parsed expressions in the real symbol ``lam``; r and z in mm, alpha in rad.
+    lam : tuple of 2 float
+        ``(lo, hi)`` range of the parameter, lo < hi.
+    """
+
+    r_text: str
+    alpha_text: str
+    z_text: str
+    r: sympy.Expr
+    alpha: sympy.Expr
+    z: sympy.Expr
+    lam: tuple[float, float]
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "r": self.r_text,
+            "alpha": self.alpha_text,
+            "z": self.z_text,
+            "lam": [float(self.lam[0]), float(self.lam[1])],
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Torch:
+    """Torch orientation and stick-out.
+
+    Attributes
+    ----------
+    beta1 : float
+        Tilt of the torch axis from the surface normal, rad, in [0, pi/2).
+    beta2 : float
+        Rotation about the normal, rad.
+    stickout : float
+        Tip-to-weld-point distance along the torch axis, mm, >= 0.
+    """
+
+    beta1: float
+    beta2: float
+    stickout: float
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"beta1": self.beta1, "beta2": self.beta2, "stickout": self.stickout}
+
+
+@dataclass(frozen=True, eq=False)
+class Weave:
+    """Weave pattern (eq. 12): ``amplitude`` mm (0: none), ``wavelength`` mm (> 0)."""
+
+    amplitude: float
+    wavelength: float
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"amplitude": self.amplitude, "wavelength": self.wavelength}
+
+
+@dataclass(frozen=True, eq=False)
+class Process:
+    """Process parameters: ``speed`` mm/s and ``spacing`` mm (both > 0), and the weave."""
+
+    speed: float
+    spacing: float
+    weave: Weave
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"speed": self.speed, "spacing": self.spacing, "weave": self.weave.to_json_dict()}
+
+
+@dataclass(frozen=True, eq=False)
+class Constraints:
+    """Redundancy constraints.
+
+    Attributes
+    ----------
+    delta1 : float
+        Shoulder: keep ``sqrt(px^2 + py^2) >= delta1``, mm, >= 0.
+    delta5 : float
+        Wrist: keep ``|cos q5| <= delta5``, in (0, 1).
+    theta5 : bool
+        Whether the wrist constraint is enforced.
+    """
+
+    delta1: float
+    delta5: float
+    theta5: bool
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"delta1": self.delta1, "delta5": self.delta5, "theta5": self.theta5}
+
+
+@dataclass(frozen=True, eq=False)
+class Cell:
+    """A validated welding cell, every default filled in; units mm and rad.
+
+    Attributes
+    ----------
+    robot, track, table, part, seam, torch, process, constraints
+        One attribute per cell-file section.
+    source : str
+        Where the cell came from (file name, or ``"<cell>"``).
+    """
+
+    robot: Robot
+    track: Track
+    table: Table
+    part: Part
+    seam: Seam
+    torch: Torch
+    process: Process
+    constraints: Constraints
+    source: str = "<cell>"
+
+    def to_json_dict(self, *, version: str, backend: str) -> dict[str, Any]:
+        """The resolved cell as ``cell.json`` (CONTRACT.md), JSON-serialisable.
+
+        Parameters
+        ----------
+        version : str
+            weldgen version, written as ``weldgen.version``.
+        backend : {"c", "numpy"}
+            Kernel backend in use, written as ``weldgen.backend``.
+
+        Returns
+        -------
+        dict
+            Sections in the cell file's order, then ``weldgen``; angles in rad
+            with ``_deg`` dropped from key names, poses as 4x4 row-major nested
+            lists, only plain ``float``/``str``/``bool``/``None`` leaves.
+        """
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        return {
+            "robot": self.robot.to_json_dict(),
+            "track": self.track.to_json_dict(),
+            "table": self.table.to_json_dict(),
+            "part": self.part.to_json_dict(),
+            "seam": self.seam.to_json_dict(),
+            "torch": self.torch.to_json_dict(),
+            "process": self.process.to_json_dict(),
+            "constraints": self.constraints.to_json_dict(),
+            "weldgen": {"version": str(version), "backend": backend},
+        }

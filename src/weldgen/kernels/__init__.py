@@ -1,0 +1,54 @@
+"""The generated kernels, loaded once: C through cffi, NumPy as the fallback.
+
+``weldgen.kernels.backend`` is ``"c"`` or ``"numpy"``: which kernels the runtime
+uses. The C kernels are compiled on first use and cached (see
+:mod:`weldgen.kernels._cbuild` for the cache location); where no C compiler is
+available the NumPy kernels are used with a :class:`RuntimeWarning`. Setting the
+environment variable ``WELDGEN_BACKEND=numpy`` forces the NumPy kernels
+(``WELDGEN_BACKEND=c`` makes a failed C build an error instead of a fallback).
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from functools import cache
+from typing import Any
+
+from ._cbuild import build_c_module, cache_dir
+from ._library import KernelLibrary
+from ._manifest import load_manifest
+
+__all__ = ["KernelLibrary", "backend", "cache_dir", "library"]
+
+
+@cache
+def library(backend: str | None = None) -> KernelLibrary:
+    """The kernel library for ``backend`` (``"c"``, ``"numpy"``, or None = default).
+
+    The default honours ``WELDGEN_BACKEND`` and otherwise prefers C.
+    """
+    manifest = load_manifest()
+    wanted = backend or os.environ.get("WELDGEN_BACKEND", "").strip().lower() or None
+    if wanted not in (None, "c", "numpy"):
+        raise ValueError(f"WELDGEN_BACKEND must be 'c' or 'numpy', got {wanted!r}")
+    if wanted == "numpy":
+        return KernelLibrary(manifest, "numpy")
+    try:
+        module = build_c_module(manifest)
+    except Exception as exc:  # no compiler, no headers, ...
+        if wanted == "c":
+            raise RuntimeError(f"cannot build the C kernels: {exc}") from exc
+        warnings.warn(
+            f"weldgen: C kernels unavailable ({type(exc).__name__}: {exc}); using NumPy kernels",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+        return KernelLibrary(manifest, "numpy")
+    return KernelLibrary(manifest, "c", module)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "backend":
+        return library().backend
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

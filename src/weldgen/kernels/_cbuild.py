@@ -1,0 +1,101 @@
+"""Compile the generated C kernels once with cffi and cache the extension module.
+
+The cache key is a hash of the C sources, headers, cdef, compiler flags and the
+Python ABI, so a stale build is never loaded. Location: ``$WELDGEN_CACHE_DIR``,
+else ``$XDG_CACHE_HOME/weldgen``, else ``~/.cache/weldgen``; safe to delete.
+Builds go to a private temporary folder and are moved into place atomically, so
+concurrent processes and interrupted builds never load a half-written file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import shutil
+import sys
+import sysconfig
+import tempfile
+from pathlib import Path
+from types import ModuleType
+
+from ._manifest import Manifest
+
+__all__ = ["CFLAGS", "build_c_module", "cache_dir"]
+
+CFLAGS = ["-O3", "-fno-math-errno", "-std=c99"]
+
+
+def cache_dir() -> Path:
+    env = os.environ.get("WELDGEN_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "weldgen"
+
+
+def _cdef(manifest: Manifest) -> str:
+    lines = []
+    for spec in manifest.kernels.values():
+        lines += [p + ";" for p in spec.c_prototypes]
+    return "\n".join(lines)
+
+
+def _key(manifest: Manifest, cdef: str) -> str:
+    h = hashlib.sha256()
+    for g in manifest.groups:
+        for name in (g["c"], g["h"]):
+            h.update(name.encode())
+            h.update((manifest.root / name).read_bytes())
+    h.update(cdef.encode())
+    h.update(" ".join(CFLAGS).encode())
+    h.update((sysconfig.get_config_var("EXT_SUFFIX") or "").encode())
+    h.update(sys.version.encode())
+    return h.hexdigest()[:16]
+
+
+def _import_extension(name: str, path: Path) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot load {path}")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def build_c_module(manifest: Manifest) -> ModuleType:
+    """Return the compiled cffi module (``.lib``, ``.ffi``), building it if needed.
+
+    Raises whatever the compiler raises (e.g. ``cffi.VerificationError``) when no
+    C compiler is available; the caller falls back to NumPy.
+    """
+    import cffi
+
+    cdef = _cdef(manifest)
+    key = _key(manifest, cdef)
+    name = f"_weldgen_kernels_{key}"
+    target_dir = cache_dir()
+    suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
+    target = target_dir / f"{name}{suffix}"
+    if target.is_file():
+        try:
+            return _import_extension(name, target)
+        except ImportError:
+            target.unlink(missing_ok=True)  # corrupted or truncated entry: rebuild
+    target_dir.mkdir(parents=True, exist_ok=True)
+    ffi = cffi.FFI()
+    ffi.cdef(cdef)
+    ffi.set_source(
+        name,
+        '#include "weldgen_kernels.h"',
+        sources=[str(p) for p in manifest.c_sources()],
+        include_dirs=[str(manifest.root)],
+        extra_compile_args=CFLAGS,
+        libraries=["m"],
+    )
+    with tempfile.TemporaryDirectory(dir=target_dir, prefix=".build-") as tmp:
+        built = Path(ffi.compile(tmpdir=tmp, verbose=False))
+        staged = Path(tmp) / ("staged" + suffix)
+        shutil.copyfile(built, staged)
+        os.replace(staged, target)
+    return _import_extension(name, target)

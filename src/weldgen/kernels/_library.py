@@ -1,0 +1,113 @@
+"""Uniform Python access to the generated kernels, on either backend.
+
+A :class:`KernelLibrary` exposes every kernel of the manifest as a method taking
+NumPy arrays with leading batch axes and returning a tuple of output arrays. The
+C backend calls the generated ``*_batch`` loop once per call (no Python inside
+the loop); the NumPy backend calls the generated vectorised functions.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from math import prod
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from ._manifest import KernelSpec, Manifest
+
+__all__ = ["KernelLibrary"]
+
+_DTYPES = {"double": np.float64, "int": np.int32}
+
+
+def _as_float_array(name: str, value: Any, spec_shape: tuple[int, ...], kernel: str) -> np.ndarray:
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{kernel}: {name} must be a real numeric array, got dtype {arr.dtype}")
+    arr = arr.astype(np.float64, copy=False)
+    nd = len(spec_shape)
+    if arr.ndim < nd or arr.shape[arr.ndim - nd :] != spec_shape:
+        raise ValueError(
+            f"{kernel}: {name} must have shape (..., {', '.join(map(str, spec_shape))}), "
+            f"got {arr.shape}"
+        )
+    return arr
+
+
+class KernelLibrary:
+    """The generated kernels bound to one backend (``"c"`` or ``"numpy"``)."""
+
+    def __init__(self, manifest: Manifest, backend: str, c_module: ModuleType | None = None):
+        if backend not in ("c", "numpy"):
+            raise ValueError(f"unknown backend {backend!r}")
+        if backend == "c" and c_module is None:
+            raise ValueError("the C backend needs the compiled module")
+        self.manifest = manifest
+        self.backend = backend
+        self._c = c_module
+        self._py: dict[str, ModuleType] = {}
+        for spec in manifest.kernels.values():
+            setattr(self, spec.name, self._bind(spec))
+
+    def _numpy_function(self, spec: KernelSpec) -> Callable[..., Any]:
+        if spec.group not in self._py:
+            stem = next(g["py"] for g in self.manifest.groups if g["name"] == spec.group)
+            self._py[spec.group] = importlib.import_module(f"weldgen._generated.{stem[:-3]}")
+        return getattr(self._py[spec.group], spec.name)
+
+    def _bind(self, spec: KernelSpec) -> Callable[..., tuple[np.ndarray, ...]]:
+        np_func = self._numpy_function(spec) if self.backend == "numpy" else None
+        c_func = getattr(self._c.lib, f"weldgen_{spec.name}_batch") if self._c else None
+
+        def kernel(*args: Any) -> tuple[np.ndarray, ...]:
+            if len(args) != len(spec.inputs):
+                names = ", ".join(a.name for a in spec.inputs)
+                raise TypeError(f"{spec.name}({names}) takes {len(spec.inputs)} arguments")
+            arrays = [
+                _as_float_array(a.name, v, a.shape, spec.name) for a, v in zip(spec.inputs, args)
+            ]
+            batch = np.broadcast_shapes(
+                *(arr.shape[: arr.ndim - len(a.shape)] for a, arr in zip(spec.inputs, arrays) if a.batched)
+            )
+            for a, arr in zip(spec.inputs, arrays):
+                if not a.batched and arr.shape != a.shape:
+                    raise ValueError(f"{spec.name}: {a.name} is shared by the batch: shape {a.shape}")
+            if np_func is not None:
+                return tuple(np_func(*arrays))
+            return self._call_c(spec, c_func, arrays, batch)
+
+        kernel.__name__ = spec.name
+        kernel.__doc__ = spec.doc
+        return kernel
+
+    def _call_c(
+        self, spec: KernelSpec, func: Any, arrays: list[np.ndarray], batch: tuple[int, ...]
+    ) -> tuple[np.ndarray, ...]:
+        ffi = self._c.ffi  # type: ignore[union-attr]
+        n = prod(batch)
+        c_args: list[Any] = [n]
+        keep: list[np.ndarray] = []
+        for a, arr in zip(spec.inputs, arrays):
+            if not a.batched:
+                if a.shape:
+                    buf = np.ascontiguousarray(arr)
+                    keep.append(buf)
+                    c_args.append(ffi.from_buffer("double[]", buf))
+                else:
+                    c_args.append(float(arr))
+                continue
+            buf = np.ascontiguousarray(np.broadcast_to(arr, batch + a.shape))
+            keep.append(buf)
+            c_args.append(ffi.from_buffer("double[]", buf))
+        outs = [np.empty(batch + o.shape, dtype=_DTYPES[o.ctype]) for o in spec.outputs]
+        for o, out in zip(spec.outputs, outs):
+            c_args.append(ffi.from_buffer(f"{o.ctype}[]", out, require_writable=True))
+        if n:
+            func(*c_args)
+        return tuple(outs)
+
+    def __repr__(self) -> str:
+        return f"<KernelLibrary backend={self.backend!r} kernels={sorted(self.manifest.kernels)}>"

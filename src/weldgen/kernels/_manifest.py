@@ -1,0 +1,83 @@
+"""The manifest of the generated kernels (``generated/kernels.json``)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from importlib import resources
+from math import prod
+from pathlib import Path
+
+__all__ = ["ArgSpec", "KernelSpec", "Manifest", "OutSpec", "generated_dir", "load_manifest"]
+
+
+@dataclass(frozen=True)
+class ArgSpec:
+    name: str
+    shape: tuple[int, ...]
+    batched: bool
+    doc: str
+
+    @property
+    def size(self) -> int:
+        return prod(self.shape)
+
+
+@dataclass(frozen=True)
+class OutSpec:
+    name: str
+    shape: tuple[int, ...]
+    ctype: str
+    doc: str
+
+    @property
+    def size(self) -> int:
+        return prod(self.shape)
+
+
+@dataclass(frozen=True)
+class KernelSpec:
+    name: str
+    group: str
+    doc: str
+    inputs: tuple[ArgSpec, ...]
+    outputs: tuple[OutSpec, ...]
+    ops: dict[str, int]
+    c_prototypes: tuple[str, str]
+
+
+@dataclass(frozen=True)
+class Manifest:
+    root: Path
+    groups: tuple[dict, ...]
+    kernels: dict[str, KernelSpec]
+
+    def c_sources(self) -> list[Path]:
+        return [self.root / g["c"] for g in self.groups]
+
+
+def generated_dir() -> Path:
+    """Folder of the generated kernels shipped as ``weldgen._generated``."""
+    return Path(str(resources.files("weldgen._generated")))
+
+
+def load_manifest(root: Path | None = None) -> Manifest:
+    root = root or generated_dir()
+    data = json.loads((root / "kernels.json").read_text())
+    kernels: dict[str, KernelSpec] = {}
+    for g in data["groups"]:
+        for k in g["kernels"]:
+            kernels[k["name"]] = KernelSpec(
+                name=k["name"],
+                group=g["name"],
+                doc=k["doc"],
+                inputs=tuple(
+                    ArgSpec(a["name"], tuple(a["shape"]), a["batched"], a["doc"]) for a in k["inputs"]
+                ),
+                outputs=tuple(
+                    OutSpec(o["name"], tuple(o["shape"]), o["ctype"], o["doc"]) for o in k["outputs"]
+                ),
+                ops=k["ops"],
+                c_prototypes=tuple(k["c_prototypes"]),
+            )
+    return Manifest(root, tuple(data["groups"]), kernels)

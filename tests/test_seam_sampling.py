@@ -1,0 +1,169 @@
+"""Equal arc-length sampling (src/weldgen/seam_sampling.py) and weave projection."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import integrate
+
+from derive import seam
+from weldgen.seam_sampling import (
+    arc_length,
+    project_along_normal,
+    sample_equal_arc_length,
+)
+
+K = 2 * np.pi / 2000
+QUAD = {"epsabs": 1e-13, "epsrel": 1e-14, "limit": 500}
+
+
+def spiral_speed(lam: np.ndarray) -> np.ndarray:
+    """ds/dlam of the paper's spiral (eqs. 52-53), coded by hand."""
+    r = (lam - 1000) ** 2 / 100**2 + 100
+    dr = 2 * (lam - 1000) / 100**2
+    return np.sqrt(dr**2 + (r * K) ** 2 + 1)
+
+
+def circle_speed(lam: np.ndarray) -> np.ndarray:
+    """r = 100, alpha = lam + sin(lam)/2, z = 0: non-uniform speed, length 200 pi exactly."""
+    return 100 * (1 + 0.5 * np.cos(lam))
+
+
+def _segment_lengths(speed, lam: np.ndarray) -> np.ndarray:
+    with np.errstate(all="ignore"):
+        return np.array([integrate.quad(speed, a, b, **QUAD)[0] for a, b in pairwise(lam)])
+
+
+def test_spiral_total_length_matches_quad():
+    total = arc_length(spiral_speed, 0.0, 2000.0).total
+    ref = integrate.quad(spiral_speed, 0.0, 2000.0, epsabs=1e-11, epsrel=1e-13, limit=500)[0]
+    assert abs(total - ref) <= 1e-9
+    assert total == pytest.approx(2186.9501007877, abs=1e-9)
+
+
+def test_spiral_speed_from_the_derivation_agrees():
+    surface, r, alpha, z, (lam0, lam1) = seam.paper_seam()
+    forms = seam.derive_seam(surface, r, alpha, z)
+    speed = sp.lambdify(seam.LAM, forms.speed, modules="numpy")
+    lam = np.linspace(lam0, lam1, 1001)
+    assert np.abs(speed(lam) - spiral_speed(lam)).max() <= 1e-14
+    assert abs(arc_length(speed, lam0, lam1).total - arc_length(spiral_speed, 0, 2000).total) < 1e-9
+
+
+def test_circle_exact_length():
+    assert abs(arc_length(circle_speed, 0.0, 2 * np.pi).total - 200 * np.pi) <= 1e-9
+
+
+@pytest.mark.parametrize(
+    ("speed", "lam1", "spacing"),
+    [(spiral_speed, 2000.0, 2.0), (spiral_speed, 2000.0, 7.3), (circle_speed, 2 * np.pi, 1.7)],
+)
+def test_samples_are_spacing_apart(speed, lam1, spacing):
+    lam, s = sample_equal_arc_length(speed, 0.0, lam1, spacing)
+    total = arc_length(speed, 0.0, lam1).total
+    assert lam[0] == 0.0 and s[0] == 0.0
+    assert np.all(np.diff(lam) > 0)
+    assert np.array_equal(s, spacing * np.arange(s.size))
+    assert 0.0 <= total - s[-1] < spacing
+    assert np.abs(_segment_lengths(speed, lam) - spacing).max() <= 1e-9
+    assert np.abs(arc_length(speed, 0.0, lam1).s(lam) - s).max() <= 1e-10
+
+
+def test_exactly_divisible_length_keeps_the_end_point():
+    spacing = 200 * np.pi / 100
+    lam, s = sample_equal_arc_length(circle_speed, 0.0, 2 * np.pi, spacing)
+    assert lam.size == s.size == 101
+    assert lam[-1] == pytest.approx(2 * np.pi, abs=1e-12)
+
+
+def test_constant_speed_given_as_scalar():
+    lam, s = sample_equal_arc_length(lambda lam: 4.0, 1.0, 3.0, 0.5)
+    assert np.allclose(lam, 1.0 + s / 4.0, atol=1e-12, rtol=0)
+    assert s[-1] == 8.0
+
+
+@pytest.mark.parametrize(
+    ("speed", "lam0", "lam1", "spacing", "match"),
+    [
+        (circle_speed, 1.0, 1.0, 1.0, "empty"),
+        (circle_speed, 2.0, 1.0, 1.0, "empty"),
+        (circle_speed, 0.0, np.inf, 1.0, "finite"),
+        (circle_speed, 0.0, 1.0, 0.0, "spacing"),
+        (circle_speed, 0.0, 1.0, -2.0, "spacing"),
+        (circle_speed, 0.0, 1.0, np.nan, "spacing"),
+        (lambda lam: lam, 0.0, 1.0, 0.1, "stops"),  # zero at the start
+        (lambda lam: np.abs(lam - 0.3), 0.0, 1.0, 0.1, "stops"),  # a cusp inside
+        (lambda lam: np.where(lam > 0.7, np.nan, 1.0), 0.0, 1.0, 0.1, "not finite"),
+    ],
+)
+def test_errors(speed, lam0, lam1, spacing, match):
+    with pytest.raises(ValueError, match=match):
+        sample_equal_arc_length(speed, lam0, lam1, spacing)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    r=st.floats(10.0, 500.0),
+    ecc=st.floats(0.0, 0.9),
+    lam1=st.floats(0.5, 12.0),
+    spacing=st.floats(0.3, 40.0),
+)
+def test_random_speeds(r, ecc, lam1, spacing):
+    def speed(lam: np.ndarray) -> np.ndarray:
+        return r * (1 + ecc * np.cos(3 * lam)) + 0.0 * lam
+
+    exact = r * (lam1 + ecc * np.sin(3 * lam1) / 3)
+    al = arc_length(speed, 0.0, lam1)
+    assert abs(al.total - exact) <= 1e-9 * max(1.0, exact / 1e3)
+    lam, s = al.sample(spacing)
+    assert s.size == int(np.floor((exact + 1e-10) / spacing)) + 1
+    assert np.abs(al.s(lam) - s).max() <= 1e-10 * max(1.0, exact / 1e3)
+    exact_s = r * (lam + ecc * np.sin(3 * lam) / 3)
+    assert np.abs(exact_s - s).max() <= 2e-9 * max(1.0, exact / 1e3)
+
+
+def test_weave_projection_on_the_pipe():
+    surface, r, alpha, z, (lam0, lam1) = seam.paper_seam()
+    forms = seam.derive_seam(surface, r, alpha, z)
+    F_sym, grad_sym = seam.surface_forms(surface)
+    F_xyz = sp.lambdify((seam.X, seam.Y, seam.Z), F_sym, modules="numpy")
+    g_xyz = sp.lambdify((seam.X, seam.Y, seam.Z), list(grad_sym), modules="numpy")
+
+    def F(p):
+        return F_xyz(p[:, 0], p[:, 1], p[:, 2])
+
+    def gradF(p):
+        return np.stack([np.broadcast_to(v, p.shape[:1]) for v in g_xyz(*p.T)], -1)
+
+    rng = np.random.default_rng(21)
+    lam = rng.uniform(lam0, lam1, 1000)
+    s = rng.uniform(0, 100, 1000)
+    weave = sp.lambdify(
+        (seam.LAM, seam.S, seam.DELTA_W, seam.L_W), list(seam.weave_point(forms)), "numpy"
+    )
+    p_w = np.stack(weave(lam, s, 4.0, 10.0), -1)
+    a_fn = sp.lambdify(seam.LAM, list(forms.a_sur), "numpy")
+    a = np.stack([np.broadcast_to(v, lam.shape) for v in a_fn(lam)], -1)
+    x_w = 4.0 * np.sin(2 * np.pi * s / 10.0)
+    p_on, t = project_along_normal(F, gradF, p_w, a)
+    g = np.linalg.norm(gradF(p_on), axis=-1)
+    assert np.abs(F(p_on) / g).max() <= 1e-10
+    # eq. 13 is first order: the correction is second order in x_w (curvature <= 1/100 mm)
+    assert np.all(np.abs(t) <= x_w**2 / 100 + 1e-12)
+    assert np.abs(t).max() > 1e-3  # ... but not zero: the tangent-plane point is off the pipe
+
+
+def test_projection_rejects_a_tangent_direction():
+    def F(p):
+        return p[:, 2]
+
+    def gradF(p):
+        return np.tile([0.0, 0.0, 1.0], (p.shape[0], 1))
+
+    with pytest.raises(ValueError, match="tangent"):
+        project_along_normal(F, gradF, np.array([[0.0, 0.0, 1.0]]), np.array([[1.0, 0.0, 0.0]]))
