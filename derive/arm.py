@@ -138,7 +138,7 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
     frames = forward_kinematics(sym)
     T06 = frames[-1]
     q1, q2, q3, q4, q5, q6 = sym.q
-    d1, a2, d4 = sym.d1, sym.a2, sym.d4
+    d1 = sym.d1
 
     # Wrist partition: the flange origin is the wrist centre, a function of q1..q3.
     p_fk = T06[:3, 3]
@@ -176,16 +176,13 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
     det = sp.expand(A.det())
     # The determinant is H^2 once c3^2 = 1 - s3^2 and s3 = sin3_of_H (the
     # appendix's 2 d4 H^2 denominator): assert it, then divide by H^2 itself.
-    _require(
-        det.subs(c3s**2, 1 - s3s**2).subs(s3s, sin3_of_H) - Hsq_sym, "2x2 determinant = H^2"
-    )
+    _require(det.subs(c3s**2, 1 - s3s**2).subs(s3s, sin3_of_H) - Hsq_sym, "2x2 determinant = H^2")
     adj = A.adjugate() * rhs
     sol23 = {c23: sp.expand(adj[0]) / Hsq_sym, s23: sp.expand(adj[1]) / Hsq_sym}
 
     # Numeric form, written in the pose entries.
     T = sym.T
     px, py, pz = T[0, 3], T[1, 3], T[2, 3]
-    ax, ay, az = T[0, 2], T[1, 2], T[2, 2]
     rho = sp.sqrt(px**2 + py**2)
     rho_small = px**2 + py**2 < sym.eps_len**2
     c1 = sp.Piecewise((sym.s1, rho_small), (sym.s1 * px / rho, True))
@@ -268,14 +265,15 @@ def singularity_measures(sym: ArmSymbols) -> dict[str, sp.Expr]:
     return {"H": ik.H, "rho": ik.rho, "cos_q5": ik.cos_q5}
 
 
-def cos_theta5_appendix(sym: ArmSymbols) -> sp.Expr:
+def cos_theta5_appendix(sym: ArmSymbols, *, as_printed: bool = False) -> sp.Expr:
     """The appendix's form of ``cos theta5``, with its ``eta_D`` corrected.
 
     ``cos q5 = (-xi1 eta23 + az xi23 H1) / (2 d4 H1 H^2)`` with
     ``H1 = s1 rho``, ``xi_D = H^2 + d4^2 - a2^2``,
     ``eta_D = s3 sqrt(4 d4^2 H^2 - xi_D^2)`` (the print has ``H`` for ``H^2``),
     ``xi23 = H1 eta_D + H2 xi_D`` and ``eta23 = H2 eta_D - H1 xi_D``. Used by the
-    tests and the report to judge eq. 48 against :func:`arm_ik`.
+    tests and the report to judge eq. 48 against :func:`arm_ik`. With
+    ``as_printed`` the printed ``eta_D = s3 sqrt(4 d4^2 H - xi_D^2)`` is used.
     """
     T = sym.T
     px, py, pz = T[0, 3], T[1, 3], T[2, 3]
@@ -284,7 +282,8 @@ def cos_theta5_appendix(sym: ArmSymbols) -> sp.Expr:
     H2 = pz - sym.d1
     Hsq = H1**2 + H2**2
     xiD = Hsq + sym.d4**2 - sym.a2**2
-    etaD = sym.s3 * sp.sqrt(4 * sym.d4**2 * Hsq - xiD**2)
+    H_or_Hsq = sp.sqrt(Hsq) if as_printed else Hsq
+    etaD = sym.s3 * sp.sqrt(4 * sym.d4**2 * H_or_Hsq - xiD**2)
     xi23 = H1 * etaD + H2 * xiD
     eta23 = H2 * etaD - H1 * xiD
     xi1 = px * ax + py * ay

@@ -23,7 +23,7 @@ class DHRow:
     alpha: sp.Expr
     a: sp.Expr
     d: sp.Expr
-    offset: sp.Expr = sp.Integer(0)
+    offset: sp.Expr = sp.S.Zero
 
 
 def rot_z(angle: sp.Expr) -> sp.Matrix:

@@ -134,7 +134,15 @@ def test_defaults_in_cell_json() -> None:
 def test_cell_json_key_order_is_the_contract_order() -> None:
     doc = parse_cell(MINIMAL).to_json_dict(version="1", backend="c")
     assert list(doc) == [
-        "robot", "track", "table", "part", "seam", "torch", "process", "constraints", "weldgen",
+        "robot",
+        "track",
+        "table",
+        "part",
+        "seam",
+        "torch",
+        "process",
+        "constraints",
+        "weldgen",
     ]
     assert list(doc["robot"]) == ["model", "dh", "tool", "joint_limits"]
     assert list(doc["table"]) == ["base", "dh", "fixed", "part"]
@@ -219,8 +227,14 @@ def test_units_are_converted_to_mm_and_rad() -> None:
 
 
 def test_user_robot_dh_replaces_the_model() -> None:
-    rows = [[90, 0, 500, 10], [0, 800, 0, 0], [-90, 0, 0, 0], [90, 0, 700, 0], [-90, 0, 0, 0],
-            [0, 0, 0, 0]]
+    rows = [
+        [90, 0, 500, 10],
+        [0, 800, 0, 0],
+        [-90, 0, 0, 0],
+        [90, 0, 700, 0],
+        [-90, 0, 0, 0],
+        [0, 0, 0, 0],
+    ]
     cell = parse_cell(with_value("robot.dh", rows))
     assert cell.robot.model is None
     assert cell.robot.dh[0].tolist() == [math.pi / 2, 0.0, 500.0, math.radians(10)]
@@ -230,8 +244,12 @@ def test_user_robot_dh_replaces_the_model() -> None:
 
 def test_builtin_wv15_matches_table_1() -> None:
     assert ARM_MODELS["wv15"] == (
-        (90, 0, 1000, 0), (0, 1000, 0, 0), (-90, 0, 0, 0),
-        (90, 0, 1000, 0), (-90, 0, 0, 0), (0, 0, 0, 0),
+        (90, 0, 1000, 0),
+        (0, 1000, 0, 0),
+        (-90, 0, 0, 0),
+        (90, 0, 1000, 0),
+        (-90, 0, 0, 0),
+        (0, 0, 0, 0),
     )
 
 
@@ -356,8 +374,12 @@ RULES: list[tuple[str, Any, str, str]] = [
     ("seam.lam", "0..2000", "[seam] lam", "wrong-type"),
     ("robot.dh", SIX_ROWS[:5], "[robot] dh", "wrong-length"),
     ("robot.dh", [*SIX_ROWS[:3], [0, 0, 0], *SIX_ROWS[:2]], "[robot] dh[3]", "wrong-length"),
-    ("robot.dh", [*SIX_ROWS[:2], [0, math.nan, 0, 0], *SIX_ROWS[:3]], "[robot] dh[2][1]",
-     "not-finite"),
+    (
+        "robot.dh",
+        [*SIX_ROWS[:2], [0, math.nan, 0, 0], *SIX_ROWS[:3]],
+        "[robot] dh[2][1]",
+        "not-finite",
+    ),
     ("track.origin", {"xyz": [0, 0]}, "[track] origin.xyz", "wrong-length"),
     ("track.limits", [1, 2, 3], "[track] limits", "wrong-length"),
     ("seam.lam", [0], "[seam] lam", "wrong-length"),
@@ -379,8 +401,12 @@ RULES: list[tuple[str, Any, str, str]] = [
     ("seam.lam", [2000, 0], "[seam] lam", "bad-interval"),
     ("seam.lam", [5, 5], "[seam] lam", "bad-interval"),
     ("seam.lam", [0, math.inf], "[seam] lam[1]", "not-finite"),
-    ("robot.joint_limits_deg", [[-1, 1]] * 2 + [[10, -10]] + [[-1, 1]] * 3,
-     "[robot] joint_limits_deg[2]", "bad-interval"),
+    (
+        "robot.joint_limits_deg",
+        [[-1, 1]] * 2 + [[10, -10]] + [[-1, 1]] * 3,
+        "[robot] joint_limits_deg[2]",
+        "bad-interval",
+    ),
     ("track.limits", [10, -10], "[track] limits", "bad-track-limits"),
     ("track.axis", [0, 2, 0], "[track] axis", "not-unit-vector"),
     ("track.axis", [0, 0, 0], "[track] axis", "not-unit-vector"),
@@ -555,7 +581,10 @@ def test_errors_format_and_pickle() -> None:
     assert str(CellError("robot", "x")) == "[robot]: x"
     again = pickle.loads(pickle.dumps(err))
     assert (again.key, again.problem, again.source, again.code) == (
-        "robot.dh[3]", "bad row", "cell.toml", "wrong-length",
+        "robot.dh[3]",
+        "bad row",
+        "cell.toml",
+        "wrong-length",
     )
     assert issubclass(ExpressionError, CellError)
     assert WeldgenError.exit_code == 2

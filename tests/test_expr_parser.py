@@ -113,7 +113,7 @@ def test_abs_is_sympy_abs() -> None:
 
 
 def test_constants_are_pi_and_e() -> None:
-    assert CONSTANTS == {"pi": sympy.pi, "E": sympy.E}
+    assert dict(CONSTANTS) == {"pi": sympy.pi, "E": sympy.E}
 
 
 def test_limits_at_their_boundary_are_accepted() -> None:
@@ -318,10 +318,55 @@ def test_invalid_variable_names_are_a_programming_error() -> None:
 # -- properties -----------------------------------------------------------------------
 
 _TOKENS = [
-    "lam", "r", "x", "pi", "E", "e", "1", "0", "2", "0.5", "1e3", "9", "100",
-    "+", "-", "*", "/", "**", "(", ")", ",", " ", ".", "_", "__", "[", "]",
-    "sin", "cos", "atan2", "log", "sqrt", "abs", "exp", "lambda", ":", "if",
-    "else", "'", '"', "=", "<", "and", "not", "j", "#", "\\", "\n", "\u00e9",
+    "lam",
+    "r",
+    "x",
+    "pi",
+    "E",
+    "e",
+    "1",
+    "0",
+    "2",
+    "0.5",
+    "1e3",
+    "9",
+    "100",
+    "+",
+    "-",
+    "*",
+    "/",
+    "**",
+    "(",
+    ")",
+    ",",
+    " ",
+    ".",
+    "_",
+    "__",
+    "[",
+    "]",
+    "sin",
+    "cos",
+    "atan2",
+    "log",
+    "sqrt",
+    "abs",
+    "exp",
+    "lambda",
+    ":",
+    "if",
+    "else",
+    "'",
+    '"',
+    "=",
+    "<",
+    "and",
+    "not",
+    "j",
+    "#",
+    "\\",
+    "\n",
+    "\u00e9",
 ]
 
 
@@ -354,9 +399,7 @@ def _polynomials() -> st.SearchStrategy[tuple[str, Fraction]]:
     leaves = st.one_of(
         st.just(("lam", at)),
         st.integers(-50, 50).map(lambda n: (str(n), Fraction(n))),
-        st.decimals(-100, 100, places=3, allow_nan=False).map(
-            lambda d: (str(d), Fraction(d))
-        ),
+        st.decimals(-100, 100, places=3, allow_nan=False).map(lambda d: (str(d), Fraction(d))),
     )
 
     def combine(children: st.SearchStrategy[tuple[str, Fraction]]) -> st.SearchStrategy:
@@ -367,9 +410,7 @@ def _polynomials() -> st.SearchStrategy[tuple[str, Fraction]]:
         power = st.tuples(children, st.integers(0, 3)).map(
             lambda pair: (f"({pair[0][0]})**{pair[1]}", pair[0][1] ** pair[1])
         )
-        return st.one_of(
-            st.builds(apply, st.sampled_from("+-*"), children, children), power
-        )
+        return st.one_of(st.builds(apply, st.sampled_from("+-*"), children, children), power)
 
     return st.recursive(leaves, combine, max_leaves=8)
 

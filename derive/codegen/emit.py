@@ -140,9 +140,9 @@ def _batch_call_args(kernel: Kernel) -> list[str]:
 
 def c_prototypes(kernel: Kernel, *, restrict: bool) -> tuple[str, str]:
     """The scalar and the batch C prototypes of a kernel (without the ``;``)."""
-    scalar = f"void {C_PREFIX}{kernel.name}({', '.join(_c_params(kernel, restrict=restrict, batch=False))})"
-    batch = f"void {C_PREFIX}{kernel.name}_batch({', '.join(_c_params(kernel, restrict=restrict, batch=True))})"
-    return scalar, batch
+    one = ", ".join(_c_params(kernel, restrict=restrict, batch=False))
+    many = ", ".join(_c_params(kernel, restrict=restrict, batch=True))
+    return f"void {C_PREFIX}{kernel.name}({one})", f"void {C_PREFIX}{kernel.name}_batch({many})"
 
 
 def _c_context(e: _Emitted) -> dict:

@@ -33,7 +33,7 @@ def _tokens(text: str) -> Iterable[tuple[str, str]]:
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if not m:
-            raise ValueError(f"cannot tokenise C at {text[pos:pos + 20]!r}")
+            raise ValueError(f"cannot tokenise C at {text[pos : pos + 20]!r}")
         pos = m.end()
         kind = m.lastgroup or ""
         if kind != "ws":

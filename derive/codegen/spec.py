@@ -17,7 +17,7 @@ def _flat_names(name: str, shape: tuple[int, ...]) -> list[str]:
         return [name]
     idx: list[tuple[int, ...]] = [()]
     for n in shape:
-        idx = [i + (k,) for i in idx for k in range(n)]
+        idx = [(*i, k) for i in idx for k in range(n)]
     return [name + "_" + "_".join(str(k) for k in i) for i in idx]
 
 
@@ -102,7 +102,8 @@ class Kernel:
                 free = sp.sympify(e).free_symbols - known
                 if free:
                     raise ValueError(
-                        f"kernel {self.name}: output {out.name} uses undeclared {sorted(map(str, free))}"
+                        f"kernel {self.name}: output {out.name} uses undeclared "
+                        f"{sorted(map(str, free))}"
                     )
 
 

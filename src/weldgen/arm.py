@@ -90,9 +90,9 @@ def ik_status(
     if not (eps_len > 0 and eps_ang > 0):
         raise ValueError(f"tolerances must be positive, got eps_len={eps_len}, eps_ang={eps_ang}")
     T = np.asarray(T)
-    if T.ndim >= 2 and T.shape[-2:] == (4, 4) and T.dtype.kind in "biuf":
-        if not np.isfinite(T).all():
-            raise ValueError("ik: the pose contains NaN or infinity")
+    shaped = T.ndim >= 2 and T.shape[-2:] == (4, 4) and T.dtype.kind in "biuf"
+    if shaped and not np.isfinite(T).all():
+        raise ValueError("ik: the pose contains NaN or infinity")
     return library().arm_ik(T, float(eps_len), float(eps_ang))
 
 

@@ -21,7 +21,7 @@ import operator
 import warnings
 from collections.abc import Callable, Sequence
 from fractions import Fraction
-from typing import Final
+from typing import Final, NoReturn
 
 import sympy
 
@@ -520,7 +520,7 @@ def _rational_float(value: sympy.Rational) -> float:
         raise _NotRealError("too large") from None
 
 
-def _unknown(expr: sympy.Basic) -> float:
+def _unknown(expr: sympy.Basic) -> NoReturn:
     raise _NotRealError(f"cannot check {type(expr).__name__}")
 
 

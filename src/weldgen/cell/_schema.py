@@ -397,8 +397,9 @@ def _interval(value: object, key: str) -> tuple[float, float]:
 
 
 def _intervals(value: object, key: str, count: int) -> list[tuple[float, float]]:
-    _rows(value, key, columns=2, count=count)
-    return [_interval(row, f"{key}[{index}]") for index, row in enumerate(value)]  # type: ignore[arg-type]
+    """``count`` pairs ``[lo, hi]``, each with lo < hi."""
+    rows = _rows(value, key, columns=2, count=count)
+    return [_interval(row, f"{key}[{index}]") for index, row in enumerate(rows)]
 
 
 def _fixed_joints(value: object, key: str, n_joints: int) -> dict[int, float]:

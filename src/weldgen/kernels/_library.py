@@ -67,14 +67,21 @@ class KernelLibrary:
                 names = ", ".join(a.name for a in spec.inputs)
                 raise TypeError(f"{spec.name}({names}) takes {len(spec.inputs)} arguments")
             arrays = [
-                _as_float_array(a.name, v, a.shape, spec.name) for a, v in zip(spec.inputs, args)
+                _as_float_array(a.name, v, a.shape, spec.name)
+                for a, v in zip(spec.inputs, args, strict=True)
             ]
             batch = np.broadcast_shapes(
-                *(arr.shape[: arr.ndim - len(a.shape)] for a, arr in zip(spec.inputs, arrays) if a.batched)
+                *(
+                    arr.shape[: arr.ndim - len(a.shape)]
+                    for a, arr in zip(spec.inputs, arrays, strict=True)
+                    if a.batched
+                )
             )
-            for a, arr in zip(spec.inputs, arrays):
+            for a, arr in zip(spec.inputs, arrays, strict=True):
                 if not a.batched and arr.shape != a.shape:
-                    raise ValueError(f"{spec.name}: {a.name} is shared by the batch: shape {a.shape}")
+                    raise ValueError(
+                        f"{spec.name}: {a.name} is shared by the batch: shape {a.shape}"
+                    )
             if np_func is not None:
                 return tuple(np_func(*arrays))
             return self._call_c(spec, c_func, arrays, batch)
@@ -90,7 +97,7 @@ class KernelLibrary:
         n = prod(batch)
         c_args: list[Any] = [n]
         keep: list[np.ndarray] = []
-        for a, arr in zip(spec.inputs, arrays):
+        for a, arr in zip(spec.inputs, arrays, strict=True):
             if not a.batched:
                 if a.shape:
                     buf = np.ascontiguousarray(arr)
@@ -103,7 +110,7 @@ class KernelLibrary:
             keep.append(buf)
             c_args.append(ffi.from_buffer("double[]", buf))
         outs = [np.empty(batch + o.shape, dtype=_DTYPES[o.ctype]) for o in spec.outputs]
-        for o, out in zip(spec.outputs, outs):
+        for o, out in zip(spec.outputs, outs, strict=True):
             c_args.append(ffi.from_buffer(f"{o.ctype}[]", out, require_writable=True))
         if n:
             func(*c_args)

@@ -72,10 +72,12 @@ def load_manifest(root: Path | None = None) -> Manifest:
                 group=g["name"],
                 doc=k["doc"],
                 inputs=tuple(
-                    ArgSpec(a["name"], tuple(a["shape"]), a["batched"], a["doc"]) for a in k["inputs"]
+                    ArgSpec(a["name"], tuple(a["shape"]), a["batched"], a["doc"])
+                    for a in k["inputs"]
                 ),
                 outputs=tuple(
-                    OutSpec(o["name"], tuple(o["shape"]), o["ctype"], o["doc"]) for o in k["outputs"]
+                    OutSpec(o["name"], tuple(o["shape"]), o["ctype"], o["doc"])
+                    for o in k["outputs"]
                 ),
                 ops=k["ops"],
                 c_prototypes=tuple(k["c_prototypes"]),

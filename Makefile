@@ -1,0 +1,44 @@
+# weldgen: `make demo` and `make test` set everything up on a fresh machine.
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+export PYTHONHASHSEED := 0
+
+.PHONY: setup derive derive-check test lint demo bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+## derive: re-derive everything with SymPy and rewrite generated/ (about 30 s)
+derive: $(STAMP)
+	$(BIN)/python -m derive
+
+## derive-check: fail if generated/ is not what `make derive` would write
+derive-check: $(STAMP)
+	$(BIN)/python -m derive --check
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+## test: lint, then the whole suite (includes the golden diff of generated/)
+test: $(STAMP) lint
+	$(BIN)/python -m pytest -q
+
+## demo: the main job (for now: the arm pipeline's IK round trip)
+demo: $(STAMP)
+	$(BIN)/python -m derive --check 2>/dev/null || $(BIN)/python -m derive
+	$(BIN)/weldgen kernels
+	$(BIN)/weldgen demo
+
+## bench: timings, reported as ratios measured in one run
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_arm.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis
