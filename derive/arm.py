@@ -24,6 +24,7 @@ the pose ``B_T_6`` entries ``T[i, j]`` in the arm base frame B; branch signs
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from itertools import product
 
 import sympy as sp
@@ -39,6 +40,7 @@ __all__ = [
     "arm_rows",
     "branch_label",
     "cos_theta5_appendix",
+    "derived_ik",
     "forward_kinematics",
     "singularity_measures",
 ]
@@ -239,6 +241,13 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
     )
     cos_q5 = az3
     return ArmIK((theta1, theta2, theta3, theta4, theta5, theta6), status, H, rho, cos_q5)
+
+
+@cache
+def derived_ik() -> tuple[ArmSymbols, ArmIK]:
+    """The WV15 IK derived once per process (``arm_ik`` takes about 25 s), with its symbols."""
+    sym = ArmSymbols.make()
+    return sym, arm_ik(sym)
 
 
 def _substitute_q123(

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-__all__ = ["DHRow", "dh_chain", "dh_transform", "rot_x", "rot_z"]
+__all__ = ["DHRow", "dh_chain", "dh_transform", "homogeneous", "rot_x", "rot_z"]
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,14 @@ def rot_x(angle: sp.Expr) -> sp.Matrix:
     """3x3 rotation about x by ``angle`` (rad)."""
     c, s = sp.cos(angle), sp.sin(angle)
     return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def homogeneous(R: sp.Matrix, p: sp.Matrix) -> sp.Matrix:
+    """4x4 transform with rotation ``R`` (3x3) and translation ``p`` (3x1, mm)."""
+    T = sp.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = p
+    return T
 
 
 def dh_transform(theta: sp.Expr, row: DHRow) -> sp.Matrix:

@@ -38,7 +38,7 @@ def _branch_subs(sym: arm.ArmSymbols, signs: tuple[int, int, int]) -> dict[sp.Sy
 def group(dims: dict[str, int] | None = None) -> KernelGroup:
     """FK, all-branch IK and singularity measures of the WV15 (Table 1)."""
     dims = dims or arm.WV15
-    sym = arm.ArmSymbols.make()
+    sym, ik = arm.derived_ik()
     nums = {sym.d1: dims["d1"], sym.a2: dims["a2"], sym.d4: dims["d4"]}
 
     q = Arg("q", (6,), doc="arm joint angles theta1..theta6, rad")
@@ -59,7 +59,6 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
     tsub = _pose_subs(sym, T)
     tsub[sym.eps_len] = eps_len.symbols()[0]
     tsub[sym.eps_ang] = eps_ang.symbols()[0]
-    ik = arm.arm_ik(sym)
     q_exprs: list[sp.Expr] = []
     status: list[sp.Expr] = []
     for signs in arm.BRANCHES:

@@ -201,13 +201,22 @@ def surface_gradient_cylindrical(surface: sp.Expr | str) -> Vec:
     return cylindrical_to_cartesian(*_cyl_partials(surf), ALPHA)
 
 
-def surface_forms(surface: sp.Expr | str) -> tuple[sp.Expr, Vec]:
+def surface_forms(
+    surface: sp.Expr | str, alpha_ref: sp.Expr | None = None
+) -> tuple[sp.Expr, Vec]:
     """The surface in Cartesian form and its gradient, for projecting weave points.
 
     Parameters
     ----------
     surface
         ``surf(r, alpha, z)`` (symbols ``r, alpha, z``; ``surf < 0`` in the material).
+    alpha_ref
+        Optional reference azimuth (rad), e.g. a symbol fed with the seam's own
+        ``alpha(lam)``: the azimuth of a point is then taken as
+        ``alpha_ref + atan2(y cos alpha_ref - x sin alpha_ref, x cos alpha_ref + y sin alpha_ref)``,
+        i.e. unwrapped to within ``pi`` of ``alpha_ref``, which makes ``F`` correct for
+        surfaces that are not ``2 pi``-periodic in ``alpha`` (near the seam).  Default:
+        ``atan2(y, x)``.
 
     Returns
     -------
@@ -220,13 +229,19 @@ def surface_forms(surface: sp.Expr | str) -> tuple[sp.Expr, Vec]:
 
     Notes
     -----
-    ``atan2`` returns ``alpha`` in ``(-pi, pi]``: ``F`` is the surface only if ``surf``
-    is ``2 pi``-periodic in ``alpha`` (true for every closed part; a surface such as a
-    helicoid ``z - alpha`` needs the seam's own ``alpha``).  Singular on ``rho = 0``.
+    Without ``alpha_ref``, ``atan2`` returns ``alpha`` in ``(-pi, pi]``: ``F`` is the
+    surface only if ``surf`` is ``2 pi``-periodic in ``alpha`` (true for every closed
+    part; a surface such as a helicoid ``z - alpha`` needs the seam's own ``alpha``,
+    hence ``alpha_ref``).  Singular on ``rho = 0``.
     """
     surf = _rebind(surface, (R, ALPHA, Z), "surface")
     rho = sp.sqrt(X**2 + Y**2)
-    cart = {R: rho, ALPHA: sp.atan2(Y, X)}
+    if alpha_ref is None:
+        azimuth = sp.atan2(Y, X)
+    else:
+        c, s = sp.cos(alpha_ref), sp.sin(alpha_ref)
+        azimuth = alpha_ref + sp.atan2(Y * c - X * s, X * c + Y * s)
+    cart = {R: rho, ALPHA: azimuth}
     g_r, g_a, g_z = (e.xreplace(cart) for e in _cyl_partials(surf))
     grad = Vec([(g_r * X - g_a * Y) / rho, (g_r * Y + g_a * X) / rho, g_z])
     return surf.xreplace(cart), grad

@@ -77,7 +77,8 @@ import numpy as np
 import sympy as sp
 from numpy.typing import NDArray
 
-from ._rot import rot_z
+from .dh import rot_z
+from .verify import random_rotation
 
 __all__ = [
     "DownhandForms",
@@ -233,6 +234,12 @@ class DownhandForms:
         ``psi`` as a function of ``qa_sym, qb_sym``.
     qa, axis_a_norm2, psi
         The same with ``qb`` (and ``qa``) substituted: functions of the inputs only.
+    psi_of_qb
+        ``psi`` with ``q_a = qa_of_qb`` substituted compactly: a function of ``qb_sym``.
+    residual_of_qb
+        ``A cos(qb_sym) + B sin(qb_sym) + D``: zero when ``qb_sym`` makes the normal
+        vertical (eq. 15); the runtime keeps a previous ``q_b`` (the free angle) where
+        this is at round-off level.
     """
 
     inputs: TableInputs
@@ -250,6 +257,8 @@ class DownhandForms:
     qa: sp.Expr
     axis_a_norm2: sp.Expr
     psi: sp.Expr
+    psi_of_qb: sp.Expr
+    residual_of_qb: sp.Expr
 
 
 def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
@@ -279,6 +288,7 @@ def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
     qa_of_qb, axis_of_qb = solve_qa(inp.C1, w, h, qb_sym)
     psi_of_q = solve_psi(inp, qa_sym, qb_sym)
     y, x, axis_norm2 = _qa_terms(inp.C1, w, h, qb)
+    y_b, x_b, _ = _qa_terms(inp.C1, w, h, qb_sym)
     return DownhandForms(
         inputs=inp,
         qa_sym=qa_sym,
@@ -295,6 +305,8 @@ def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
         qa=sp.atan2(y, x),
         axis_a_norm2=axis_norm2,
         psi=_solve_psi_scaled(inp, y, x, qb),
+        psi_of_qb=_solve_psi_scaled(inp, y_b, x_b, qb_sym),
+        residual_of_qb=A * sp.cos(qb_sym) + B * sp.sin(qb_sym) + D,
     )
 
 
@@ -410,12 +422,6 @@ def _chain(dh_rows: Sequence[Sequence[float]], q: Sequence[float]) -> FloatArray
     return T
 
 
-def _random_rotation(rng: np.random.Generator) -> FloatArray:
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q * np.sign(np.diag(r))
-    return q if np.linalg.det(q) > 0 else -q
-
-
 @dataclass(frozen=True)
 class _Case:
     """One random table, base, part mounting, reachable sur frame and the joints used."""
@@ -443,7 +449,7 @@ def _random_case(rng: np.random.Generator) -> _Case:
         for _ in range(k)
     ]
     q_fixed = [None if i in free else float(rng.uniform(-np.pi, np.pi)) for i in range(k)]
-    O_R_Torg, Tbl_R_Part = _random_rotation(rng), _random_rotation(rng)
+    O_R_Torg, Tbl_R_Part = random_rotation(rng), random_rotation(rng)
     q_true = full_joint_vector(q_fixed, *rng.uniform(-np.pi, np.pi, 2))
     m = _chain(dh, q_true)[:3, :3].T @ O_R_Torg[2]  # reachable by construction
     a_part = Tbl_R_Part.T @ m

@@ -28,7 +28,7 @@ import numpy as np
 import sympy as sp
 from numpy.typing import NDArray
 
-from ._rot import homogeneous, rot_x, rot_z
+from .dh import rot_x, rot_z
 
 __all__ = ["BETA1", "BETA2", "STICKOUT", "check_torch", "sur_R_tool", "sur_T_tool"]
 
@@ -67,7 +67,10 @@ def sur_T_tool(
         that the weld point (sur origin) is ``tip + stickout * z_tool``.
     """
     Rm = sur_R_tool(beta1, beta2)
-    return sp.ImmutableMatrix(homogeneous(Rm, -stickout * Rm[:, 2]))
+    T = sp.eye(4)
+    T[:3, :3] = Rm
+    T[:3, 3] = -stickout * Rm[:, 2]
+    return sp.ImmutableMatrix(T)
 
 
 def _np_rx(t: NDArray[np.float64]) -> NDArray[np.float64]:

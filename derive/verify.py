@@ -11,7 +11,7 @@ import types
 
 import numpy as np
 
-__all__ = ["load_module", "wrap_angle"]
+__all__ = ["load_module", "random_rotation", "wrap_angle"]
 
 
 def load_module(name: str, source: str) -> types.ModuleType:
@@ -24,3 +24,10 @@ def load_module(name: str, source: str) -> types.ModuleType:
 def wrap_angle(x: np.ndarray) -> np.ndarray:
     """Angles to (-pi, pi]."""
     return -((-x + np.pi) % (2 * np.pi) - np.pi)
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    """A random proper rotation matrix (3x3), from the QR of a Gaussian matrix."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q * np.sign(np.diag(r))
+    return q if np.linalg.det(q) > 0 else -q

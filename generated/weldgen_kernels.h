@@ -3,4 +3,6 @@
 #ifndef WELDGEN_KERNELS_H
 #define WELDGEN_KERNELS_H
 #include "wg_arm.h"
+#include "wg_table.h"
+#include "wg_track.h"
 #endif

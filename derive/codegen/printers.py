@@ -31,7 +31,8 @@ class CPrinter(C99CodePrinter):
     """C99 printer; ``slots`` maps a Symbol to the C text that reads it."""
 
     def __init__(self, slots: Mapping[sp.Symbol, str]) -> None:
-        super().__init__({"strict": False})
+        # No math.h macros (M_PI, ...): they are not C99; constants print as literals.
+        super().__init__({"strict": False, "math_macros": {}})
         self._slots = dict(slots)
 
     def _print_Symbol(self, expr: sp.Symbol) -> str:
@@ -39,6 +40,15 @@ class CPrinter(C99CodePrinter):
 
     def _print_Rational(self, expr: sp.Rational) -> str:
         return float_literal(expr)
+
+    def _print_NumberSymbol(self, expr: sp.NumberSymbol) -> str:
+        return float_literal(float(expr))
+
+    _print_Pi = _print_NumberSymbol
+    _print_Exp1 = _print_NumberSymbol
+    _print_GoldenRatio = _print_NumberSymbol
+    _print_EulerGamma = _print_NumberSymbol
+    _print_Catalan = _print_NumberSymbol
 
     def _print_Integer(self, expr: sp.Integer) -> str:
         return float_literal(expr)
@@ -88,6 +98,9 @@ class NumpyPrinter(NumPyPrinter):
         return self._slots.get(expr) or super()._print_Symbol(expr)
 
     def _print_Rational(self, expr: sp.Rational) -> str:
+        return float_literal(expr)
+
+    def _print_Float(self, expr: sp.Float) -> str:
         return float_literal(expr)
 
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:

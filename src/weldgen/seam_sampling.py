@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "ArcLength",
+    "SeamSpeedError",
     "arc_length",
     "project_along_normal",
     "sample_equal_arc_length",
@@ -35,15 +36,26 @@ _EPS = np.finfo(float).eps
 _INITIAL_PANELS = 16
 
 
+class SeamSpeedError(ValueError):
+    """``ds/dlam`` is zero, nearly zero or not finite at :attr:`lam` (the seam stops)."""
+
+    def __init__(self, message: str, lam: float) -> None:
+        super().__init__(message)
+        self.lam = lam
+
+
 def _eval_speed(speed: SpeedFn, lam: FloatArray) -> FloatArray:
     """``speed(lam)`` broadcast to ``lam``'s shape; raises if the seam stops."""
     v = np.broadcast_to(np.asarray(speed(lam), dtype=float), lam.shape)
     bad = ~np.isfinite(v)
     if bad.any():
-        raise ValueError(f"seam speed ds/dlam is not finite at lam = {float(lam[bad].flat[0])!r}")
+        where = float(lam[bad].flat[0])
+        raise SeamSpeedError(f"seam speed ds/dlam is not finite at lam = {where!r}", where)
     if (v <= 0.0).any():
         where = float(lam[v <= 0.0].flat[0])
-        raise ValueError(f"seam speed ds/dlam is not positive at lam = {where!r} (the seam stops)")
+        raise SeamSpeedError(
+            f"seam speed ds/dlam is not positive at lam = {where!r} (the seam stops)", where
+        )
     return v
 
 
@@ -176,6 +188,9 @@ def arc_length(
 
     Raises
     ------
+    SeamSpeedError
+        (a :class:`ValueError`, with the ``lam`` where it happens) ``speed`` zero, below
+        ``min_speed_rtol`` of its maximum, or not finite where evaluated.
     ValueError
         ``lam0 >= lam1`` or not finite; ``speed`` zero, below ``min_speed_rtol`` of its
         maximum, or not finite where evaluated (the seam stops); refinement not
@@ -220,9 +235,10 @@ def _check_not_stopping(speed: SpeedFn, edges: FloatArray, rtol: float) -> None:
     v = _eval_speed(speed, x)
     k = int(np.argmin(v))
     if v[k] <= rtol * v.max():
-        raise ValueError(
+        raise SeamSpeedError(
             f"seam speed ds/dlam nearly vanishes at lam = {float(x[k])!r} "
-            f"({v[k]:.3g} vs max {v.max():.3g}): the seam stops"
+            f"({v[k]:.3g} vs max {v.max():.3g}): the seam stops",
+            float(x[k]),
         )
 
 

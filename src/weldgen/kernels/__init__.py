@@ -12,14 +12,17 @@ from __future__ import annotations
 
 import os
 import warnings
+from collections.abc import Callable
 from functools import cache
+from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from ._cbuild import build_c_module, cache_dir
 from ._library import KernelLibrary
-from ._manifest import load_manifest
+from ._manifest import Manifest, load_manifest
 
-__all__ = ["KernelLibrary", "backend", "cache_dir", "library"]
+__all__ = ["KernelLibrary", "backend", "cache_dir", "library", "load_library"]
 
 
 @cache
@@ -28,21 +31,40 @@ def library(backend: str | None = None) -> KernelLibrary:
 
     The default honours ``WELDGEN_BACKEND`` and otherwise prefers C.
     """
-    manifest = load_manifest()
+    return _bind_backend(load_manifest(), backend, lambda manifest: build_c_module(manifest))
+
+
+def load_library(
+    root: Path, backend: str | None = None, *, build_dir: Path | None = None
+) -> KernelLibrary:
+    """The kernels of any manifest folder ``root`` (e.g. a per-cell cache entry).
+
+    Same backend rules as :func:`library`; the NumPy modules are loaded from their
+    files, the C extension is built from the folder's sources and cached in
+    ``build_dir`` (default :func:`cache_dir`). Not memoised.
+    """
+    return _bind_backend(
+        load_manifest(Path(root)), backend, lambda manifest: build_c_module(manifest, build_dir)
+    )
+
+
+def _bind_backend(
+    manifest: Manifest, backend: str | None, build: Callable[[Manifest], ModuleType]
+) -> KernelLibrary:
     wanted = backend or os.environ.get("WELDGEN_BACKEND", "").strip().lower() or None
     if wanted not in (None, "c", "numpy"):
         raise ValueError(f"WELDGEN_BACKEND must be 'c' or 'numpy', got {wanted!r}")
     if wanted == "numpy":
         return KernelLibrary(manifest, "numpy")
     try:
-        module = build_c_module(manifest)
+        module = build(manifest)
     except Exception as exc:  # no compiler, no headers, ...
         if wanted == "c":
             raise RuntimeError(f"cannot build the C kernels: {exc}") from exc
         warnings.warn(
             f"weldgen: C kernels unavailable ({type(exc).__name__}: {exc}); using NumPy kernels",
             RuntimeWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
         return KernelLibrary(manifest, "numpy")
     return KernelLibrary(manifest, "c", module)

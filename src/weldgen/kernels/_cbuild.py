@@ -63,8 +63,13 @@ def _import_extension(name: str, path: Path) -> ModuleType:
     return module
 
 
-def build_c_module(manifest: Manifest) -> ModuleType:
+def build_c_module(manifest: Manifest, target_dir: Path | None = None) -> ModuleType:
     """Return the compiled cffi module (``.lib``, ``.ffi``), building it if needed.
+
+    ``manifest.root`` may be any folder holding a manifest, its C sources and a
+    ``weldgen_kernels.h`` that includes every group header (``generated/``, or a
+    per-cell folder of :mod:`weldgen.seam_kernels`). The extension is cached in
+    ``target_dir`` (default :func:`cache_dir`).
 
     Raises whatever the compiler raises (e.g. ``cffi.VerificationError``) when no
     C compiler is available; the caller falls back to NumPy.
@@ -74,7 +79,7 @@ def build_c_module(manifest: Manifest) -> ModuleType:
     cdef = _cdef(manifest)
     key = _key(manifest, cdef)
     name = f"_weldgen_kernels_{key}"
-    target_dir = cache_dir()
+    target_dir = Path(target_dir) if target_dir is not None else cache_dir()
     suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
     target = target_dir / f"{name}{suffix}"
     if target.is_file():

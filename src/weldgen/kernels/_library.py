@@ -8,7 +8,9 @@ the loop); the NumPy backend calls the generated vectorised functions.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
+import importlib.util
 from collections.abc import Callable
 from math import prod
 from types import ModuleType
@@ -16,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ._manifest import KernelSpec, Manifest
+from ._manifest import KernelSpec, Manifest, generated_dir
 
 __all__ = ["KernelLibrary"]
 
@@ -37,6 +39,25 @@ def _as_float_array(name: str, value: Any, spec_shape: tuple[int, ...], kernel: 
     return arr
 
 
+def _load_numpy_module(manifest: Manifest, stem: str) -> ModuleType:
+    """The emitted NumPy module ``stem`` (e.g. ``wg_arm.py``) of ``manifest``.
+
+    Imported as ``weldgen._generated.<name>`` for the shipped kernels; for any other
+    manifest folder (e.g. a per-cell cache entry) loaded from its file, under a
+    module name unique to that folder (not entered in ``sys.modules``).
+    """
+    if manifest.root.resolve() == generated_dir().resolve():
+        return importlib.import_module(f"weldgen._generated.{stem[:-3]}")
+    path = manifest.root / stem
+    tag = hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:16]
+    spec = importlib.util.spec_from_file_location(f"_weldgen_{stem[:-3]}_{tag}", path)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot load the NumPy kernels {path}")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 class KernelLibrary:
     """The generated kernels bound to one backend (``"c"`` or ``"numpy"``)."""
 
@@ -55,7 +76,7 @@ class KernelLibrary:
     def _numpy_function(self, spec: KernelSpec) -> Callable[..., Any]:
         if spec.group not in self._py:
             stem = next(g["py"] for g in self.manifest.groups if g["name"] == spec.group)
-            self._py[spec.group] = importlib.import_module(f"weldgen._generated.{stem[:-3]}")
+            self._py[spec.group] = _load_numpy_module(self.manifest, stem)
         return getattr(self._py[spec.group], spec.name)
 
     def _bind(self, spec: KernelSpec) -> Callable[..., tuple[np.ndarray, ...]]:

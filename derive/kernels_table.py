@@ -1,0 +1,289 @@
+"""Kernel group ``table``: the down-hand positioner IK of :mod:`derive.table` (eqs. 14-15).
+
+One set of kernels serves every two-joint table: the constant rotations of a cell
+(``O_R_Torg``, ``C0``, ``C1``, ``C2`` of :func:`derive.table.table_constants`,
+``Tbl_R_Part``) are inputs shared by the batch, the sur frame ``Part_R_sur`` is per
+sample.
+
+* ``table_downhand``: both branches (``sigma = +1, -1``) of ``(q_a, q_b, psi)`` and
+  the flags ``A, B, D`` (eq. 15's ``A cos q_b + B sin q_b + D = 0``), ``A^2 + B^2``
+  (zero: ``q_b`` free), ``D^2 - A^2 - B^2`` (positive: unreachable) and
+  ``v_x^2 + v_y^2`` per branch (zero: ``q_a`` free).
+* ``table_free_qb``: the free-angle variant, ``q_a`` and ``psi`` for a given ``q_b``
+  (the previous sample's, kept through the table singularity) and the eq. 15
+  residual of that ``q_b``.
+* ``table_psi``: ``psi`` for given ``(q_a, q_b)`` (both kept when ``q_a`` is free too).
+
+:func:`check` recomputes the table from the textbook 4x4 DH links at seeded random
+tables (2-5 rows, random fixed joints and offsets), bases, mountings and normals,
+independently of ``C0, C1, C2`` and of every derived formula.
+"""
+
+from __future__ import annotations
+
+import types
+from collections.abc import Sequence
+
+import numpy as np
+import sympy as sp
+
+from . import table as tb
+from .codegen import Arg, Kernel, KernelGroup, Output
+from .verify import wrap_angle
+
+#: Emission order of the discovered groups (lower first).
+ORDER = 20
+#: Every residual of :func:`check` must be at or below this.
+TOLERANCE = 1e-9
+N_SAMPLES = 1000
+SEED = 20261214
+
+_SOURCE = "derive/table.py:derive_downhand"
+_EQS = "eqs. 14-15"
+_SHARED = (
+    ("O_R_Torg", "rotation of the table base Torg in the world O (cell constant)"),
+    ("C0", "constant factor before joint a: Torg_R_Tbl = C0 Rz(q_a) C1 Rz(q_b) C2"),
+    ("C1", "constant factor between joints a and b"),
+    ("C2", "constant factor after joint b"),
+    ("Tbl_R_Part", "rotation of the part frame in the table-top frame Tbl (cell constant)"),
+)
+_SUR_DOC = "sur frame [n_sur o_sur a_sur] (columns) in the part frame, per sample"
+
+
+def _inputs() -> tuple[tuple[Arg, ...], tb.TableInputs]:
+    args = tuple(Arg(name, (3, 3), batched=False, doc=doc) for name, doc in _SHARED)
+    args += (Arg("Part_R_sur", (3, 3), doc=_SUR_DOC),)
+    inputs = tb.TableInputs(*(sp.ImmutableMatrix(a.matrix()) for a in args))
+    return args, inputs
+
+
+def _branches(expr: sp.Expr, sigma: sp.Symbol) -> tuple[sp.Expr, sp.Expr]:
+    """``expr`` at ``sigma = +1`` and ``sigma = -1`` (kernel branch order)."""
+    return tuple(expr.xreplace({sigma: s}) for s in (sp.Integer(1), sp.Integer(-1)))
+
+
+def group() -> KernelGroup:
+    """Down-hand table IK: both branches, flags, and the free-angle variants."""
+    args, inp = _inputs()
+    f = tb.derive_downhand(inp)
+    sig = inp.sigma
+    downhand = Kernel(
+        name="table_downhand",
+        doc="down-hand joints of a two-joint table, both branches (sigma = +1, -1), "
+        "and the singularity/reach flags",
+        source=_SOURCE,
+        equations=_EQS,
+        inputs=args,
+        outputs=(
+            Output("qa", (2,), _branches(f.qa, sig), doc="joint a (rad) per branch"),
+            Output("qb", (2,), _branches(f.qb, sig), doc="joint b (rad) per branch"),
+            Output("psi", (2,), _branches(f.psi, sig), doc="rotation of sur about world z (rad)"),
+            Output("abd", (3,), (f.A, f.B, f.D), doc="A, B, D of A cos q_b + B sin q_b + D = 0"),
+            Output("ab2", (), (f.ab2,), doc="A^2 + B^2; 0: normal along the q_b axis (q_b free)"),
+            Output("disc", (), (f.disc,), doc="D^2 - A^2 - B^2; > 0: normal cannot be vertical"),
+            Output(
+                "axis_a_norm2",
+                (2,),
+                _branches(f.axis_a_norm2, sig),
+                doc="v_x^2 + v_y^2 per branch; 0: the q_a axis carries the normal (q_a free)",
+            ),
+        ),
+    )
+    qb_arg = Arg("qb", doc="joint b (rad), e.g. kept from the previous sample")
+    qb_sub = {f.qb_sym: qb_arg.symbols()[0]}
+    free_qb = Kernel(
+        name="table_free_qb",
+        doc="joint a and psi for a given joint b (the free angle kept by continuity), "
+        "with the eq. 15 residual of that q_b",
+        source=_SOURCE,
+        equations=_EQS,
+        inputs=(*args, qb_arg),
+        outputs=(
+            Output("qa", (), (f.qa_of_qb.xreplace(qb_sub),), doc="joint a (rad)"),
+            Output("psi", (), (f.psi_of_qb.xreplace(qb_sub),), doc="psi (rad)"),
+            Output(
+                "axis_a_norm2",
+                (),
+                (f.axis_a_norm2_of_qb.xreplace(qb_sub),),
+                doc="v_x^2 + v_y^2; 0: q_a free",
+            ),
+            Output(
+                "residual",
+                (),
+                (f.residual_of_qb.xreplace(qb_sub),),
+                doc="A cos q_b + B sin q_b + D; 0: q_b makes the normal vertical",
+            ),
+        ),
+    )
+    qa_arg = Arg("qa", doc="joint a (rad)")
+    q_sub = {**qb_sub, f.qa_sym: qa_arg.symbols()[0]}
+    psi = Kernel(
+        name="table_psi",
+        doc="psi = atan2(R_F[1, 0], R_F[0, 0]) for given joints a and b",
+        source="derive/table.py:solve_psi",
+        equations="eq. 14",
+        inputs=(*args, qa_arg, qb_arg),
+        outputs=(Output("psi", (), (f.psi_of_q.xreplace(q_sub),), doc="psi (rad)"),),
+    )
+    return KernelGroup(
+        "table",
+        "Down-hand positioner table: IK (both branches), free-angle variants, psi",
+        (downhand, free_qb, psi),
+    )
+
+
+# ------------------------------------------------------------------------- check
+
+
+def _dh_link(theta: float, alpha: float, a: float, d: float, offset: float) -> np.ndarray:
+    """The textbook standard DH link ``Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)``."""
+    ct, st = np.cos(theta + offset), np.sin(theta + offset)
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    return np.array(
+        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
+         [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
+    )  # fmt: skip
+
+
+def _frames(dh: Sequence[Sequence[float]], q: Sequence[float]) -> list[np.ndarray]:
+    """``0_T_i`` for ``i = 0..K`` (``0_T_0 = I``); joint ``i`` (0-based) turns about
+    the z axis of ``frames[i]``."""
+    out = [np.eye(4)]
+    for (alpha, a, d, offset), theta in zip(dh, q, strict=True):
+        out.append(out[-1] @ _dh_link(theta, alpha, a, d, offset))
+    return out
+
+
+def _rz(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _case_inputs(cases: list, consts: list) -> list[np.ndarray]:
+    """Kernel inputs for a list of cases: the shared matrices are per case here, so the
+    kernels are called once per case with a batch of one sample."""
+    return [
+        [c.O_R_Torg, k.C0, k.C1, k.C2, c.Tbl_R_Part, c.Part_R_sur]
+        for c, k in zip(cases, consts, strict=True)
+    ]
+
+
+def _R_F(c, q: np.ndarray) -> np.ndarray:
+    """``O_R_Torg Torg_R_Tbl(q) Tbl_R_Part Part_R_sur`` from the numeric DH product."""
+    return c.O_R_Torg @ _frames(c.dh, q)[-1][:3, :3] @ c.Tbl_R_Part @ c.Part_R_sur
+
+
+def _align_to_up(v: np.ndarray, yaw: float) -> np.ndarray:
+    """A rotation taking the unit vector ``v`` to ``+e_z``, then turning by ``yaw`` about z."""
+    k = np.cross(v, [0.0, 0.0, 1.0])
+    s, c = np.linalg.norm(k), v[2]
+    if s < 1e-12:
+        R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    else:
+        k = k / s
+        K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+        R = np.eye(3) + s * K + (1 - c) * K @ K
+    return _rz(yaw) @ R
+
+
+def _singular_case(c, rng: np.random.Generator):
+    """The same table and mounting with the normal along the ``q_b`` axis, and a base
+    rotation that makes that axis vertical at the generating joints (so the normal is
+    reachable and ``q_b`` is free)."""
+    free = [i for i, v in enumerate(c.q_fixed) if v is None]
+    frames = _frames(c.dh, c.q_true)
+    axis_b = frames[free[1]][:3, 2]  # in Torg; independent of q_b
+    O_R_Torg = _align_to_up(axis_b, rng.uniform(-np.pi, np.pi))
+    a_part = c.Tbl_R_Part.T @ frames[-1][:3, :3].T @ axis_b
+    n = np.cross(a_part, rng.normal(size=3))
+    n /= np.linalg.norm(n)
+    return tb._Case(
+        c.dh, c.q_fixed, O_R_Torg, c.Tbl_R_Part,
+        np.column_stack([n, np.cross(a_part, n), a_part]), c.q_true,
+    )  # fmt: skip
+
+
+def _flags_reference(c) -> tuple[float, float, float]:
+    """``(A^2 + B^2, D^2 - A^2 - B^2, 1 - (up . axis_a)^2)`` from angles between axes.
+
+    With ``c_ab = cos(axis_a, axis_b)``, ``c_mb = cos(normal, axis_b)`` and
+    ``c_ua = cos(up, axis_a)`` (all constant over the joint space):
+    ``A^2 + B^2 = (1 - c_ab^2)(1 - c_mb^2)``, ``D = c_ab c_mb - c_ua`` (the spherical
+    triangle up - axis_a - axis_b - normal); at a solution ``v_x^2 + v_y^2 = 1 - c_ua^2``.
+    """
+    free = [i for i, v in enumerate(c.q_fixed) if v is None]
+    frames = _frames(c.dh, c.q_true)
+    R_tbl = frames[-1][:3, :3]
+    axis_a, axis_b = (c.O_R_Torg @ frames[i][:3, 2] for i in free)
+    normal = c.O_R_Torg @ R_tbl @ c.Tbl_R_Part @ c.Part_R_sur[:, 2]
+    c_ab, c_mb, c_ua = axis_a @ axis_b, normal @ axis_b, axis_a[2]
+    ab2 = (1 - c_ab**2) * (1 - c_mb**2)
+    return ab2, (c_ab * c_mb - c_ua) ** 2 - ab2, 1 - c_ua**2
+
+
+def check(mod: types.ModuleType) -> dict[str, float]:
+    """Both branches down-hand (numeric DH product); the generating joints among them;
+    flags from axis angles; free-angle kernels through the singularity; ``table_psi``.
+
+    Residuals are max-abs over ``N_SAMPLES`` seeded random cases (rad or unitless).
+    """
+    rng = np.random.default_rng(SEED)
+    cases = [tb._random_case(rng) for _ in range(N_SAMPLES)]
+    consts = [tb.table_constants(c.dh, c.q_fixed) for c in cases]
+    inputs = _case_inputs(cases, consts)
+    res = dict.fromkeys(
+        ("downhand", "R_F_is_Rz_psi", "generating_joints", "ab2", "disc", "axis_a_norm2",
+         "free_qb_matches_branch", "free_qb_residual", "free_qb_singular_downhand", "psi"),
+        0.0,
+    )  # fmt: skip
+    for c, args in zip(cases, inputs, strict=True):
+        qa, qb, psi, abd, ab2, disc, axis = mod.table_downhand(*args)
+        truth = np.array([c.q_true[i] for i, v in enumerate(c.q_fixed) if v is None])
+        dist = []
+        for k in range(2):
+            q = tb.full_joint_vector(c.q_fixed, qa[k], qb[k])
+            R_F = _R_F(c, q)
+            res["downhand"] = max(res["downhand"], float(np.abs(R_F[:, 2] - [0, 0, 1]).max()))
+            res["R_F_is_Rz_psi"] = max(res["R_F_is_Rz_psi"], float(np.abs(R_F - _rz(psi[k])).max()))
+            dist.append(float(np.abs(wrap_angle(np.array([qa[k], qb[k]]) - truth)).max()))
+            # the free-angle kernel at the branch's own q_b reproduces the branch
+            fqa, fpsi, faxis, fres = mod.table_free_qb(*args, qb[k])
+            diff = wrap_angle(np.array([fqa - qa[k], fpsi - psi[k]]))
+            res["free_qb_matches_branch"] = max(
+                res["free_qb_matches_branch"], float(np.abs(diff).max()), abs(faxis - axis[k])
+            )
+        res["generating_joints"] = max(res["generating_joints"], min(dist))
+        ab2_ref, disc_ref, axis_ref = _flags_reference(c)
+        res["ab2"] = max(res["ab2"], abs(ab2 - ab2_ref))
+        res["disc"] = max(res["disc"], abs(disc - disc_ref), abs(abd[0] ** 2 + abd[1] ** 2 - ab2))
+        res["axis_a_norm2"] = max(res["axis_a_norm2"], float(np.abs(axis - axis_ref).max()))
+        # residual of an arbitrary q_b: the normal's and world up's components along axis_a
+        qb_any = rng.uniform(-np.pi, np.pi)
+        *_, fres = mod.table_free_qb(*args, qb_any)
+        free = [i for i, v in enumerate(c.q_fixed) if v is None]
+        q = tb.full_joint_vector(c.q_fixed, 0.0, qb_any)
+        frames = _frames(c.dh, q)
+        axis_a = c.O_R_Torg @ frames[free[0]][:3, 2]
+        normal = c.O_R_Torg @ frames[-1][:3, :3] @ c.Tbl_R_Part @ c.Part_R_sur[:, 2]
+        res["free_qb_residual"] = max(
+            res["free_qb_residual"], abs(fres - (axis_a @ normal - axis_a[2]))
+        )
+        # psi of arbitrary joints
+        qa_any = rng.uniform(-np.pi, np.pi)
+        (p,) = mod.table_psi(*args, qa_any, qb_any)
+        R_F = _R_F(c, tb.full_joint_vector(c.q_fixed, qa_any, qb_any))
+        res["psi"] = max(res["psi"], abs(float(wrap_angle(p - np.arctan2(R_F[1, 0], R_F[0, 0])))))
+        # through the singularity: any kept q_b with qa from table_free_qb is down-hand
+        s = _singular_case(c, rng)
+        s_args = [s.O_R_Torg, *args[1:5], s.Part_R_sur]
+        s_ab2 = mod.table_downhand(*s_args)[4]
+        fqa, fpsi, _faxis, fres = mod.table_free_qb(*s_args, qb_any)
+        R_F = _R_F(s, tb.full_joint_vector(s.q_fixed, fqa, qb_any))
+        res["free_qb_singular_downhand"] = max(
+            res["free_qb_singular_downhand"],
+            float(np.abs(R_F[:, 2] - [0, 0, 1]).max()),
+            float(np.abs(R_F - _rz(fpsi)).max()),
+            abs(float(fres)),
+            float(s_ab2),
+        )
+    return res

@@ -1,0 +1,285 @@
+"""The weld seam at run time: equal arc-length samples, weave and sur frames (Section II).
+
+From a cell's per-cell kernels (:mod:`weldgen.seam_kernels`) this module
+
+1. screens the seam on a uniform grid of ``lam`` and raises a
+   :class:`~weldgen.geometry_errors.GeometryError` naming the ``lam`` where the seam or
+   surface is undefined, the surface gradient vanishes (no normal), the seam leaves the
+   surface (``|surf| / |grad surf| > SURFACE_TOL`` mm) or the seam stops
+   (``|dP/dlam| = 0``);
+2. samples it at equal arc length ``s_i = i * spacing`` (constant weld speed, eq. 54;
+   ``s`` accurate to 1e-9 mm) with ``t = s / speed``;
+3. adds the weave ``x_w = delta_w sin(2 pi s / l_w)`` along ``n_sur`` (eqs. 12-13; ``s``
+   is ``V_p t``), moves the point back onto the surface along ``a_sur`` and takes the
+   sur frame there: ``a`` the outward unit normal at the weaved point, ``o`` the
+   nominal tangent projected on its tangent plane, ``n = o x a``.
+
+Frames and units: everything is in the part frame ``Part``, mm and rad; the sur frame
+is ``Part_R_sur = [n_sur o_sur a_sur]`` (columns; docs/conventions.md).  No SymPy here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .cell import Cell
+from .geometry_errors import (
+    GeometryError,
+    SeamOffSurfaceError,
+    SeamStopsError,
+    SurfaceGradientError,
+)
+from .kernels import KernelLibrary
+from .seam_sampling import SeamSpeedError, arc_length, project_along_normal
+
+__all__ = [
+    "GRADIENT_RTOL",
+    "SCREEN_POINTS",
+    "STOP_RTOL",
+    "SURFACE_TOL",
+    "SeamSamples",
+    "check_seam_frames",
+    "sample_seam",
+    "weave_offset",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Largest accepted distance of the seam from the surface, ``|surf| / |grad surf|``, mm.
+SURFACE_TOL: Final = 1e-6
+#: The seam stops where ``|dP/dlam| <= STOP_RTOL * max |dP/dlam|``.
+STOP_RTOL: Final = 1e-6
+#: The surface has no normal where ``|grad surf| <= GRADIENT_RTOL * max |grad surf|``.
+GRADIENT_RTOL: Final = 1e-9
+#: Points of the uniform ``lam`` grid the seam is screened on before sampling.
+SCREEN_POINTS: Final = 4097
+_PROJECTION_TOL: Final = 1e-10  # mm, weave points back onto the surface
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class SeamSamples:
+    """The sampled seam, part frame (arrays read-only; N samples).
+
+    Attributes
+    ----------
+    lam : (N,)
+        Seam parameter of each sample.
+    s : (N,)
+        Arc length along the nominal seam, mm: ``i * spacing``.
+    t : (N,)
+        Time, s: ``s / speed``.
+    length : float
+        Total length of the nominal seam, mm (the last ``< spacing`` is not sampled).
+    nominal_point : (N, 3)
+        Point of the seam (eq. 6), mm.
+    weave : (N,)
+        Sideways weave offset ``x_w`` (eq. 12), mm; 0 without weave.
+    point : (N, 3)
+        Weld point with the weave, on the surface, mm.
+    R_part_sur : (N, 3, 3)
+        ``Part_R_sur = [n_sur o_sur a_sur]`` at ``point`` (columns; orthonormal, det +1).
+    """
+
+    lam: FloatArray
+    s: FloatArray
+    t: FloatArray
+    length: float
+    nominal_point: FloatArray
+    weave: FloatArray
+    point: FloatArray
+    R_part_sur: FloatArray
+
+    @property
+    def normal(self) -> FloatArray:
+        """Outward unit surface normal ``a_sur`` at ``point``, (N, 3)."""
+        return self.R_part_sur[..., 2]
+
+
+def _first(mask: NDArray[np.bool_], lam: FloatArray) -> float:
+    return float(lam[np.flatnonzero(mask)[0]])
+
+
+def _worst_of_first_run(mask: NDArray[np.bool_], value: FloatArray) -> int:
+    """Index of the smallest ``value`` in the first run of consecutive ``mask`` entries."""
+    idx = np.flatnonzero(mask)
+    run = idx[: np.argmax(np.diff(np.append(idx, idx[-1] + 2)) > 1) + 1]
+    return int(run[np.argmin(value[run])])
+
+
+def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
+    """Raise if the ``seam_frame`` outputs at ``lam`` show a faulty seam or surface.
+
+    Parameters
+    ----------
+    lam : (M,)
+        Seam parameters.
+    frame
+        The outputs of the ``seam_frame`` kernel at ``lam``:
+        ``(cyl, P, R_sur, speed, surf, grad_norm2, tangent_norm2)``.
+
+    Raises
+    ------
+    GeometryError
+        A value is not finite (e.g. the seam crosses the axis ``r = 0``).
+    SurfaceGradientError
+        ``|grad surf|`` vanishes: the surface has no normal there.
+    SeamOffSurfaceError
+        ``max |surf| / |grad surf| > SURFACE_TOL``: names the worst ``lam`` and distance.
+    SeamStopsError
+        ``|dP/dlam|`` vanishes.
+    """
+    cyl, P, R, speed, surf, grad2, tan2 = frame
+    finite = np.isfinite(surf) & np.isfinite(grad2) & np.isfinite(tan2) & np.isfinite(speed)
+    finite &= np.isfinite(cyl).all(-1) & np.isfinite(P).all(-1)
+    if not finite.all():
+        where = _first(~finite, lam)
+        raise GeometryError(
+            f"[seam]: the seam or the surface is not defined at lam = {where:.9g} (a value "
+            "is not finite: a division by zero, a square root or log of a negative number, "
+            "or the seam on the axis r = 0)"
+        )
+    grad = np.sqrt(grad2)
+    bad_grad = grad <= GRADIENT_RTOL * (grad.max() if grad.size else 0.0)
+    if bad_grad.any():
+        where = float(lam[_worst_of_first_run(bad_grad, grad)])
+        raise SurfaceGradientError(
+            f"[part] surface: the gradient of surf vanishes on the seam at lam = {where:.9g} "
+            "(no surface normal there); write the surface so that grad surf != 0 on it, "
+            "e.g. r - 100 rather than (r - 100)**2",
+            lam=where,
+        )
+    dist = np.abs(surf) / grad
+    k = int(np.argmax(dist))
+    if dist[k] > SURFACE_TOL:
+        raise SeamOffSurfaceError(
+            f"[seam]: the seam leaves the [part] surface: at lam = {lam[k]:.9g} it is "
+            f"{dist[k]:.3g} mm from the surface (surf = {surf[k]:.3g}); at most "
+            f"{SURFACE_TOL:g} mm is allowed",
+            lam=float(lam[k]),
+            distance=float(dist[k]),
+        )
+    ds = np.sqrt(tan2)
+    stops = ds <= STOP_RTOL * ds.max()
+    if stops.any():
+        k = _worst_of_first_run(stops, ds)
+        where = float(lam[k])
+        raise SeamStopsError(
+            f"[seam]: the seam stops at lam = {where:.9g} (|dP/dlam| = {ds[k]:.3g} mm "
+            "per unit lam): its tangent and the weld speed are undefined there",
+            lam=where,
+        )
+    if not (np.isfinite(R).all() and np.isfinite(speed).all()):
+        where = _first(~np.isfinite(R).all(axis=(-1, -2)), lam)
+        raise GeometryError(f"[seam]: the sur frame is not defined at lam = {where:.9g}")
+
+
+def weave_offset(s: FloatArray, amplitude: float, wavelength: float) -> FloatArray:
+    """Weave ``x_w = delta_w sin(2 pi s / l_w)`` (eq. 12 with ``V_p t = s``), mm.
+
+    Parameters
+    ----------
+    s : (N,)
+        Arc length, mm.
+    amplitude, wavelength
+        ``delta_w`` and ``l_w``, mm.
+    """
+    return amplitude * np.sin(2.0 * np.pi * np.asarray(s, dtype=float) / wavelength)
+
+
+def _unit(v: FloatArray) -> FloatArray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _weave(
+    lib: KernelLibrary, lam: FloatArray, alpha: FloatArray, P: FloatArray, R: FloatArray,
+    x_w: FloatArray,
+) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+    """Weave points (eq. 13) moved onto the surface along ``a_sur``, and their sur frames."""
+
+    def F(q: FloatArray) -> FloatArray:
+        return lib.surface_F(q, alpha)[0]
+
+    def gradF(q: FloatArray) -> FloatArray:
+        return lib.surface_F(q, alpha)[1]
+
+    try:
+        point, _ = project_along_normal(
+            F, gradF, P + x_w[:, None] * R[..., 0], R[..., 2], tol=_PROJECTION_TOL
+        )
+    except ValueError as exc:
+        raise GeometryError(
+            f"[process] weave: a weave point cannot be put back onto the surface ({exc}); "
+            "reduce weave.amplitude"
+        ) from None
+    g = gradF(point)
+    g_norm = np.linalg.norm(g, axis=-1)
+    if not (np.isfinite(g).all() and (g_norm > 0).all()):
+        bad = ~(np.isfinite(g).all(-1) & (g_norm > 0))
+        raise SurfaceGradientError(
+            f"[process] weave: the surface has no normal at the weave point of lam = "
+            f"{_first(bad, lam):.9g}",
+            lam=_first(bad, lam),
+        )
+    a = g / g_norm[:, None]
+    o = R[..., 1]
+    o = _unit(o - np.einsum("ij,ij->i", o, a)[:, None] * a)
+    return point, np.stack([np.cross(o, a), o, a], axis=-1)
+
+
+def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
+    """Sample the seam of ``cell`` at constant weld speed, with weave and sur frames.
+
+    Parameters
+    ----------
+    cell
+        The cell: ``seam.lam``, ``process.speed``, ``process.spacing``,
+        ``process.weave``.
+    lib
+        Its seam kernels (:func:`weldgen.seam_kernels.seam_library`).
+
+    Returns
+    -------
+    SeamSamples
+
+    Raises
+    ------
+    GeometryError
+        See :func:`check_seam_frames`; also a weave point that cannot be projected.
+    """
+    lam0, lam1 = (float(v) for v in cell.seam.lam)
+    grid = np.linspace(lam0, lam1, SCREEN_POINTS)
+    check_seam_frames(grid, lib.seam_frame(grid))
+    try:
+        arc = arc_length(lambda x: lib.seam_speed(x)[0], lam0, lam1, tol=1e-9)
+        lam, s = arc.sample(cell.process.spacing)
+    except SeamSpeedError as exc:
+        raise SeamStopsError(f"[seam]: {exc}", lam=exc.lam) from None
+    frame = lib.seam_frame(lam)
+    check_seam_frames(lam, frame)
+    cyl, P, R = frame[0], frame[1], frame[2]
+    weave = cell.process.weave
+    if weave.amplitude > 0:
+        x_w = weave_offset(s, weave.amplitude, weave.wavelength)
+        point, R = _weave(lib, lam, cyl[:, 1], P, R, x_w)
+    else:
+        x_w, point = np.zeros_like(s), P
+    return SeamSamples(
+        lam=_frozen(lam),
+        s=_frozen(s),
+        t=_frozen(s / cell.process.speed),
+        length=arc.total,
+        nominal_point=_frozen(P),
+        weave=_frozen(x_w),
+        point=_frozen(point),
+        R_part_sur=_frozen(R),
+    )

@@ -1,0 +1,237 @@
+"""Per-cell seam kernels: the user's seam and surface, derived once and cached on disk.
+
+The surface ``surf(r, alpha, z)`` and the seam ``r(lam), alpha(lam), z(lam)`` of a
+cell are derived by SymPy (``weldgen_derive.cell_kernels``, from ``derive/seam.py``:
+weld point eq. 6, sur frame eqs. 8-11, ``ds/dlam`` eq. 54, the on-surface residual,
+``F`` and ``grad F`` for the weave projection), emitted as C and NumPy kernels by
+``weldgen_derive.codegen`` and loaded as a :class:`~weldgen.kernels.KernelLibrary` with
+the kernels ``seam_speed``, ``seam_frame`` and ``surface_F``, on the same backend as
+the built-in kernels (C where a compiler exists).  Deriving takes a few seconds, so a
+message is printed on stderr when it happens; loading a cached entry takes
+milliseconds.
+
+The cache
+---------
+Location: ``<cache>/cells/<key>/``, where ``<cache>`` is
+:func:`weldgen.kernels.cache_dir` (``$WELDGEN_CACHE_DIR``, else
+``$XDG_CACHE_HOME/weldgen``, else ``~/.cache/weldgen``) and ``<key>`` is the SHA-256
+of :data:`FORMAT_VERSION`, the SymPy version, the ``srepr`` of the four parsed
+expressions and the text of the derivation sources (``derive/seam.py``,
+``derive/cell_kernels.py``, ``derive/codegen/*.py``, ``derive/templates/*.j2``).  A
+second run with the same expressions therefore does not re-derive, and a changed
+derivation never loads a stale entry.
+
+An entry holds ``kernels.json`` (the manifest), ``wg_seam.{c,h,py}``,
+``weldgen_kernels.h``, ``source.json`` (the expressions, for people) and
+``checksums.json`` (SHA-256 of every other file), plus the compiled C extension once
+built.  It is written into a temporary sibling folder and moved into place with
+:func:`os.replace` (atomic: concurrent runs never see half an entry).  An entry whose
+checksums do not match (truncated, edited, partly deleted) is deleted and rebuilt;
+a corrupted C extension is rebuilt by :func:`weldgen.kernels._cbuild.build_c_module`.
+The cache is safe to delete at any time, whole or entry by entry.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Final
+
+import sympy as sp
+
+from .cell import Cell
+from .kernels import KernelLibrary, cache_dir, library, load_library
+
+__all__ = [
+    "CELLS_SUBDIR",
+    "FORMAT_VERSION",
+    "cell_key",
+    "cells_dir",
+    "clear_loaded",
+    "entry_dir",
+    "seam_library",
+    "seam_library_for",
+]
+
+#: Bump when the layout or meaning of a cache entry changes.
+FORMAT_VERSION: Final = 1
+#: Sub-folder of :func:`weldgen.kernels.cache_dir` holding the per-cell entries.
+CELLS_SUBDIR: Final = "cells"
+
+_CHECKSUMS: Final = "checksums.json"
+_REQUIRED: Final = ("kernels.json", "weldgen_kernels.h", "wg_seam.c", "wg_seam.h", "wg_seam.py")
+_NOTE: Final = "Per-cell kernels derived at run time by weldgen.seam_kernels. Do not edit."
+_loaded: dict[tuple[str, str | None], KernelLibrary] = {}
+
+
+def _derive_root() -> Path:
+    import weldgen_derive
+
+    return Path(weldgen_derive.__file__).resolve().parent
+
+
+def _derivation_sources() -> list[Path]:
+    root = _derive_root()
+    files = [root / "seam.py", root / "cell_kernels.py"]
+    files += sorted((root / "codegen").glob("*.py")) + sorted((root / "templates").glob("*.j2"))
+    return files
+
+
+def cell_key(surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr) -> str:
+    """The cache key of a seam: hex SHA-256 (see the module docstring for its inputs).
+
+    ``srepr`` is SymPy's canonical form of an expression, independent of
+    ``PYTHONHASHSEED`` and of spacing in the cell file.
+    """
+    h = hashlib.sha256()
+    h.update(f"weldgen-seam-kernels/{FORMAT_VERSION}/sympy-{sp.__version__}\n".encode())
+    for expr in (surface, r, alpha, z):
+        h.update(sp.srepr(sp.sympify(expr)).encode() + b"\n")
+    root = _derive_root()
+    for path in _derivation_sources():
+        h.update(path.relative_to(root).as_posix().encode() + b"\n")
+        h.update(hashlib.sha256(path.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def cells_dir() -> Path:
+    """Folder of all per-cell entries: ``cache_dir() / "cells"``."""
+    return cache_dir() / CELLS_SUBDIR
+
+
+def entry_dir(key: str) -> Path:
+    """Folder of the entry with ``key``."""
+    return cells_dir() / key
+
+
+def _digest(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _entry_ok(folder: Path) -> bool:
+    """True if ``folder`` holds a complete entry whose files match their checksums."""
+    try:
+        sums = json.loads((folder / _CHECKSUMS).read_text())
+        if not isinstance(sums, dict) or not set(_REQUIRED) <= set(sums):
+            return False
+        return all(_digest((folder / name).read_bytes()) == d for name, d in sums.items())
+    except (OSError, ValueError):
+        return False
+
+
+def _derive_files(surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr) -> dict[str, str]:
+    """Derive and emit the seam kernel group: file name -> text."""
+    from weldgen_derive.cell_kernels import GROUP, seam_group
+    from weldgen_derive.codegen import emit_group
+
+    emitted = emit_group(seam_group(surface, r, alpha, z))
+    files = dict(emitted.files)
+    manifest = {"format": 1, "note": _NOTE, "groups": [emitted.manifest]}
+    files["kernels.json"] = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
+    files["weldgen_kernels.h"] = (
+        f"/* weldgen_kernels.h: the per-cell kernel group. {_NOTE} */\n"
+        f'#ifndef WELDGEN_KERNELS_H\n#define WELDGEN_KERNELS_H\n#include "wg_{GROUP}.h"\n#endif\n'
+    )
+    files["source.json"] = (
+        json.dumps(
+            {
+                "format_version": FORMAT_VERSION,
+                "sympy": sp.__version__,
+                "surface": str(surface),
+                "seam": {"r": str(r), "alpha": str(alpha), "z": str(z)},
+            },
+            indent=1,
+        )
+        + "\n"
+    )
+    return files
+
+
+def _write_entry(folder: Path, files: dict[str, str]) -> None:
+    """Write ``files`` and their checksums into ``folder`` atomically (temp + os.replace)."""
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".tmp-{folder.name[:12]}-"))
+    try:
+        sums = {}
+        for name, text in sorted(files.items()):
+            data = text.encode()
+            (tmp / name).write_bytes(data)
+            sums[name] = _digest(data)
+        (tmp / _CHECKSUMS).write_text(json.dumps(sums, indent=1, sort_keys=True) + "\n")
+        if folder.exists() and not _entry_ok(folder):
+            shutil.rmtree(folder, ignore_errors=True)  # corrupted: replace it
+        try:
+            os.replace(tmp, folder)
+        except OSError:
+            if not _entry_ok(folder):  # not a concurrent writer's complete entry
+                raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _progress(message: str) -> None:
+    print(f"weldgen: {message}", file=sys.stderr, flush=True)
+
+
+def _ensure_entry(surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr) -> Path:
+    folder = entry_dir(cell_key(surface, r, alpha, z))
+    if _entry_ok(folder):
+        return folder
+    if folder.exists():
+        _progress(f"cache entry {folder} is incomplete or corrupted; rebuilding it")
+        shutil.rmtree(folder, ignore_errors=True)
+    _progress(f"deriving the seam kernels of a new seam (cached in {folder}) ...")
+    t0 = time.perf_counter()
+    _write_entry(folder, _derive_files(surface, r, alpha, z))
+    _progress(f"seam kernels derived in {time.perf_counter() - t0:.1f} s")
+    return folder
+
+
+def seam_library_for(
+    surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr, *, backend: str | None = None
+) -> KernelLibrary:
+    """The seam kernels of one surface and seam, from the cache or freshly derived.
+
+    Parameters
+    ----------
+    surface
+        ``surf(r, alpha, z)`` (real symbols ``r, alpha, z``).
+    r, alpha, z
+        The seam in the real symbol ``lam``.
+    backend
+        ``"c"``, ``"numpy"`` or None: the backend of :func:`weldgen.kernels.library`
+        (C where possible, ``WELDGEN_BACKEND`` honoured; a failed C build of the seam
+        kernels then falls back to NumPy with a warning).
+
+    Returns
+    -------
+    KernelLibrary
+        Kernels ``seam_speed(lam)``, ``seam_frame(lam)``, ``surface_F(p, alpha_ref)``
+        (see ``derive/cell_kernels.py``).  Loaded libraries are memoised per entry
+        folder and backend for the life of the process (:func:`clear_loaded`).
+    """
+    folder = _ensure_entry(surface, r, alpha, z)
+    builtin = library(backend)
+    mode = backend if backend is not None else ("numpy" if builtin.backend == "numpy" else None)
+    memo = (str(folder), mode)
+    if memo not in _loaded:
+        _loaded[memo] = load_library(folder, mode, build_dir=folder)
+    return _loaded[memo]
+
+
+def seam_library(cell: Cell, *, backend: str | None = None) -> KernelLibrary:
+    """:func:`seam_library_for` the surface and seam of ``cell``."""
+    return seam_library_for(
+        cell.part.surface, cell.seam.r, cell.seam.alpha, cell.seam.z, backend=backend
+    )
+
+
+def clear_loaded() -> None:
+    """Forget the libraries loaded in this process (the disk cache is untouched)."""
+    _loaded.clear()
