@@ -1,5 +1,8 @@
 """The ``weldgen`` command line.
 
+``weldgen plan [CELL.toml] -o DIR`` plans every axis's motion for a cell (the
+built-in skewed-pipe example of Section V when no cell is given) and writes
+``trajectory.csv``, ``cell.json``, ``report.json`` and the figures;
 ``weldgen kernels`` lists the generated kernels, their backend and op counts;
 ``weldgen demo`` runs the arm pipeline end to end (FK -> all-branch IK -> FK) on
 seeded random poses and prints the closure errors. Errors a user can cause exit
@@ -12,6 +15,7 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -53,10 +57,72 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _builtin_example() -> Path:
+    from importlib import resources
+
+    return Path(str(resources.files("weldgen.examples") / "skewed_pipe.toml"))
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from . import kernels
+    from .cell import load_cell
+    from .coordinator import plan
+    from .figures import write_figures
+    from .plan_files import report, trajectory_columns
+    from .plan_output import csv_text, write_plan_dir
+
+    def say(msg: str) -> None:
+        if not args.quiet:
+            print(f"weldgen: {msg}", file=sys.stderr, flush=True)
+
+    cell_path = Path(args.cell) if args.cell else _builtin_example()
+    if not args.cell:
+        say(f"no cell given: planning the built-in example {cell_path.name}")
+    t0 = time.perf_counter()
+    cell = load_cell(cell_path)
+    timings = {"load_cell": time.perf_counter() - t0}
+    result = plan(cell, allow_unreachable=args.allow_unreachable, progress=say)
+    timings.update(result.timings)
+    other = None
+    if not args.no_figures and cell.constraints.theta5:
+        say("wrist constraint off, for the comparison figure")
+        free = dataclasses.replace(
+            cell, constraints=dataclasses.replace(cell.constraints, theta5=False)
+        )
+        other = plan(free, allow_unreachable=True, weld=result.weld)
+    t = time.perf_counter()
+    files = {
+        "trajectory.csv": csv_text(trajectory_columns(result)),
+        "cell.json": cell.to_json_dict(version=__version__, backend=kernels.backend),
+    }
+    timings["write_trajectory"] = time.perf_counter() - t
+    files["report.json"] = report(cell, result, timings)
+    extra = None if args.no_figures else (lambda d: write_figures(result, d, unconstrained=other))
+    say(f"writing {args.output}")
+    write_plan_dir(Path(args.output), files, force=args.force, extra=extra)
+    counts = files["report.json"]["cases"]
+    summary = ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+    print(f"{result.weld.n_samples} samples ({summary}) -> {args.output}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="weldgen", description=__doc__.split("\n\n")[0])
     ap.add_argument("--version", action="version", version=f"weldgen {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("plan", help="plan every axis's motion for a cell")
+    p.add_argument("cell", nargs="?", help="cell file (TOML); default: the skewed-pipe example")
+    p.add_argument("-o", "--output", required=True, help="output folder")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output folder")
+    p.add_argument(
+        "--allow-unreachable", action="store_true",
+        help="plan even where weld points are out of reach (counted in report.json)",
+    )  # fmt: skip
+    p.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    p.set_defaults(func=_cmd_plan)
     k = sub.add_parser("kernels", help="list the generated kernels and their op counts")
     k.set_defaults(func=_cmd_kernels)
     d = sub.add_parser("demo", help="IK round trip of the arm kernels on random poses")

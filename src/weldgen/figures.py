@@ -1,0 +1,96 @@
+"""Plots of a plan, after the paper's Figures 7-11 (matplotlib, no display needed).
+
+* ``fig07_trajectory.png``: the weld trajectory in world XY and YZ (Fig. 7);
+* ``fig08_table.png``: ``psi`` and the table joints against ``s`` (Fig. 8);
+* ``fig09_track.png``: the track and joint 1 against ``s``, case stretches shaded (Fig. 9);
+* ``fig10_11_wrist.png``: joints 4-6 against ``s`` with and without the wrist
+  constraint (Figs. 10-11).
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+from .coordinator import Plan
+from .track import CASES
+
+__all__ = ["write_figures"]
+
+_COLOURS = {"ta": "#d8ecd8", "tb": "#f6e3c6", "t1": "#d9e2f3", "q5": "#f3d9e9", "limit": "#e6e6e6"}
+
+
+def _shade_cases(ax, p: Plan) -> None:
+    s = p.weld.s
+    case = np.asarray(p.track.case)
+    idx = np.flatnonzero(np.diff(case)) + 1
+    bounds = np.concatenate([[0], idx, [len(case)]])
+    seen = set()
+    for a, b in itertools.pairwise(bounds):
+        name = CASES[case[a]]
+        ax.axvspan(s[a] / 1000, s[b - 1] / 1000, color=_COLOURS[name], lw=0,
+                   label=None if name in seen else f"case {name}")  # fmt: skip
+        seen.add(name)
+
+
+def write_figures(p: Plan, out: Path, *, unconstrained: Plan | None = None) -> list[str]:
+    """Write the figures into ``out``; returns the file names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s = p.weld.s / 1000  # m, as the paper's axes
+    w = p.weld.world_point
+    names = []
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
+    a.plot(w[:, 0], w[:, 1])
+    a.plot(w[0, 0], w[0, 1], "go", label="start")
+    a.plot(w[-1, 0], w[-1, 1], "rs", label="end")
+    a.set(xlabel="world x (mm)", ylabel="world y (mm)", title="weld trajectory, XY", aspect="equal")
+    a.legend()
+    b.plot(w[:, 1], w[:, 2])
+    b.set(xlabel="world y (mm)", ylabel="world z (mm)", title="weld trajectory, YZ")
+    names.append(_save(fig, out, "fig07_trajectory.png"))
+
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    ax.plot(s, np.degrees(np.unwrap(p.weld.psi)), label="psi")
+    for k in range(p.weld.table_q.shape[1]):
+        ax.plot(s, np.degrees(p.weld.table_q[:, k]), label=f"table q{k + 1} (wrapped)")
+    ax.set(xlabel="s (m)", ylabel="deg", title="torch direction psi and table joints")
+    ax.legend()
+    names.append(_save(fig, out, "fig08_table.png"))
+
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    _shade_cases(a, p)
+    a.plot(s, p.track_d, "k")
+    a.set(ylabel="track d (mm)", title="track and joint 1")
+    a.legend(loc="best", fontsize=8)
+    _shade_cases(b, p)
+    b.plot(s, np.degrees(p.q[:, 0]), "k")
+    b.set(xlabel="s (m)", ylabel="q1 (deg)")
+    names.append(_save(fig, out, "fig09_track.png"))
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for k, ax in zip((3, 4, 5), axes, strict=True):
+        if unconstrained is not None:
+            ax.plot(s, np.degrees(unconstrained.q[:, k]), "r--", label="without wrist constraint")
+        ax.plot(s, np.degrees(p.q[:, k]), "k", label="as planned")
+        ax.set(ylabel=f"q{k + 1} (deg)")
+    axes[0].legend(fontsize=8)
+    axes[0].set_title("wrist joints")
+    axes[-1].set(xlabel="s (m)")
+    names.append(_save(fig, out, "fig10_11_wrist.png"))
+    return names
+
+
+def _save(fig, out: Path, name: str) -> str:
+    fig.tight_layout()
+    fig.savefig(out / name, dpi=110, metadata={"Software": None})
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return name

@@ -1,0 +1,123 @@
+"""The content of a plan's files: trajectory columns and report (CONTRACT.md).
+
+``trajectory.csv`` columns, in order: ``i, t, s, lam, tbl_q1..tbl_qK, psi,
+track_d, q1..q6, H, cos_q5, rho, case, branch, part_x, part_y, part_z,
+part_nx, part_ny, part_nz, world_x, world_y, world_z``, then the extension
+``reachable`` (1/0). Angles are continuous
+along the seam (unwrapped), starting in ``(-pi, pi]``; lengths in mm.
+``report.json`` gathers the case counts, the worst margins, the closure errors
+found by re-running forward kinematics, and the time per stage.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .cell import Cell
+from .coordinator import Plan
+from .kernels import library
+from .track import CASES
+
+__all__ = ["closure_errors", "report", "trajectory_columns"]
+
+
+def trajectory_columns(p: Plan) -> dict[str, Any]:
+    """The trajectory.csv columns of a plan, in CONTRACT order."""
+    w = p.weld
+    n = w.n_samples
+    cols: dict[str, Any] = {"i": np.arange(n), "t": w.t, "s": w.s, "lam": w.lam}
+    for k in range(w.table_q_unwrapped.shape[1]):
+        cols[f"tbl_q{k + 1}"] = w.table_q_unwrapped[:, k]
+    cols["psi"] = np.unwrap(w.psi)
+    cols["track_d"] = p.track_d
+    for k in range(6):
+        cols[f"q{k + 1}"] = p.q[:, k]
+    cols["H"], cols["cos_q5"], cols["rho"] = p.H, p.cos_q5, p.rho
+    cols["case"] = p.case
+    cols["branch"] = p.branch
+    for k, axis in enumerate("xyz"):
+        cols[f"part_{axis}"] = w.part_point[:, k]
+    for k, axis in enumerate("xyz"):
+        cols[f"part_n{axis}"] = w.part_normal[:, k]
+    for k, axis in enumerate("xyz"):
+        cols[f"world_{axis}"] = w.world_point[:, k]
+    # Extension (after the CONTRACT columns): 0 where the arm cannot reach the
+    # weld point (only with --allow-unreachable; such rows hold the stretched arm).
+    cols["reachable"] = p.reachable.astype(np.int64)
+    return cols
+
+
+def closure_errors(cell: Cell, p: Plan) -> dict[str, float]:
+    """Re-run forward kinematics from the joint values and compare with the targets.
+
+    The torch tip from ``O_T_B(d) B_T_6(q) tool`` against Step 1's torch pose
+    (mm and rad), the weld point on the torch axis at ``stickout`` (mm), and the
+    world normal against +z (rad).
+    """
+    (B_T_6,) = library(p.backend).arm_fk(p.q)
+    tip = p.O_T_B @ B_T_6 @ np.asarray(cell.robot.tool, dtype=float)
+    target = p.weld.O_T_tool
+    pos = np.linalg.norm(tip[:, :3, 3] - target[:, :3, 3], axis=-1)
+    R = np.einsum("nji,njk->nik", tip[:, :3, :3], target[:, :3, :3])
+    # Rotation angle of R, accurate near zero: atan2(|axis sin|, cos).
+    vee = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], -1)
+    ang = np.arctan2(np.linalg.norm(vee, axis=-1) / 2, (np.trace(R, axis1=1, axis2=2) - 1) / 2)
+    weld = tip[:, :3, 3] + cell.torch.stickout * tip[:, :3, 2]
+    return {
+        "torch_tip_mm": float(pos.max(initial=0)),
+        "torch_rotation_rad": float(ang.max(initial=0)),
+        "weld_point_mm": float(np.linalg.norm(weld - p.weld.world_point, axis=-1).max(initial=0)),
+        "downhand_rad": float(np.max(p.weld.downhand_error, initial=0)),
+    }
+
+
+def _ranges(mask: np.ndarray, s: np.ndarray) -> list[list[float]]:
+    idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
+    return [[float(s[a]), float(s[b - 1])] for a, b in zip(idx[::2], idx[1::2], strict=True)]
+
+
+def report(cell: Cell, p: Plan, timings: dict[str, float]) -> dict[str, Any]:
+    """report.json: what set the track, how close each constraint came, closure, time."""
+    counts = Counter(p.case)
+    case_arr = np.asarray(p.track.case)
+    steps = np.abs(np.diff(p.track_d)) if len(p.track_d) > 1 else np.zeros(1)
+    k = int(np.argmax(steps))
+    dq = np.abs(np.diff(p.q, axis=0)) if len(p.q) > 1 else np.zeros((1, 6))
+    return {
+        "weldgen": {"version": __version__, "backend": p.backend},
+        "samples": p.weld.n_samples,
+        "seam_length_mm": p.weld.length,
+        "cases": {c: int(counts.get(c, 0)) for c in CASES},
+        "case_stretches_s_mm": {
+            c: _ranges(case_arr == i, p.weld.s) for i, c in enumerate(CASES) if counts.get(c)
+        },
+        "margins": {
+            "min_rho_mm": float(p.rho.min()),
+            "delta1_mm": cell.constraints.delta1,
+            "max_abs_cos_q5": float(np.abs(p.cos_q5).max()),
+            "delta5": cell.constraints.delta5,
+            "max_H_mm": float(p.H.max()),
+            "reach_mm": float(cell.robot.dh[1, 1] + cell.robot.dh[3, 2]),
+            "track_range_used_mm": [float(p.track_d.min()), float(p.track_d.max())],
+            "track_limits_mm": [float(v) for v in cell.track.limits],
+        },
+        "constraints": {
+            "wrist_infeasible_samples": int(p.track.wrist_infeasible.sum()),
+            "shoulder_infeasible_samples": int(p.track.shoulder_infeasible.sum()),
+            "wrist_side_kept_for_continuity_samples": int(p.track.wrist_continuity.sum()),
+        },
+        "motion": {
+            "max_track_step_mm": float(steps[k]),
+            "max_track_step_at_s_mm": float(p.weld.s[k]) if len(p.weld.s) else 0.0,
+            "max_joint_step_rad": [float(v) for v in dq.max(axis=0)],
+            "joint_range_rad": [float(v) for v in np.ptp(p.q, axis=0)],
+            "table_range_rad": [float(v) for v in np.ptp(p.weld.table_q_unwrapped, axis=0)],
+        },
+        "unreachable_samples": int((~p.reachable).sum()),
+        "closure": closure_errors(cell, p),
+        "time_s": {k: round(v, 6) for k, v in timings.items()},
+    }

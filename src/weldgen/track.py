@@ -1,0 +1,303 @@
+"""Redundancy resolution by the track: Steps 2-6 of the paper, over a whole seam.
+
+For each sample the world wrist centre ``P_w`` and approach ``a_w`` are fixed by
+the torch pose; the track position ``d`` moves the arm base ``B`` along
+``o + u d`` (CONTRACT [track]) and so the wrist centre in B along the line
+``p(d) = alpha + beta d`` (eq. 44). The track is chosen as the paper prescribes:
+
+1. Stage 1 (eqs. 38-40): ``d_ta`` (``H = C``) where ``Delta >= 0``, else ``d_tb``
+   (``H`` minimal). Of the two ``d_ta`` roots the one continuing the previous
+   sample is kept: on a stretch where ``Delta >= 0`` the roots never cross, so
+   one choice per stretch suffices; it is the root nearest the previous sample's
+   track position (the first stretch: nearest the centre of the track range).
+2. Stage 2: clamp to the track limits (case ``limit``).
+3. Shoulder (eqs. 23, 43-47): where ``rho < delta1``, the root of
+   ``rho(d) = delta1`` (within the limits) with the smaller ``f = phi^2 / 2``
+   (case ``t1``).
+4. Wrist (eq. 49, with ``constraints.theta5``): where ``|cos q5| > delta5``, the
+   roots of ``|cos q5(d)| = delta5`` are bracketed on a grid over the track and
+   refined by Brent's method (``scipy.optimize.brentq``). The two roots bounding
+   the violating interval that contains the Stage 1-3 position are the candidates
+   (the constrained optimum lies on that boundary); of those that are admissible
+   (shoulder kept, arm in reach) are the candidates (case ``q5``). Per stretch of
+   active constraint one side is followed: the side nearer the unconstrained
+   position where the stretch begins; if the side nearer it where the stretch ends
+   is the other one, the switch is made once, where the two roots are closest, so
+   the unavoidable track excursion is the smallest. (Choosing the root of smaller
+   ``f`` per sample instead makes the track jump back and forth across wide
+   violating intervals; the report counts the samples where the two rules differ.)
+   Where no track position achieves the bound, the position with the best
+   achievable margin is used and the sample is reported.
+
+Lengths in mm. Cases are the strings of trajectory.csv's ``case`` column.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import brentq
+
+from .cell import Cell
+from .kernels import KernelLibrary
+
+__all__ = ["CASES", "TrackResolution", "resolve_track"]
+
+CASES = ("ta", "tb", "t1", "q5", "limit")
+TA, TB, T1, Q5, LIMIT = range(5)
+_GRID = 257
+_EPS_LEN = 1e-9
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TrackResolution:
+    """The track position per sample and why it was chosen.
+
+    Attributes
+    ----------
+    d : (N,) track position, mm.
+    case : (N,) int8 index into :data:`CASES`.
+    d_stage1 : (N,) the Stage 1 choice (``d_ta`` or ``d_tb``) before clamping, mm.
+    d_tb, H_min, Delta : (N,) eq. 39-40 quantities (mm, mm, mm^2).
+    wrist_infeasible : (N,) bool: ``|cos q5| <= delta5`` cannot be achieved on the track.
+    shoulder_infeasible : (N,) bool: ``rho >= delta1`` cannot be achieved on the track.
+    wrist_continuity : (N,) bool: the side followed for continuity is not the
+        bounding root of smaller ``f``.
+    """
+
+    d: FloatArray
+    case: NDArray[np.int8]
+    d_stage1: FloatArray
+    d_tb: FloatArray
+    H_min: FloatArray
+    Delta: FloatArray
+    wrist_infeasible: NDArray[np.bool_]
+    shoulder_infeasible: NDArray[np.bool_]
+    wrist_continuity: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class _Params:
+    R_o: FloatArray
+    o: FloatArray
+    u: FloatArray
+    lo: float
+    hi: float
+    C: float
+    reach: float
+    delta1: float
+    delta5: float
+    pair: int  # (shoulder, elbow) branch pair index into cos_q5: 0 = ++
+
+
+def _params(cell: Cell, pair: int) -> _Params:
+    dh = np.asarray(cell.robot.dh, dtype=float)
+    a2, d4 = float(dh[1, 1]), float(dh[3, 2])
+    origin = np.asarray(cell.track.origin, dtype=float)
+    lo, hi = (float(v) for v in cell.track.limits)
+    return _Params(
+        R_o=origin[:3, :3].copy(),
+        o=origin[:3, 3].copy(),
+        u=np.asarray(cell.track.axis, dtype=float),
+        lo=lo,
+        hi=hi,
+        C=(a2 + d4) / 2,
+        reach=a2 + d4,
+        delta1=float(cell.constraints.delta1),
+        delta5=float(cell.constraints.delta5),
+        pair=pair,
+    )
+
+
+def _evaluate(lib: KernelLibrary, P_w, a_w, d, prm: _Params):
+    _p, H, rho, cos5 = lib.track_eval(P_w, a_w, d, prm.R_o, prm.o, prm.u, _EPS_LEN)
+    return H, rho, cos5[..., prm.pair]
+
+
+def _f(H: FloatArray, C: float) -> FloatArray:
+    """Objective ``f = phi^2 / 2`` with ``phi = H^2 - C^2`` (eqs. 31-32)."""
+    return 0.5 * (H * H - C * C) ** 2
+
+
+def _stage1(sol_d_ta: FloatArray, ta_ok: NDArray[np.bool_], d_tb: FloatArray, prm: _Params):
+    """Stage 1 with the ``+-`` root chosen per stretch for continuity."""
+    d1 = d_tb.copy()
+    n = len(d_tb)
+    idx = np.flatnonzero(np.diff(np.concatenate([[0], ta_ok.astype(np.int8), [0]])))
+    starts, ends = idx[::2], idx[1::2]
+    prev_root = None
+    centre = 0.5 * (prm.lo + prm.hi)
+    for a, b in zip(starts, ends, strict=True):
+        ref = d1[a - 1] if a > 0 else centre
+        dist = np.abs(sol_d_ta[a] - ref)
+        if prev_root is not None and np.isclose(dist[0], dist[1], rtol=0, atol=1e-9):
+            root = prev_root
+        else:
+            root = int(np.argmin(dist))
+        d1[a:b] = sol_d_ta[a:b, root]
+        prev_root = root
+    assert d1.shape == (n,)
+    return d1
+
+
+def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params):
+    _H, rho, _ = _evaluate(lib, P_w, a_w, d, prm)
+    bad = rho < prm.delta1 * (1 - 1e-12)
+    infeasible = np.zeros(len(d), dtype=bool)
+    if not bad.any():
+        return d, case, infeasible
+    idx = np.flatnonzero(bad)
+    cand = np.clip(d_t1[idx], prm.lo, prm.hi)  # (m, 2)
+    Hc, rhoc, _ = _evaluate(lib, P_w[idx, None], a_w[idx, None], cand, prm)
+    ok = rhoc >= prm.delta1 * (1 - 1e-9)
+    score = np.where(ok, _f(Hc, prm.C), np.inf)
+    pick = np.argmin(score, axis=1)
+    chosen = cand[np.arange(len(idx)), pick]
+    none = ~ok.any(axis=1)
+    # Where neither root is admissible (the limits cut them off), keep the larger rho.
+    fallback = cand[np.arange(len(idx)), np.argmax(rhoc, axis=1)]
+    chosen = np.where(none, fallback, chosen)
+    d = d.copy()
+    case = case.copy()
+    d[idx] = chosen
+    case[idx] = T1
+    infeasible[idx] = none
+    return d, case, infeasible
+
+
+def _wrist_candidates(lib, P_w, a_w, d0: float, prm: _Params) -> tuple[list[float], FloatArray]:
+    """Roots of ``|cos q5(d)| = delta5`` on the track nearest ``d0`` on each side."""
+    grid = np.linspace(prm.lo, prm.hi, _GRID)
+    H, rho, c5 = _evaluate(lib, P_w, a_w, grid, prm)
+    g = np.abs(c5) - prm.delta5
+
+    def g_of(x: float) -> float:
+        _, _, c = _evaluate(lib, P_w, a_w, np.array(x), prm)
+        return float(abs(c) - prm.delta5)
+
+    roots = []
+    change = np.flatnonzero(np.sign(g[:-1]) * np.sign(g[1:]) <= 0)
+    for k in change:
+        a, b = grid[k], grid[k + 1]
+        ga, gb = g[k], g[k + 1]
+        if ga == 0:
+            roots.append(float(a))
+        elif gb == 0:
+            roots.append(float(b))
+        else:
+            roots.append(brentq(g_of, a, b, xtol=1e-10, rtol=4 * np.finfo(float).eps))
+    return roots, np.stack([grid, H, rho, g], axis=-1)
+
+
+def _bounding_roots(lib, P_w, a_w, d0: float, prm: _Params) -> tuple[float, float, float]:
+    """Admissible roots of ``|cos q5| = delta5`` bounding the violating interval at d0.
+
+    Returns ``(lower, upper, best_g)``: NaN for a side without an admissible root
+    (shoulder kept, arm in reach); ``best_g`` is the position of the best margin on
+    the track when neither side exists.
+    """
+    roots, table = _wrist_candidates(lib, P_w, a_w, d0, prm)
+    below = [r for r in roots if r <= d0]
+    above = [r for r in roots if r >= d0]
+    sides = []
+    for r in (max(below) if below else np.nan, min(above) if above else np.nan):
+        if np.isfinite(r):
+            Hr, rr, _ = _evaluate(lib, P_w, a_w, np.array(r), prm)
+            if rr < prm.delta1 * (1 - 1e-9) or Hr > prm.reach:
+                r = np.nan
+        sides.append(r)
+    grid, Hg, rg, g = table.T
+    feasible = (Hg <= prm.reach) & (rg >= prm.delta1 * (1 - 1e-9))
+    best = float(grid[feasible][np.argmin(g[feasible])]) if feasible.any() else np.nan
+    return sides[0], sides[1], best
+
+
+def _choose_sides(lo: FloatArray, hi: FloatArray, d0: FloatArray) -> NDArray[np.int8]:
+    """Side per sample of one stretch: 0 lower, 1 upper (NaN sides are never taken).
+
+    The entry side is the one nearer the unconstrained position at the first
+    sample, the exit side the one nearer it at the last; if they differ the
+    switch is made once, where the two roots are closest (the smallest jump).
+    """
+    def nearer(k: int) -> int:
+        dl, du = abs(d0[k] - lo[k]), abs(hi[k] - d0[k])
+        return int(np.nan_to_num(du, nan=np.inf) < np.nan_to_num(dl, nan=np.inf))
+
+    n = len(d0)
+    entry, exit_ = nearer(0), nearer(n - 1)
+    side = np.full(n, entry, dtype=np.int8)
+    if entry != exit_:
+        gap = np.where(np.isfinite(lo) & np.isfinite(hi), hi - lo, np.inf)
+        k = int(np.argmin(gap)) if np.isfinite(gap).any() else n - 1
+        side[k + 1 :] = exit_
+    # A side that does not exist at a sample falls back to the other one.
+    missing = np.where(side == 0, ~np.isfinite(lo), ~np.isfinite(hi))
+    side[missing] = 1 - side[missing]
+    return side
+
+
+def _wrist(lib, P_w, a_w, d, case, prm: _Params):
+    *_, c5 = _evaluate(lib, P_w, a_w, d, prm)
+    bad = np.abs(c5) > prm.delta5
+    n = len(d)
+    infeasible = np.zeros(n, dtype=bool)
+    overridden = np.zeros(n, dtype=bool)
+    d_new, case = d.copy(), case.copy()
+    lo, hi, best = (np.full(n, np.nan) for _ in range(3))
+    for i in np.flatnonzero(bad):
+        lo[i], hi[i], best[i] = _bounding_roots(lib, P_w[i], a_w[i], float(d[i]), prm)
+    idx = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(np.int8), [0]])))
+    for a, b in zip(idx[::2], idx[1::2], strict=True):
+        sl = slice(a, b)
+        side = _choose_sides(lo[sl], hi[sl], d[sl])
+        chosen = np.where(side == 0, lo[sl], hi[sl])
+        none = ~np.isfinite(chosen)
+        chosen = np.where(none, best[sl], chosen)
+        H_lo = _evaluate(lib, P_w[sl], a_w[sl], np.nan_to_num(lo[sl]), prm)[0]
+        H_hi = _evaluate(lib, P_w[sl], a_w[sl], np.nan_to_num(hi[sl]), prm)[0]
+        f_lo = np.where(np.isfinite(lo[sl]), _f(H_lo, prm.C), np.inf)
+        f_hi = np.where(np.isfinite(hi[sl]), _f(H_hi, prm.C), np.inf)
+        by_f = np.where(f_hi < f_lo, 1, 0)
+        overridden[sl] = ~none & (side != by_f)
+        keep = np.isfinite(chosen)
+        d_new[sl] = np.where(keep, chosen, d[sl])
+        case[sl] = np.where(keep, Q5, case[sl])
+        infeasible[sl] = none
+    return d_new, case, infeasible, overridden
+
+
+def resolve_track(
+    cell: Cell, P_w: FloatArray, a_w: FloatArray, lib: KernelLibrary, *, pair: int = 0
+) -> TrackResolution:
+    """Choose the track position for every sample (Steps 2-6).
+
+    Parameters
+    ----------
+    cell
+        The cell (track, arm lengths, constraints).
+    P_w, a_w : (N, 3)
+        Wrist centre (flange origin) and approach vector of every sample, world O.
+    lib
+        The built-in kernel library (``track_solve``, ``track_eval``).
+    pair
+        The arm's (shoulder, elbow) branch pair (0 = ``++``), which ``cos q5`` depends on.
+    """
+    prm = _params(cell, pair)
+    sol = lib.track_solve(P_w, a_w, prm.R_o, prm.o, prm.u, prm.C, prm.delta1)
+    _alpha, _beta, d_tb, Delta, d_ta, H_min, _disc1, d_t1, _a_B, status = sol
+    ta_ok = (status & 1) == 0
+    d_stage1 = _stage1(d_ta, ta_ok, d_tb, prm)
+    case = np.where(ta_ok, TA, TB).astype(np.int8)
+    d = np.clip(d_stage1, prm.lo, prm.hi)
+    case[d != d_stage1] = LIMIT
+    d, case, shoulder_bad = _shoulder(lib, P_w, a_w, d, case, d_t1, prm)
+    wrist_bad = np.zeros(len(d), dtype=bool)
+    overridden = np.zeros(len(d), dtype=bool)
+    if cell.constraints.theta5:
+        d, case, wrist_bad, overridden = _wrist(lib, P_w, a_w, d, case, prm)
+    return TrackResolution(
+        d, case, d_stage1, d_tb, H_min, Delta, wrist_bad, shoulder_bad, overridden
+    )
