@@ -30,11 +30,11 @@ lint: $(STAMP)
 test: $(STAMP) lint
 	$(BIN)/python -m pytest -q
 
-## demo: the main job (for now: the arm pipeline's IK round trip)
+## demo: the main job: plan the paper's skewed-pipe example into out/skewed_pipe
 demo: $(STAMP)
 	$(BIN)/python -m derive --check 2>/dev/null || $(BIN)/python -m derive
-	$(BIN)/weldgen kernels
-	$(BIN)/weldgen demo
+	$(BIN)/weldgen plan examples/skewed_pipe.toml -o out/skewed_pipe --force
+	@echo "see out/skewed_pipe/: trajectory.csv, cell.json, report.json, fig*.png"
 
 ## bench: timings, reported as ratios measured in one run
 bench: $(STAMP)

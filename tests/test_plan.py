@@ -139,3 +139,27 @@ def test_allow_unreachable_marks_them_in_the_report(tmp_path):
     out = _plan(tmp_path / "far.toml", tmp_path / "o", "--allow-unreachable", "--no-figures")
     report = json.loads((out / "report.json").read_text())
     assert report["unreachable_samples"] > 0
+
+
+@pytest.mark.parametrize(
+    ("change", "case"),
+    [
+        (("delta1 = 100", "delta1 = 990"), "t1"),  # shoulder constraint active
+        (("limits = [-2000, 2000]", "limits = [-300, 300]"), "limit"),  # track limits
+    ],
+)
+def test_inequality_cases_satisfy_every_row_property(tmp_path, change, case):
+    text = (EXAMPLES / "skewed_pipe.toml").read_text().replace(*change)
+    (tmp_path / "cell.toml").write_text(text)
+    out = _plan(tmp_path / "cell.toml", tmp_path / "out", "--no-figures")
+    check_plan(out)  # includes rho >= delta1 on every row and the track limits
+    cols, cell, _report = load(out)
+    assert case in set(cols["case"])
+    if case == "t1":
+        rho = cols["rho"][np.array(cols["case"]) == "t1"]
+        assert np.abs(rho - cell["constraints"]["delta1"]).max() <= 1e-6
+        # One stretch over the whole seam: one side followed, no jump.
+        assert np.abs(np.diff(cols["track_d"])).max() < 10.0
+    else:
+        d = cols["track_d"][np.array(cols["case"]) == "limit"]
+        assert set(np.round(np.abs(d), 9)) == {300.0}

@@ -11,9 +11,10 @@ the torch pose; the track position ``d`` moves the arm base ``B`` along
    one choice per stretch suffices; it is the root nearest the previous sample's
    track position (the first stretch: nearest the centre of the track range).
 2. Stage 2: clamp to the track limits (case ``limit``).
-3. Shoulder (eqs. 23, 43-47): where ``rho < delta1``, the root of
-   ``rho(d) = delta1`` (within the limits) with the smaller ``f = phi^2 / 2``
-   (case ``t1``).
+3. Shoulder (eqs. 23, 43-47): where ``rho < delta1``, one of the two roots of
+   ``rho(d) = delta1`` within the limits (case ``t1``), chosen per stretch of
+   active constraint by the same side rule as the wrist below (the paper's
+   "smallest f" per sample would hop between the roots).
 4. Wrist (eq. 49, with ``constraints.theta5``): where ``|cos q5| > delta5``, the
    roots of ``|cos q5(d)| = delta5`` are bracketed on a grid over the track and
    refined by Brent's method (``scipy.optimize.brentq``). The two roots bounding
@@ -149,23 +150,33 @@ def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params):
     infeasible = np.zeros(len(d), dtype=bool)
     if not bad.any():
         return d, case, infeasible
-    idx = np.flatnonzero(bad)
-    cand = np.clip(d_t1[idx], prm.lo, prm.hi)  # (m, 2)
-    Hc, rhoc, _ = _evaluate(lib, P_w[idx, None], a_w[idx, None], cand, prm)
+    cand = np.clip(d_t1, prm.lo, prm.hi)  # (N, 2): minus and plus root
+    Hc, rhoc, _ = _evaluate(lib, P_w[:, None], a_w[:, None], cand, prm)
+    fc = _f(Hc, prm.C)
     ok = rhoc >= prm.delta1 * (1 - 1e-9)
-    score = np.where(ok, _f(Hc, prm.C), np.inf)
-    pick = np.argmin(score, axis=1)
-    chosen = cand[np.arange(len(idx)), pick]
-    none = ~ok.any(axis=1)
-    # Where neither root is admissible (the limits cut them off), keep the larger rho.
-    fallback = cand[np.arange(len(idx)), np.argmax(rhoc, axis=1)]
-    chosen = np.where(none, fallback, chosen)
-    d = d.copy()
-    case = case.copy()
-    d[idx] = chosen
-    case[idx] = T1
-    infeasible[idx] = none
+    lo = np.where(ok[:, 0], cand[:, 0], np.nan)
+    hi = np.where(ok[:, 1], cand[:, 1], np.nan)
+    d, case = d.copy(), case.copy()
+    n = len(d)
+    for a, b in _stretches(bad):
+        sl = slice(a, b)
+        side = _choose_sides(
+            lo[sl], hi[sl], d[sl], fc[sl, 0], fc[sl, 1], open_start=a == 0, open_end=b == n
+        )
+        chosen = np.where(side == 0, lo[sl], hi[sl])
+        # Where the limits cut both roots off, keep the root of larger rho.
+        fallback = np.where(rhoc[sl, 0] >= rhoc[sl, 1], cand[sl, 0], cand[sl, 1])
+        none = ~np.isfinite(chosen)
+        d[sl] = np.where(none, fallback, chosen)
+        case[sl] = T1
+        infeasible[sl] = none
     return d, case, infeasible
+
+
+def _stretches(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """``[a, b)`` index ranges of the runs of True in ``mask``."""
+    idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
+    return list(zip(idx[::2].tolist(), idx[1::2].tolist(), strict=True))
 
 
 def _wrist_candidates(lib, P_w, a_w, d0: float, prm: _Params) -> tuple[list[float], FloatArray]:
@@ -215,19 +226,42 @@ def _bounding_roots(lib, P_w, a_w, d0: float, prm: _Params) -> tuple[float, floa
     return sides[0], sides[1], best
 
 
-def _choose_sides(lo: FloatArray, hi: FloatArray, d0: FloatArray) -> NDArray[np.int8]:
-    """Side per sample of one stretch: 0 lower, 1 upper (NaN sides are never taken).
+def _choose_sides(
+    lo: FloatArray,
+    hi: FloatArray,
+    d0: FloatArray,
+    f_lo: FloatArray,
+    f_hi: FloatArray,
+    *,
+    open_start: bool,
+    open_end: bool,
+) -> NDArray[np.int8]:
+    """Side per sample of one stretch of an active constraint: 0 lower, 1 upper.
 
-    The entry side is the one nearer the unconstrained position at the first
-    sample, the exit side the one nearer it at the last; if they differ the
-    switch is made once, where the two roots are closest (the smallest jump).
+    ``lo``/``hi`` are the bounding roots (NaN where not admissible), ``d0`` the
+    unconstrained positions, ``f_lo``/``f_hi`` the objective at the roots.
+    A stretch is continuous with its neighbours where it has them: the entry side
+    is the one nearer the unconstrained position at its first sample, the exit
+    side the one nearer it at its last. A stretch that begins (``open_start``) or
+    ends (``open_end``) the seam has no neighbour there; one that covers the whole
+    seam follows the side of smaller total ``f``. If entry and exit sides differ,
+    the switch is made once, where the two roots are closest (the smallest jump).
     """
+
     def nearer(k: int) -> int:
         dl, du = abs(d0[k] - lo[k]), abs(hi[k] - d0[k])
         return int(np.nan_to_num(du, nan=np.inf) < np.nan_to_num(dl, nan=np.inf))
 
     n = len(d0)
-    entry, exit_ = nearer(0), nearer(n - 1)
+    if open_start and open_end:
+        total = [np.where(np.isfinite(f), f, 1e300).sum() for f in (f_lo, f_hi)]
+        entry = exit_ = int(total[1] < total[0])
+    elif open_start:
+        entry = exit_ = nearer(n - 1)
+    elif open_end:
+        entry = exit_ = nearer(0)
+    else:
+        entry, exit_ = nearer(0), nearer(n - 1)
     side = np.full(n, entry, dtype=np.int8)
     if entry != exit_:
         gap = np.where(np.isfinite(lo) & np.isfinite(hi), hi - lo, np.inf)
@@ -249,17 +283,18 @@ def _wrist(lib, P_w, a_w, d, case, prm: _Params):
     lo, hi, best = (np.full(n, np.nan) for _ in range(3))
     for i in np.flatnonzero(bad):
         lo[i], hi[i], best[i] = _bounding_roots(lib, P_w[i], a_w[i], float(d[i]), prm)
-    idx = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(np.int8), [0]])))
-    for a, b in zip(idx[::2], idx[1::2], strict=True):
+    for a, b in _stretches(bad):
         sl = slice(a, b)
-        side = _choose_sides(lo[sl], hi[sl], d[sl])
-        chosen = np.where(side == 0, lo[sl], hi[sl])
-        none = ~np.isfinite(chosen)
-        chosen = np.where(none, best[sl], chosen)
         H_lo = _evaluate(lib, P_w[sl], a_w[sl], np.nan_to_num(lo[sl]), prm)[0]
         H_hi = _evaluate(lib, P_w[sl], a_w[sl], np.nan_to_num(hi[sl]), prm)[0]
         f_lo = np.where(np.isfinite(lo[sl]), _f(H_lo, prm.C), np.inf)
         f_hi = np.where(np.isfinite(hi[sl]), _f(H_hi, prm.C), np.inf)
+        side = _choose_sides(
+            lo[sl], hi[sl], d[sl], f_lo, f_hi, open_start=a == 0, open_end=b == n
+        )
+        chosen = np.where(side == 0, lo[sl], hi[sl])
+        none = ~np.isfinite(chosen)
+        chosen = np.where(none, best[sl], chosen)
         by_f = np.where(f_hi < f_lo, 1, 0)
         overridden[sl] = ~none & (side != by_f)
         keep = np.isfinite(chosen)
