@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-## derive: re-derive everything with SymPy and rewrite generated/ (about 30 s)
+## derive: re-derive everything with SymPy and rewrite generated/, REPORT.md included (about 60 s)
 derive: $(STAMP)
 	$(BIN)/python -m derive
 
@@ -36,9 +36,11 @@ demo: $(STAMP)
 	$(BIN)/weldgen plan examples/skewed_pipe.toml -o out/skewed_pipe --force
 	@echo "see out/skewed_pipe/: trajectory.csv, cell.json, report.json, fig*.png"
 
-## bench: timings, reported as ratios measured in one run
+## bench: timings (arm kernels as ratios measured in one run; the coordinator per sample
+## for generated/REPORT.md, written to benchmarks/report_timing.json: `make derive` after)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_arm.py
+	$(BIN)/python benchmarks/bench_report.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis

@@ -2,8 +2,9 @@
 
 Writes, for every kernel group, ``wg_<group>.c``, ``wg_<group>.h`` and
 ``wg_<group>.py``, plus ``weldgen_kernels.h`` (includes every group header),
-``kernels.json`` (the manifest the runtime loads: arguments, shapes, op counts)
-and ``__init__.py``. With ``--check`` nothing is written: the exit status is 1
+``kernels.json`` (the manifest the runtime loads: arguments, shapes, op counts),
+``__init__.py``, and the derivation report ``REPORT.md`` / ``report.json``
+(:mod:`derive.report`). With ``--check`` nothing is written: the exit status is 1
 when ``DIR`` differs from what would be written (a stale ``generated/``).
 """
 
@@ -18,6 +19,7 @@ from pathlib import Path
 
 from .build import group_modules
 from .codegen import emit_group
+from .report import render_report
 from .verify import load_module
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -63,6 +65,9 @@ def render_all() -> dict[str, str]:
         '"""Generated kernels of weldgen (C sources, NumPy modules, manifest).\n\n'
         f'{HEADER_NOTE}\n"""\n'
     )
+    t0 = time.perf_counter()
+    files.update(render_report(manifest))
+    _log(f"report: REPORT.md, report.json in {time.perf_counter() - t0:.1f} s")
     return files
 
 
