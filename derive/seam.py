@@ -201,9 +201,7 @@ def surface_gradient_cylindrical(surface: sp.Expr | str) -> Vec:
     return cylindrical_to_cartesian(*_cyl_partials(surf), ALPHA)
 
 
-def surface_forms(
-    surface: sp.Expr | str, alpha_ref: sp.Expr | None = None
-) -> tuple[sp.Expr, Vec]:
+def surface_forms(surface: sp.Expr | str, alpha_ref: sp.Expr | None = None) -> tuple[sp.Expr, Vec]:
     """The surface in Cartesian form and its gradient, for projecting weave points.
 
     Parameters

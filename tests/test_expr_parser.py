@@ -226,6 +226,20 @@ def test_constants_must_be_finite_reals(text: str, reason: str) -> None:
     assert reason in err.problem
 
 
+@pytest.mark.parametrize(
+    "text", ["1e200*lam", "lam*1e100*1e100", "exp(400)", "1e100*(1e-100*lam + 1e100)", "-2e150"]
+)
+def test_constants_above_1e150_are_refused(text: str) -> None:
+    err = refused(text)
+    assert err.code == "expr-big-value"
+    assert "at most 1e+150" in err.problem and "[seam] r" in str(err)
+
+
+@pytest.mark.parametrize("text", ["1e150*lam", "-1e150", "1e-308*lam", "5e-324*lam", "1e-400"])
+def test_tiny_constants_and_1e150_are_accepted(text: str) -> None:
+    assert seam(text).is_number or seam(text).free_symbols == {lam}
+
+
 def test_big_constant_exponent_is_refused_before_computing() -> None:
     start = time.perf_counter()
     err = refused("9**9**9")

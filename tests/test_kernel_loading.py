@@ -76,11 +76,21 @@ def _build_in_subprocess(cache) -> str:
     return out.stdout.strip()
 
 
-def test_cache_rebuilds_a_corrupted_entry(tmp_path):
+def _damage(path, how: str) -> None:
+    """Corrupt a compiled extension: garbage, or truncated to half or to nothing."""
+    data = path.read_bytes()
+    path.write_bytes({"garbage": b"\x7fELF truncated", "half": data[: len(data) // 2],
+                      "empty": b""}[how])  # fmt: skip
+
+
+@pytest.mark.parametrize("damage", ["garbage", "half", "empty"])
+def test_cache_rebuilds_a_corrupted_entry(tmp_path, damage):
     assert float(_build_in_subprocess(tmp_path)) == 1000.0  # px of FK at q = 0
     built = list(tmp_path.glob("_weldgen_kernels_*"))
     assert len(built) == 1
-    built[0].write_bytes(b"\x7fELF truncated")
+    size = built[0].stat().st_size
+    _damage(built[0], damage)
     assert float(_build_in_subprocess(tmp_path)) == 1000.0
+    assert built[0].stat().st_size == size
     assert built[0].stat().st_size > 1000
     assert not list(tmp_path.glob(".build-*")), "temporary build folders left behind"

@@ -102,8 +102,19 @@ def test_wrist_constraint_holds_and_shrinks_the_wrist_motion(wrist, wrist_free):
 
 def test_output_is_byte_identical_on_rerun(skewed, tmp_path):
     again = _plan(EXAMPLES / "skewed_pipe.toml", tmp_path / "again")
-    for name in ("trajectory.csv", "cell.json"):
+    for name in ("trajectory.csv", "cell.json", *(p.name for p in skewed.glob("*.png"))):
         assert (again / name).read_bytes() == (skewed / name).read_bytes(), name
+    # report.json: identical bytes but for its last section, the time spent per stage
+    first, second = ((d / "report.json").read_bytes() for d in (skewed, again))
+    assert first.index(b'\n "time_s": {') == second.index(b'\n "time_s": {')
+    cut = first.index(b'\n "time_s": {')
+    assert first[:cut] == second[:cut]
+    assert list(json.loads(first))[-1] == "time_s"
+    for d in (skewed, again):
+        assert sorted(p.name for p in d.iterdir()) == [
+            "cell.json", "fig07_trajectory.png", "fig08_table.png", "fig09_track.png",
+            "fig10_11_wrist.png", "report.json", "trajectory.csv",
+        ]  # fmt: skip
 
 
 def test_non_empty_output_needs_force(skewed, tmp_path, capsys):

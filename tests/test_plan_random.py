@@ -35,6 +35,7 @@ beta2_deg = {beta2}
 stickout = {stickout}
 [process]
 spacing = {spacing}
+weave = {{ amplitude = {weave}, wavelength = {wavelength} }}
 [constraints]
 theta5 = {theta5}
 """
@@ -56,6 +57,7 @@ def cells(draw) -> str:
         lam0=lam0, lam1=lam0 + draw(st.floats(100, 500)),
         beta1=draw(st.floats(0, 30)), beta2=draw(st.floats(0, 360)),
         stickout=draw(st.floats(5, 25)), spacing=draw(st.floats(2, 10)),
+        weave=draw(st.one_of(st.just(0.0), st.floats(0.5, 4))), wavelength=draw(st.floats(4, 20)),
         theta5=draw(st.sampled_from(["true", "false"])),
     )  # fmt: skip
 

@@ -100,7 +100,8 @@ def _c_run() -> subprocess.CompletedProcess:
     )  # fmt: skip
 
 
-def test_c_extension_is_cached_in_the_entry_and_rebuilt_when_broken(fresh_cache):
+@pytest.mark.parametrize("damage", ["garbage", "half"])
+def test_c_extension_is_cached_in_the_entry_and_rebuilt_when_broken(fresh_cache, damage):
     root, _calls = fresh_cache
     first = _c_run()
     assert "deriving the seam kernels" in first.stderr
@@ -108,11 +109,12 @@ def test_c_extension_is_cached_in_the_entry_and_rebuilt_when_broken(fresh_cache)
     assert backend == "c"
     (entry,) = (root / "cells").iterdir()
     (ext,) = entry.glob("_weldgen_kernels_*")
-    ext.write_bytes(b"\x7fELF truncated")
+    data = ext.read_bytes()
+    ext.write_bytes(b"\x7fELF truncated" if damage == "garbage" else data[: len(data) // 2])
     again = _c_run()
     assert "deriving" not in again.stderr  # the sources were fine: only the build is redone
     assert again.stdout.split() == ["c", value]
-    assert ext.stat().st_size > 1000
+    assert ext.stat().st_size == len(data)
     r = 997.0**2 / 100**2 + 100  # eq. 52 at lam = 3
     assert float(value) == pytest.approx(r * np.cos(2 * np.pi / 2000 * 3), rel=1e-14)
 

@@ -10,6 +10,7 @@ from itertools import pairwise
 
 import numpy as np
 import pytest
+import sympy as sp
 from dh_reference import wrap
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -372,9 +373,7 @@ def test_random_two_joint_tables(rows, q1, base_rpy, part_rpy):
 @settings(max_examples=6, deadline=None)
 @given(
     r0=st.floats(60.0, 400.0),
-    # Subnormal slopes (e.g. 1e-308) underflow in the seam kernels: a known open
-    # robustness case, excluded here until the parser or kernels handle it.
-    slope=st.floats(-0.4, 0.4, allow_subnormal=False).filter(lambda v: v == 0 or abs(v) > 1e-12),
+    slope=st.floats(-0.4, 0.4),
     turns=st.floats(0.3, 2.0),
     rise=st.floats(-400.0, 400.0),
     wobble=st.floats(0.0, 20.0),
@@ -392,3 +391,51 @@ def test_random_seams(r0, slope, turns, rise, wobble, part_rpy):
     traj = weld_trajectory(cell, backend="numpy")  # the Section V table reaches every normal
     _check_invariants(cell, traj)
     assert traj.n_samples >= 2
+
+
+@pytest.mark.parametrize(
+    ("slope", "backend"),
+    [
+        ("1.1125369292536007e-308", "c"),  # the reported case: subnormal in the derivation
+        ("1.1125369292536007e-308", "numpy"),
+        ("5e-324", "numpy"),  # the smallest subnormal
+        ("2.2250738585072014e-308", "numpy"),  # the smallest normal double
+        ("1.2345678901234567e-300", "numpy"),
+        ("-1e-200", "numpy"),
+        ("0." + "3" * 300, "numpy"),  # an ordinary value with a 300-digit denominator
+    ],
+)
+def test_subnormal_coefficient_does_not_turn_the_normal_by_180_deg(slope, backend):
+    """Regression: a coefficient such as 1.1125369292536007e-308 made Step 1 claim the
+    table misses +z by 180 deg at every sample. The exact rational 11125369292536007 /
+    10**324 made the derivation emit 1/sqrt(1 + c^2) as two constant factors outside
+    the double range (1e-324 and 1e324); printed separately they gave a_sur = (0, 0, -c).
+    The seam kernels now derive such rationals as Floats (weldgen.seam_kernels)."""
+    z = "0.0*lam + 0.0*sin(3*lam)"
+    seam = _seam(f"r - 60.0 - {slope}*z", f"60.0 + {slope}*({z})", "2*pi*1.0*lam", z, "[0, 1]")
+    cell = make_cell(seam, table=f"part = {_pose((0, 0, 100), (0, 0, 0))}")
+    traj = weld_trajectory(cell, backend=backend)
+    _check_invariants(cell, traj)
+    c = float(sp.Rational(slope))
+    alpha = 2 * np.pi * traj.lam
+    expected = np.stack([np.cos(alpha), np.sin(alpha), np.full_like(alpha, -c)], -1)
+    expected /= np.sqrt(1 + c * c)
+    assert np.abs(traj.part_normal - expected).max() <= 1e-14
+    assert traj.n_samples == 189  # floor(2 pi 60 / 2) + 1
+
+
+def test_a_sur_frame_that_lost_a_constant_is_an_error_not_a_table_miss():
+    """The last check of the seam kernels' frames (weldgen.seam.check_seam_frames): a
+    normal that is not a unit vector (as the subnormal bug gave) names the lam."""
+    from weldgen.geometry_errors import SeamKernelError
+    from weldgen.seam import check_seam_frames
+
+    lam = np.array([0.0, 0.5, 1.0])
+    R = np.broadcast_to(np.eye(3), (3, 3, 3)).copy()
+    R[1, :, 2] = [0.0, 0.0, -1e-308]  # a_sur = (0, 0, -c) at lam = 0.5
+    frame = (np.ones((3, 3)), np.ones((3, 3)), R, np.ones(3), np.zeros(3), np.ones(3),
+             np.ones(3))  # fmt: skip
+    with pytest.raises(SeamKernelError, match=r"lam = 0\.5 the surface normal has length 0 "):
+        check_seam_frames(lam, frame)
+    R[1, :, 2] = [0.0, 0.0, 1.0]
+    check_seam_frames(lam, frame)

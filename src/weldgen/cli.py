@@ -12,15 +12,18 @@ with status 2 and a one-line message, never a traceback.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
 from . import __version__
-from .errors import WeldgenError
+from .errors import Interrupted, WeldgenError
 
 __all__ = ["main"]
 
@@ -132,16 +135,41 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """Print a warning as one line ``weldgen: warning: ...`` (no source location)."""
+    text = " ".join(str(message).split()).removeprefix("weldgen: ")
+    print(f"weldgen: warning: {text}", file=file or sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status.
+
+    0 success; 2 a user-caused error (one line ``weldgen: error: ...`` on stderr;
+    warnings, e.g. the fallback to the NumPy kernels, as ``weldgen: warning: ...``);
+    130 after SIGINT (Ctrl-C), 143 after SIGTERM, with the line ``weldgen: interrupted
+    (SIGINT)``: output is written atomically, so an interrupted run leaves none.
+    """
+    from .plan_output import interrupts_as_errors
+
     args = _parser().parse_args(argv)
     try:
-        return int(args.func(args))
+        with interrupts_as_errors(), warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.func(args))
     except WeldgenError as exc:
         print(f"weldgen: error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("weldgen: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        signum = exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
+        print(f"weldgen: interrupted ({signal.Signals(signum).name})", file=sys.stderr)
+        return 128 + signum
 
 
 if __name__ == "__main__":

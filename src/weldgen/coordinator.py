@@ -26,13 +26,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .cell import Cell
+from .cell import ARM_MODELS, Cell
+from .cell._messages import cell_error, show
 from .errors import WeldgenError
 from .kernels import library
 from .track import CASES, TrackResolution, resolve_track
 from .weld_trajectory import WeldTrajectory, weld_trajectory
 
-__all__ = ["Plan", "UnreachableError", "plan"]
+__all__ = ["Plan", "UnreachableError", "check_arm", "plan"]
 
 FloatArray = NDArray[np.float64]
 PAIR = 0  # (shoulder, elbow) = (+, +)
@@ -128,6 +129,37 @@ def _diagnose_reach(cell: Cell, weld: WeldTrajectory, res: TrackResolution, H: F
         raise UnreachableError("weld points out of reach: " + "; ".join(parts[:5]))
 
 
+_DH_NAMES = ("alpha_deg", "a", "d", "offset_deg")
+_ARM_TOL = 1e-9  # rad and mm
+
+
+def check_arm(cell: Cell) -> None:
+    """Refuse a ``[robot] dh`` other than the WV15's: the generated arm kernels (closed-form
+    IK, FK, measures) are those of the built-in WV15 (Table 1) alone.
+
+    Raises
+    ------
+    CellError
+        Code ``unsupported-arm``, naming the first differing entry, e.g. ``[robot] dh[1][1]``.
+    """
+    wv15 = np.asarray(ARM_MODELS["wv15"], dtype=float)
+    wv15[:, [0, 3]] = np.radians(wv15[:, [0, 3]])
+    dh = np.asarray(cell.robot.dh, dtype=float)
+    bad = np.argwhere(~(np.abs(dh - wv15) <= _ARM_TOL))
+    if bad.size:
+        i, j = (int(v) for v in bad[0])
+        to_file = np.degrees if j in (0, 3) else float
+        err = cell_error(
+            f"robot.dh[{i}][{j}]",
+            "unsupported-arm",
+            what=f"{_DH_NAMES[j]} of joint {i + 1}",
+            expected=show(float(to_file(wv15[i, j]))),
+            value=show(float(to_file(dh[i, j]))),
+        )
+        err.source = cell.source
+        raise err
+
+
 def plan(
     cell: Cell,
     *,
@@ -146,10 +178,13 @@ def plan(
         Some weld points cannot be reached from any track position within the
         limits (unless ``allow_unreachable``): the message names the samples and
         the reach deficit in mm.
+    CellError
+        ``[robot] dh`` is not the WV15's (:func:`check_arm`).
 
     ``weld`` reuses a Step 1 result of the same cell (e.g. to compare constraint
     settings, which do not change Step 1).
     """
+    check_arm(cell)
     say = progress or (lambda _msg: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()

@@ -7,7 +7,14 @@ Every error a user can cause (a bad cell file, a bad expression, ...) is a
 
 from __future__ import annotations
 
-__all__ = ["CellError", "ExpressionError", "WeldgenError", "format_key"]
+__all__ = [
+    "CellError",
+    "ConfigurationError",
+    "ExpressionError",
+    "Interrupted",
+    "WeldgenError",
+    "format_key",
+]
 
 
 class WeldgenError(Exception):
@@ -20,6 +27,25 @@ class WeldgenError(Exception):
     """
 
     exit_code: int = 2
+
+
+class ConfigurationError(WeldgenError, ValueError):
+    """A bad setting of the environment, e.g. ``WELDGEN_BACKEND=fortran``, or
+    ``WELDGEN_BACKEND=c`` where the C kernels cannot be built."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM raised as an interrupt, so that clean-up code runs.
+
+    Attributes
+    ----------
+    signum : int
+        The signal number; the command line exits with ``128 + signum`` (143).
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(f"signal {signum}")
+        self.signum = signum
 
 
 def format_key(key: str) -> str:

@@ -10,6 +10,7 @@ from .errors import WeldgenError
 
 __all__ = [
     "GeometryError",
+    "SeamKernelError",
     "SeamOffSurfaceError",
     "SeamStopsError",
     "SurfaceGradientError",
@@ -86,3 +87,25 @@ class TableUnreachableError(GeometryError):
         super().__init__(message)
         self.samples = samples
         self.miss = miss
+
+
+class SeamKernelError(GeometryError):
+    """The per-cell seam kernels cannot be built from the cell's expressions, or lose a
+    constant to the range of double precision.
+
+    Raised when the derivation fails on the expressions (the surface is not a finite
+    real number along the whole seam, e.g. ``sqrt(r - 150)`` on a seam ``r = 100``; a
+    number overflows a double), or when the kernels give a sur frame whose axes are not
+    unit vectors. The parser refuses constants above ``1e150`` in magnitude, and exact
+    constants with long numerators or denominators are derived in floating point, so
+    the second case is a last line of defence.
+
+    Attributes
+    ----------
+    lam : float or None
+        Seam parameter of the first bad sample, when known.
+    """
+
+    def __init__(self, message: str, *, lam: float | None = None) -> None:
+        super().__init__(message)
+        self.lam = lam

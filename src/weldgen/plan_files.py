@@ -81,7 +81,11 @@ def _ranges(mask: np.ndarray, s: np.ndarray) -> list[list[float]]:
 
 
 def report(cell: Cell, p: Plan, timings: dict[str, float]) -> dict[str, Any]:
-    """report.json: what set the track, how close each constraint came, closure, time."""
+    """report.json: what set the track, how close each constraint came, closure, time.
+
+    Everything but the last section, ``time_s`` (seconds per stage), depends on the
+    cell alone: a rerun gives the same bytes up to ``time_s``.
+    """
     counts = Counter(p.case)
     case_arr = np.asarray(p.track.case)
     steps = np.abs(np.diff(p.track_d)) if len(p.track_d) > 1 else np.zeros(1)

@@ -2,9 +2,9 @@
 
 Outputs are written atomically: everything goes into a private temporary folder
 beside the target, which is renamed into place only when complete. An interrupt
-(SIGINT, or SIGTERM turned into one) or any error removes the temporary folder
-and leaves no partial result. A non-empty target folder is not replaced unless
-``force`` is given. Numbers are written at full double precision (shortest
+(SIGINT or SIGTERM, see :func:`interrupts_as_errors`) or any error removes the
+temporary folder and leaves no partial result. A non-empty target folder is not
+replaced unless ``force`` is given. Numbers are written at full double precision (shortest
 round-trip ``repr``); a NaN or infinity never reaches a file.
 """
 
@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from .errors import WeldgenError
+from .errors import Interrupted, WeldgenError
 
-__all__ = ["OutputError", "csv_text", "write_plan_dir"]
+__all__ = ["OutputError", "csv_text", "interrupts_as_errors", "write_plan_dir"]
 
 
 class OutputError(WeldgenError):
@@ -76,20 +76,51 @@ def _json_text(data: Any) -> str:
     return json.dumps(data, indent=1, allow_nan=False) + "\n"
 
 
-@contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    def handler(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt(f"signal {signum}")
+_received: list[int] = []
+"""Signals received inside the outermost :func:`interrupts_as_errors` block."""
+_depth = 0
 
+
+@contextlib.contextmanager
+def interrupts_as_errors() -> Iterator[None]:
+    """Within the block, SIGINT and SIGTERM raise :class:`~weldgen.errors.Interrupted`
+    (a ``KeyboardInterrupt``), so ``finally`` clauses run as for Ctrl-C, and are recorded:
+    :func:`write_plan_dir` does not rename a finished folder into place after a signal,
+    even if library code swallowed the exception (e.g. raised inside a finaliser).
+
+    A signal the process ignores (a background job's SIGINT) stays ignored. Outside the
+    main thread signals cannot be handled and are left alone.
+    """
+    global _depth
+
+    def handler(signum: int, frame: object) -> None:
+        _received.append(signum)
+        raise Interrupted(signum)
+
+    previous: dict[int, Any] = {}
     try:
-        previous = signal.signal(signal.SIGTERM, handler)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(sig) is not signal.SIG_IGN:
+                previous[sig] = signal.signal(sig, handler)
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
+    if _depth == 0:
+        _received.clear()
+    _depth += 1
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        _depth -= 1
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+        if _depth == 0:
+            _received.clear()
+
+
+def _raise_if_interrupted() -> None:
+    if _received:
+        raise Interrupted(_received[-1])
 
 
 def write_plan_dir(
@@ -107,31 +138,77 @@ def write_plan_dir(
     Raises
     ------
     OutputError
-        ``out_dir`` is a file, or a non-empty folder and ``force`` is false.
+        ``out_dir`` is a file, or a non-empty folder and ``force`` is false, or the
+        system refuses to write there (permissions, a file on the path, disk full).
     """
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise OutputError(f"output {out_dir} exists and is not a folder")
-    if out_dir.is_dir() and any(out_dir.iterdir()) and not force:
-        raise OutputError(f"output folder {out_dir} is not empty; use --force to replace it")
+    try:
+        if out_dir.is_dir() and any(out_dir.iterdir()) and not force:
+            raise OutputError(f"output folder {out_dir} is not empty; use --force to replace it")
+        return _write_atomically(out_dir, files, extra)
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        where = f" ({exc.filename})" if exc.filename else ""
+        raise OutputError(f"cannot write the output folder {out_dir}: {reason}{where}") from None
+
+
+def _write_atomically(
+    out_dir: Path,
+    files: Mapping[str, str | Mapping[str, Any]],
+    extra: Callable[[Path], object] | None,
+) -> Path:
+    """The body of :func:`write_plan_dir`: temporary folder, then rename.
+
+    Each step that creates or moves a folder runs with SIGINT and SIGTERM held back
+    (:func:`_signals_deferred`) together with the bookkeeping of what it did, so that an
+    interrupt arriving at any moment leaves the flags telling the clean-up exactly
+    what to remove or put back.
+    """
     parent = out_dir.resolve().parent
     parent.mkdir(parents=True, exist_ok=True)
-    with _sigterm_as_interrupt():
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=parent))
+    tmp: Path | None = None
+    old: Path | None = None
+    moved = done = False
+    with interrupts_as_errors():
         try:
+            with _signals_deferred():
+                tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=parent))
             for name, content in files.items():
                 text = content if isinstance(content, str) else _json_text(content)
-                (tmp / name).write_text(text)
+                (tmp / name).write_text(text, encoding="utf-8", newline="\n")
             if extra is not None:
                 extra(tmp)
-            old = None
             if out_dir.exists():
-                old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=parent))
-                os.replace(out_dir, old / "previous")
-            os.replace(tmp, out_dir)
-            if old is not None:
-                shutil.rmtree(old, ignore_errors=True)
+                with _signals_deferred():
+                    old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=parent))
+                with _signals_deferred():
+                    os.replace(out_dir, old / "previous")
+                    moved = True
+            _raise_if_interrupted()
+            with _signals_deferred():
+                os.replace(tmp, out_dir)
+                done = True
         finally:
-            if tmp.exists():
-                shutil.rmtree(tmp, ignore_errors=True)
+            with _signals_deferred():
+                if moved and not done and old is not None:  # put the previous output back
+                    os.replace(old / "previous", out_dir)
+                for folder in (tmp, old):
+                    if folder is not None and folder.exists():
+                        shutil.rmtree(folder, ignore_errors=True)
     return out_dir
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back during the block (POSIX; elsewhere a no-op): a
+    signal that arrives meanwhile is handled as the block ends."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)

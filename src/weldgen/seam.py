@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from .cell import Cell
 from .geometry_errors import (
     GeometryError,
+    SeamKernelError,
     SeamOffSurfaceError,
     SeamStopsError,
     SurfaceGradientError,
@@ -37,6 +38,7 @@ from .kernels import KernelLibrary
 from .seam_sampling import SeamSpeedError, arc_length, project_along_normal
 
 __all__ = [
+    "FRAME_TOL",
     "GRADIENT_RTOL",
     "SCREEN_POINTS",
     "STOP_RTOL",
@@ -57,6 +59,9 @@ STOP_RTOL: Final = 1e-6
 GRADIENT_RTOL: Final = 1e-9
 #: Points of the uniform ``lam`` grid the seam is screened on before sampling.
 SCREEN_POINTS: Final = 4097
+#: Largest accepted deviation of ``|a_sur|`` and ``|o_sur|`` from 1 (exact unit vectors
+#: by construction, so a larger one means the kernels lost a constant's value).
+FRAME_TOL: Final = 1e-9
 _PROJECTION_TOL: Final = 1e-10  # mm, weave points back onto the surface
 
 
@@ -137,6 +142,9 @@ def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
         ``max |surf| / |grad surf| > SURFACE_TOL``: names the worst ``lam`` and distance.
     SeamStopsError
         ``|dP/dlam|`` vanishes.
+    SeamKernelError
+        ``a_sur`` or ``o_sur`` is not a unit vector: a constant of the expressions was
+        lost to the range of double precision.
     """
     cyl, P, R, speed, surf, grad2, tan2 = frame
     finite = np.isfinite(surf) & np.isfinite(grad2) & np.isfinite(tan2) & np.isfinite(speed)
@@ -181,6 +189,19 @@ def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
     if not (np.isfinite(R).all() and np.isfinite(speed).all()):
         where = _first(~np.isfinite(R).all(axis=(-1, -2)), lam)
         raise GeometryError(f"[seam]: the sur frame is not defined at lam = {where:.9g}")
+    length = np.linalg.norm(R[..., 1:], axis=-2)  # |o_sur|, |a_sur| per sample
+    unit = np.abs(length - 1.0).max(axis=-1)
+    if not (unit <= FRAME_TOL).all():
+        k = int(np.flatnonzero(~(unit <= FRAME_TOL))[0])
+        j = int(np.argmax(np.abs(length[k] - 1.0)))
+        which = ("seam tangent", "surface normal")[j]
+        raise SeamKernelError(
+            f"[seam]: the seam kernels lost precision: at lam = {lam[k]:.9g} the {which} "
+            f"has length {length[k, j]:.3g} instead of 1; a constant of [part] surface or "
+            "[seam] is outside what double precision holds (e.g. 1e-308, or a number with "
+            "hundreds of digits): rescale it, or write 0 for a negligible term",
+            lam=float(lam[k]),
+        )
 
 
 def weave_offset(s: FloatArray, amplitude: float, wavelength: float) -> FloatArray:
@@ -254,7 +275,8 @@ def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
     Raises
     ------
     GeometryError
-        See :func:`check_seam_frames`; also a weave point that cannot be projected.
+        See :func:`check_seam_frames`; also a weave point that cannot be projected, and
+        a seam too rough for the arc-length quadrature.
     """
     lam0, lam1 = (float(v) for v in cell.seam.lam)
     grid = np.linspace(lam0, lam1, SCREEN_POINTS)
@@ -264,6 +286,11 @@ def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
         lam, s = arc.sample(cell.process.spacing)
     except SeamSpeedError as exc:
         raise SeamStopsError(f"[seam]: {exc}", lam=exc.lam) from None
+    except ValueError as exc:  # the quadrature or its inversion did not converge
+        raise GeometryError(
+            f"[seam]: the seam cannot be sampled at equal arc length ({exc}); make it "
+            "smoother over [seam] lam (fewer or slower oscillations, no kinks)"
+        ) from None
     frame = lib.seam_frame(lam)
     check_seam_frames(lam, frame)
     cyl, P, R = frame[0], frame[1], frame[2]

@@ -29,6 +29,18 @@ built.  It is written into a temporary sibling folder and moved into place with
 checksums do not match (truncated, edited, partly deleted) is deleted and rebuilt;
 a corrupted C extension is rebuilt by :func:`weldgen.kernels._cbuild.build_c_module`.
 The cache is safe to delete at any time, whole or entry by entry.
+
+Constants and double precision
+------------------------------
+The parser keeps decimal literals as exact rationals (``0.1`` is 1/10). A rational
+with a long numerator or denominator (``1.1125369292536007e-308`` is
+``11125369292536007 / 10**324``) would make the exact derivation produce constant
+factors outside the range of a double: ``1/sqrt(1 + c**2)`` becomes
+``10**324 / (10**648 + ...) * sqrt(10**648 + ...)``, and emitting each factor as a
+double loses the product (the normal came out as ``(0, 0, -c)``). So every rational
+whose numerator or denominator has more than :data:`EXACT_BITS` bits is given to the
+derivation as a 40-digit SymPy ``Float`` (unbounded exponent, no such split), see
+:func:`double_safe`; the kernels are double precision anyway.
 """
 
 from __future__ import annotations
@@ -46,14 +58,17 @@ from typing import Final
 import sympy as sp
 
 from .cell import Cell
+from .geometry_errors import SeamKernelError
 from .kernels import KernelLibrary, cache_dir, library, load_library
 
 __all__ = [
     "CELLS_SUBDIR",
+    "EXACT_BITS",
     "FORMAT_VERSION",
     "cell_key",
     "cells_dir",
     "clear_loaded",
+    "double_safe",
     "entry_dir",
     "seam_library",
     "seam_library_for",
@@ -63,6 +78,9 @@ __all__ = [
 FORMAT_VERSION: Final = 1
 #: Sub-folder of :func:`weldgen.kernels.cache_dir` holding the per-cell entries.
 CELLS_SUBDIR: Final = "cells"
+#: Rationals with a longer numerator or denominator (bits) are derived as Floats.
+EXACT_BITS: Final = 128
+_FLOAT_DIGITS: Final = 40
 
 _CHECKSUMS: Final = "checksums.json"
 _REQUIRED: Final = ("kernels.json", "weldgen_kernels.h", "wg_seam.c", "wg_seam.h", "wg_seam.py")
@@ -81,6 +99,32 @@ def _derivation_sources() -> list[Path]:
     files = [root / "seam.py", root / "cell_kernels.py"]
     files += sorted((root / "codegen").glob("*.py")) + sorted((root / "templates").glob("*.j2"))
     return files
+
+
+def double_safe(expr: sp.Expr) -> sp.Expr:
+    """``expr`` with every rational of more than :data:`EXACT_BITS` bits (numerator or
+    denominator) replaced by a 40-digit ``Float`` of the same value.
+
+    Products and square roots of such rationals are then evaluated in SymPy's
+    floating point, whose exponent range is unbounded, instead of as exact integers
+    that the double-precision code generation cannot represent (module docstring).
+    Other numbers stay exact, so the common case derives exactly as before.
+
+    Examples
+    --------
+    >>> lam = sp.Symbol("lam", real=True)
+    >>> double_safe(sp.Rational(1, 10) * lam) == lam / 10
+    True
+    >>> double_safe(sp.Rational(1, 10**324) * lam).atoms(sp.Float)
+    {1.000000000000000000000000000000000000000e-324}
+    """
+    expr = sp.sympify(expr)
+    long = {
+        q: sp.Float(q, _FLOAT_DIGITS)
+        for q in expr.atoms(sp.Rational)
+        if max(int(q.p).bit_length(), int(q.q).bit_length()) > EXACT_BITS
+    }
+    return expr.xreplace(long) if long else expr
 
 
 def cell_key(surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr) -> str:
@@ -126,11 +170,28 @@ def _entry_ok(folder: Path) -> bool:
 
 
 def _derive_files(surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr) -> dict[str, str]:
-    """Derive and emit the seam kernel group: file name -> text."""
+    """Derive and emit the seam kernel group: file name -> text.
+
+    Raises
+    ------
+    SeamKernelError
+        The derivation fails on these expressions: the surface on the seam is not a
+        finite real number (``sqrt`` or ``log`` of a negative number, a pole), or a
+        number does not fit a double.
+    """
     from weldgen_derive.cell_kernels import GROUP, seam_group
     from weldgen_derive.codegen import emit_group
 
-    emitted = emit_group(seam_group(surface, r, alpha, z))
+    try:
+        emitted = emit_group(seam_group(surface, r, alpha, z))
+    except (ArithmeticError, TypeError, ValueError) as exc:
+        raise SeamKernelError(
+            "[part] surface, [seam]: the seam kernels cannot be derived from these "
+            f"expressions ({type(exc).__name__}: {exc}): the surface, its gradient or the "
+            "seam is not a finite real number all along the seam (e.g. sqrt or log of a "
+            "negative number, a division by zero), or a number is too large for double "
+            "precision"
+        ) from None
     files = dict(emitted.files)
     manifest = {"format": 1, "note": _NOTE, "groups": [emitted.manifest]}
     files["kernels.json"] = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
@@ -216,6 +277,7 @@ def seam_library_for(
         (see ``derive/cell_kernels.py``).  Loaded libraries are memoised per entry
         folder and backend for the life of the process (:func:`clear_loaded`).
     """
+    surface, r, alpha, z = (double_safe(e) for e in (surface, r, alpha, z))
     folder = _ensure_entry(surface, r, alpha, z)
     builtin = library(backend)
     mode = backend if backend is not None else ("numpy" if builtin.backend == "numpy" else None)

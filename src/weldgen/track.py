@@ -50,6 +50,9 @@ CASES = ("ta", "tb", "t1", "q5", "limit")
 TA, TB, T1, Q5, LIMIT = range(5)
 _GRID = 257
 _EPS_LEN = 1e-9
+_ZOOMS = 5  # refinements of the best wrist margin, each 128 times finer
+_REFINED_MINIMA = 3  # local minima of the wrist margin on the grid refined per sample
+_REACH_MARGIN = 1e-6  # mm: a refined best-margin position keeps H <= reach - this
 FloatArray = NDArray[np.float64]
 
 
@@ -220,10 +223,51 @@ def _bounding_roots(lib, P_w, a_w, d0: float, prm: _Params) -> tuple[float, floa
             if rr < prm.delta1 * (1 - 1e-9) or Hr > prm.reach:
                 r = np.nan
         sides.append(r)
+    return sides[0], sides[1], _best_margin(lib, P_w, a_w, prm, table)
+
+
+def _best_margin(lib, P_w, a_w, prm: _Params, table: FloatArray) -> float:
+    """Admissible track position of the smallest ``|cos q5|`` (the best wrist margin).
+
+    ``table`` is the grid of :func:`_wrist_candidates` (``d, H, rho, g``). Each of the
+    best few local minima of ``g`` on the admissible grid points (arm in reach,
+    shoulder kept) is refined by zooming: ``g`` is evaluated on a grid of
+    :data:`_GRID` points spanning one step either side of the best admissible point
+    found so far, :data:`_ZOOMS` times (a grid step of 15 mm ends below 1e-9 mm). The
+    optimum often lies on the edge of the admissible positions (e.g. the arm fully
+    stretched), which the first grid alone misses by up to a step; a position on the
+    reach boundary is kept :data:`_REACH_MARGIN` inside it, so that the arm IK still
+    finds the pose in reach. NaN if no grid point is admissible.
+    """
     grid, Hg, rg, g = table.T
-    feasible = (Hg <= prm.reach) & (rg >= prm.delta1 * (1 - 1e-9))
-    best = float(grid[feasible][np.argmin(g[feasible])]) if feasible.any() else np.nan
-    return sides[0], sides[1], best
+
+    def admissible(dist: FloatArray, rho: FloatArray) -> NDArray[np.bool_]:
+        """``dist``: H, shoulder to wrist centre."""
+        return (dist <= prm.reach - _REACH_MARGIN) & (rho >= prm.delta1 * (1 - 1e-9))
+
+    ok = admissible(Hg, rg)
+    if not ok.any():
+        return np.nan
+    gg = np.where(ok, g, np.inf)
+    left = np.concatenate([[np.inf], gg[:-1]])
+    right = np.concatenate([gg[1:], [np.inf]])
+    minima = np.flatnonzero(ok & (gg <= left) & (gg <= right))
+    minima = minima[np.argsort(gg[minima], kind="stable")][:_REFINED_MINIMA]
+    best_x, best_g = float(grid[minima[0]]), float(gg[minima[0]])
+    step0 = (prm.hi - prm.lo) / (len(grid) - 1)
+    for k in minima if step0 > 0 else ():
+        x, value, step = float(grid[k]), float(gg[k]), step0
+        for _ in range(_ZOOMS):
+            sub = np.clip(np.linspace(x - step, x + step, _GRID), prm.lo, prm.hi)
+            H, rho, c5 = _evaluate(lib, P_w, a_w, sub, prm)
+            gs = np.where(admissible(H, rho), np.abs(c5) - prm.delta5, np.inf)
+            j = int(np.argmin(gs))
+            if gs[j] < value:
+                x, value = float(sub[j]), float(gs[j])
+            step *= 2.0 / (_GRID - 1)
+        if value < best_g:
+            best_x, best_g = x, value
+    return best_x
 
 
 def _choose_sides(

@@ -32,6 +32,7 @@ __all__ = [
     "CONSTANTS",
     "FUNCTIONS",
     "MAX_CONSTANT_BITS",
+    "MAX_CONSTANT_MAGNITUDE",
     "MAX_EXPONENT",
     "MAX_LENGTH",
     "MAX_NESTING",
@@ -49,6 +50,9 @@ MAX_EXPONENT: Final = 100
 """Largest accepted magnitude of a constant exponent."""
 MAX_CONSTANT_BITS: Final = 4096
 """Largest exact rational constant, bits of numerator plus denominator."""
+MAX_CONSTANT_MAGNITUDE: Final = 1e150
+"""Largest accepted magnitude of a constant part. The seam kernels square constants and
+multiply them together in double precision (largest double about 1.8e308)."""
 
 CONSTANTS: Final[dict[str, sympy.Expr]] = {"pi": sympy.pi, "E": sympy.E}
 """Named constants an expression may use."""
@@ -295,10 +299,11 @@ def _source_index(text: str, line: int, column: int) -> int:
 class _NotRealError(Exception):
     """A constant that is not a finite real number (internal)."""
 
-    def __init__(self, reason: str, code: str = "expr-not-real") -> None:
+    def __init__(self, reason: str, code: str = "expr-not-real", value: float = 0.0) -> None:
         super().__init__(reason)
         self.reason = reason
         self.code = code
+        self.value = value
 
 
 class _Builder:
@@ -463,20 +468,29 @@ class _Builder:
         try:
             self.float_value(expr)
         except _NotRealError as exc:
-            fields = {"reason": exc.reason} if exc.code == "expr-not-real" else {}
-            if exc.code == "expr-big-constant":
+            fields: dict[str, object] = {}
+            if exc.code == "expr-not-real":
+                fields["reason"] = exc.reason
+            elif exc.code == "expr-big-constant":
                 fields["limit"] = MAX_CONSTANT_BITS
+            elif exc.code == "expr-big-value":
+                fields.update(value=show(exc.value), limit=show(MAX_CONSTANT_MAGNITUDE))
             raise self.error(node, exc.code, piece=self.piece(node), **fields) from None
 
     def float_value(self, expr: sympy.Basic) -> float | None:
         """Float value of ``expr`` if it is constant, else ``None`` (memoised).
 
         Every constant sub-tree is evaluated once, in floating point, with
-        overflow, domain errors, NaN, infinities and ``I`` raising :class:`_NotRealError`.
+        overflow, domain errors, NaN, infinities and ``I`` raising :class:`_NotRealError`,
+        and so does a magnitude above :data:`MAX_CONSTANT_MAGNITUDE`. Every sub-tree of
+        a built expression is visited, so a coefficient that SymPy folded from several
+        literals (``lam*1e100*1e100`` is ``1e200*lam``) is checked too.
         """
         if expr in self.values:
             return self.values[expr]
         value = self.evaluate(expr)
+        if value is not None and abs(value) > MAX_CONSTANT_MAGNITUDE:
+            raise _NotRealError("too large", code="expr-big-value", value=value)
         self.values[expr] = value
         return value
 

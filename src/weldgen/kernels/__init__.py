@@ -18,6 +18,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from ..errors import ConfigurationError
 from ._cbuild import build_c_module, cache_dir
 from ._library import KernelLibrary
 from ._manifest import Manifest, load_manifest
@@ -53,14 +54,18 @@ def _bind_backend(
 ) -> KernelLibrary:
     wanted = backend or os.environ.get("WELDGEN_BACKEND", "").strip().lower() or None
     if wanted not in (None, "c", "numpy"):
-        raise ValueError(f"WELDGEN_BACKEND must be 'c' or 'numpy', got {wanted!r}")
+        raise ConfigurationError(f"WELDGEN_BACKEND must be 'c' or 'numpy', got {wanted!r}")
     if wanted == "numpy":
         return KernelLibrary(manifest, "numpy")
     try:
         module = build(manifest)
     except Exception as exc:  # no compiler, no headers, ...
         if wanted == "c":
-            raise RuntimeError(f"cannot build the C kernels: {exc}") from exc
+            raise ConfigurationError(
+                f"cannot build the C kernels ({type(exc).__name__}: {exc}); install a C "
+                "compiler (cc), or do not ask for the C backend (WELDGEN_BACKEND=c) to "
+                "fall back to the NumPy kernels"
+            ) from exc
         warnings.warn(
             f"weldgen: C kernels unavailable ({type(exc).__name__}: {exc}); using NumPy kernels",
             RuntimeWarning,

@@ -5,6 +5,12 @@ Python ABI, so a stale build is never loaded. Location: ``$WELDGEN_CACHE_DIR``,
 else ``$XDG_CACHE_HOME/weldgen``, else ``~/.cache/weldgen``; safe to delete.
 Builds go to a private temporary folder and are moved into place atomically, so
 concurrent processes and interrupted builds never load a half-written file.
+
+Beside each extension ``NAME.so`` a file ``.NAME.so.sha256`` holds its SHA-256, written
+after it. An extension whose digest file is missing or does not match (truncated,
+edited, a build interrupted between the two files) is rebuilt before it is loaded: a
+truncated shared library can still load and then crash when a function in its lost
+part is called.
 """
 
 from __future__ import annotations
@@ -82,11 +88,14 @@ def build_c_module(manifest: Manifest, target_dir: Path | None = None) -> Module
     target_dir = Path(target_dir) if target_dir is not None else cache_dir()
     suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
     target = target_dir / f"{name}{suffix}"
-    if target.is_file():
+    digest = target.with_name(f".{target.name}.sha256")
+    if target.is_file() and _intact(target, digest):
         try:
             return _import_extension(name, target)
         except ImportError:
-            target.unlink(missing_ok=True)  # corrupted or truncated entry: rebuild
+            pass
+    for path in (digest, target):  # corrupted, truncated or half built: rebuild
+        path.unlink(missing_ok=True)
     target_dir.mkdir(parents=True, exist_ok=True)
     ffi = cffi.FFI()
     ffi.cdef(cdef)
@@ -102,5 +111,20 @@ def build_c_module(manifest: Manifest, target_dir: Path | None = None) -> Module
         built = Path(ffi.compile(tmpdir=tmp, verbose=False))
         staged = Path(tmp) / ("staged" + suffix)
         shutil.copyfile(built, staged)
+        staged_digest = Path(tmp) / "staged.sha256"
+        staged_digest.write_text(_sha256(staged) + "\n")
         os.replace(staged, target)
+        os.replace(staged_digest, digest)
     return _import_extension(name, target)
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _intact(target: Path, digest: Path) -> bool:
+    """True if ``digest`` holds the SHA-256 of ``target``."""
+    try:
+        return digest.read_text().strip() == _sha256(target)
+    except (OSError, ValueError):
+        return False
