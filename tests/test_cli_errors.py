@@ -353,3 +353,15 @@ def test_kernel_fallback_warning_is_one_line(
     assert err == (
         "weldgen: warning: C kernels unavailable (OSError: cc: not found); using NumPy kernels\n"
     )
+
+
+def test_regression_value_with_a_newline_keeps_the_error_on_one_line(tmp_path, capsys):
+    """CI's loader fuzz found `robot = "\\n"` printing a raw newline inside the message."""
+    from weldgen.cli import main
+
+    cell = tmp_path / "cell.toml"
+    cell.write_text('robot = "a\\nb\\u0007"\n[part]\nsurface = "r - 1"\n')
+    assert main(["plan", str(cell), "-o", str(tmp_path / "out"), "-q"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert "[robot]" in err[0] and '"a\\nb\\u0007"' in err[0]

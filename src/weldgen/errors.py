@@ -14,6 +14,7 @@ __all__ = [
     "Interrupted",
     "WeldgenError",
     "format_key",
+    "one_line",
 ]
 
 
@@ -46,6 +47,24 @@ class Interrupted(KeyboardInterrupt):
     def __init__(self, signum: int) -> None:
         super().__init__(f"signal {signum}")
         self.signum = signum
+
+
+def one_line(text: str) -> str:
+    """``text`` with control characters escaped (``\\n``, ``\\t``, ``\\u0007``), so that
+    an error quoting a user's value stays one line."""
+    out = []
+    for ch in text:
+        if ch == "\n":
+            out.append("\\n")
+        elif ch == "\t":
+            out.append("\\t")
+        elif ch == "\r":
+            out.append("\\r")
+        elif ord(ch) < 32 or 0x7F <= ord(ch) < 0xA0 or ch in "\u2028\u2029":
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return "".join(out)
 
 
 def format_key(key: str) -> str:
@@ -111,7 +130,7 @@ class CellError(WeldgenError):
 
     def __str__(self) -> str:
         parts = [self.source or "", format_key(self.key), self.problem]
-        return ": ".join(part for part in parts if part)
+        return one_line(": ".join(part for part in parts if part))
 
 
 class ExpressionError(CellError):

@@ -10,7 +10,7 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Final
 
-from ..errors import CellError, ExpressionError
+from ..errors import CellError, ExpressionError, one_line
 
 __all__ = ["MESSAGES", "cell_error", "describe", "expression_error", "show"]
 
@@ -41,7 +41,7 @@ MESSAGES: Final[Mapping[str, str]] = {
     "surface-constant": "the surface must depend on r, alpha or z, got the constant {value}",
     "unsupported-arm": (
         "the planner's arm kinematics are those of the WV15 (Table 1): {what} must be "
-        "{expected}, got {value}; write model = \"wv15\" (or the WV15's rows)"
+        '{expected}, got {value}; write model = "wv15" (or the WV15\'s rows)'
     ),
     # expressions
     "expr-type": "expected an expression string, got {got}",
@@ -113,7 +113,7 @@ def _show(value: object) -> str:
     if isinstance(value, float):
         return _show_float(value)
     if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return '"' + one_line(value.replace("\\", "\\\\").replace('"', '\\"')) + '"'
     if isinstance(value, Mapping):
         items = ", ".join(f"{key} = {_show(item)}" for key, item in value.items())
         return "{ " + items + " }" if items else "{}"
