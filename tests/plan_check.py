@@ -85,7 +85,8 @@ def check_plan(out: Path) -> dict[str, float]:
     weld = tip[:, :3, 3] + cell["torch"]["stickout"] * z_tool
     weld_err = np.linalg.norm(weld - world, axis=-1).max()
     assert weld_err <= 1e-6, weld_err
-    tilt = _angle(np.abs(z_tool @ np.array([0, 0, 1.0]))[:, None] * 0 + -z_tool, n_world)
+    # The torch axis points into the surface: its reverse makes beta1 with the normal.
+    tilt = _angle(-z_tool, n_world)
     tilt_err = np.abs(tilt - cell["torch"]["beta1"]).max()
     assert tilt_err <= 1e-9, tilt_err
     # 3. Track within limits.
