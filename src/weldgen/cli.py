@@ -12,6 +12,7 @@ with status 2 and a one-line message, never a traceback.
 from __future__ import annotations
 
 import argparse
+import importlib
 import signal
 import sys
 import time
@@ -26,6 +27,10 @@ from . import __version__
 from .errors import Interrupted, WeldgenError
 
 __all__ = ["main"]
+
+# Further subcommands live in their own modules; each has ``register(subparsers)``
+# which adds its parser and sets ``func`` (returning the exit status).
+_SUBCOMMAND_MODULES: tuple[str, ...] = ()
 
 
 def _cmd_kernels(_args: argparse.Namespace) -> int:
@@ -132,6 +137,8 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--poses", type=int, default=10000)
     d.add_argument("--seed", type=int, default=0)
     d.set_defaults(func=_cmd_demo)
+    for name in _SUBCOMMAND_MODULES:
+        importlib.import_module(name).register(sub)
     return ap
 
 
