@@ -23,7 +23,7 @@ the pose ``B_T_6`` entries ``T[i, j]`` in the arm base frame B; branch signs
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from itertools import product
 
@@ -35,6 +35,7 @@ __all__ = [
     "BRANCHES",
     "WV15",
     "ArmIK",
+    "ArmIKBranches",
     "ArmSymbols",
     "arm_ik",
     "arm_rows",
@@ -42,6 +43,7 @@ __all__ = [
     "cos_theta5_appendix",
     "derived_ik",
     "forward_kinematics",
+    "ik_branches",
     "singularity_measures",
 ]
 
@@ -125,6 +127,10 @@ class ArmIK:
     H: sp.Expr
     rho: sp.Expr
     cos_q5: sp.Expr
+    #: Intermediate expressions the eight-branch kernel shares between branches
+    #: (:func:`ik_branches`): ``theta1``, ``theta3``, ``theta23``, ``theta4..6``
+    #: and the status conditions, each still in the symbolic signs.
+    parts: dict[str, sp.Expr] = field(default_factory=dict, compare=False)
 
 
 def _flag(cond: sp.Basic, bit: int) -> sp.Expr:
@@ -227,7 +233,11 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
     theta5 = sp.atan2(s5, az3)
     # theta6 from 5_R_6 = Rz(theta6) = (3_R_5)^T 3_R_6, valid also at theta5 = 0.
     R35_fk = sp.simplify(frames[2][:3, :3].T * frames[4][:3, :3])
-    c4, s4, c5 = sp.cos(theta4), sp.sin(theta4), az3
+    # cos and sin of theta4 as the normalised atan2 arguments: no function calls.
+    sq45 = sp.sqrt(ax3**2 + ay3**2)
+    c4 = sp.Piecewise((1, wrist_small), (-sym.s5 * ax3 / sq45, True))
+    s4 = sp.Piecewise((0, wrist_small), (-sym.s5 * ay3 / sq45, True))
+    c5 = az3
     R35 = R35_fk.subs({sp.cos(q4): c4, sp.sin(q4): s4, sp.cos(q5): c5, sp.sin(q5): s5})
     R56 = R35.T * R36
     theta6 = sp.atan2(R56[1, 0], R56[0, 0])
@@ -240,7 +250,147 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
         + _flag(Hsq < sym.eps_len**2, 8)
     )
     cos_q5 = az3
-    return ArmIK((theta1, theta2, theta3, theta4, theta5, theta6), status, H, rho, cos_q5)
+    parts = {
+        "theta1": theta1, "theta3": theta3, "theta23": theta23,
+        "theta4": theta4, "theta5": theta5, "theta6": theta6,
+        "out_of_reach": out_of_reach, "rho_small": rho_small,
+        "wrist_small": wrist_small, "H_small": Hsq < sym.eps_len**2,
+        "Hsq": Hsq, "cos3_sq": cos3_sq, "wrist_sq": ax3**2 + ay3**2,
+    }  # fmt: skip
+    _assert_branch_symmetries(sym, frames, sol23, (c3s, H1s, c23, s23), R36_fk)
+    return ArmIK((theta1, theta2, theta3, theta4, theta5, theta6), status, H, rho, cos_q5, parts)
+
+
+def _assert_branch_symmetries(
+    sym: ArmSymbols,
+    frames: list[sp.Matrix],
+    sol23: dict[sp.Symbol, sp.Expr],
+    syms23: tuple[sp.Symbol, ...],
+    R36_fk: sp.Matrix,
+) -> None:
+    """The identities :func:`ik_branches` builds the eight branches from.
+
+    * wrist flip: ``3_R_6(q4 + pi, -q5, q6 + pi) = 3_R_6(q4, q5, q6)``;
+    * arm mirror: ``0_R_3(q1 + pi, -q23) = 0_R_3(q1, q23) Rz(pi)``, hence
+      ``3_R_6(q4, -q5, q6 + pi) = Rz(pi)^T 3_R_6(q4, q5, q6)``: the other shoulder
+      with the other elbow sees the same wrist problem turned by pi about z3;
+    * the 2x2 system for (cos q23, sin q23) under ``H1 -> -H1, c3 -> -c3`` (the
+      other shoulder: ``H1 = s1 rho``; the other elbow) keeps ``cos q23`` and
+      negates ``sin q23``: ``theta23 -> -theta23``.
+    """
+    q1, q2, q3, q4, q5, q6 = sym.q
+    _require_matrix(
+        R36_fk.subs({q4: q4 + sp.pi, q5: -q5, q6: q6 + sp.pi}) - R36_fk, "wrist flip of 3_R_6"
+    )
+    q23 = sp.Symbol("q23")
+    R03 = frames[2][:3, :3].applyfunc(lambda e: sp.trigsimp(e).subs(q2, q23 - q3))
+    R03 = R03.applyfunc(sp.simplify)
+    Rz_pi = sp.diag(-1, -1, 1)
+    _require_matrix(R03.subs({q1: q1 + sp.pi, q23: -q23}) - R03 * Rz_pi, "arm mirror of 0_R_3")
+    _require_matrix(
+        R36_fk.subs({q5: -q5, q6: q6 + sp.pi}) - Rz_pi.T * R36_fk, "arm mirror of 3_R_6"
+    )
+    c3s, H1s, c23, s23 = syms23
+    mirror = {H1s: -H1s, c3s: -c3s}
+    _require(sol23[c23].subs(mirror, simultaneous=True) - sol23[c23], "mirror keeps cos q23")
+    _require(sol23[s23].subs(mirror, simultaneous=True) + sol23[s23], "mirror negates sin q23")
+
+
+def _require_matrix(M: sp.Matrix, what: str) -> None:
+    for e in M:
+        _require(e, what)
+
+
+def _turn_pi(theta: sp.Expr) -> sp.Expr:
+    """``theta + pi`` wrapped into (-pi, pi] (theta in (-pi, pi])."""
+    return sp.Piecewise((theta - sp.pi, theta > 0), (theta + sp.pi, True))
+
+
+def _reflect(theta: sp.Expr) -> sp.Expr:
+    """``pi - theta`` wrapped into (-pi, pi]: ``atan2(y, -x)`` from ``atan2(y, x)``."""
+    return sp.Piecewise((sp.pi - theta, theta >= 0), (-sp.pi - theta, True))
+
+
+@dataclass(frozen=True)
+class ArmIKBranches:
+    """The eight IK branches, in :data:`BRANCHES` order, sharing their atan2 calls.
+
+    ``bindings`` are the shared intermediates ``(symbol, expr)`` (the angles of
+    the two shoulder-'+', wrist-'+' solutions and the squared measures the
+    status bits compare), in the pose entries; ``q[b]`` holds theta1..theta6 of
+    branch ``b`` (rad, each in (-pi, pi] but theta2, a difference of two such)
+    and ``status[b]`` its bit mask (:class:`ArmIK`), both in the binding symbols.
+    """
+
+    bindings: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    q: tuple[tuple[sp.Expr, ...], ...]
+    status: tuple[sp.Expr, ...]
+
+
+def ik_branches(sym: ArmSymbols, ik: ArmIK) -> ArmIKBranches:
+    """All eight branches from two shoulder-'+' wrist solutions: 10 atan2 calls.
+
+    Built on the identities of :func:`_assert_branch_symmetries`:
+
+    * theta1 of the '-' shoulder is theta1 + pi (``atan2(-py, -px)``);
+    * theta3 of the '-' elbow is pi - theta3 (``c3 -> -c3``);
+    * the wrist flip ``(theta4, theta5, theta6) -> (theta4 + pi, -theta5,
+      theta6 + pi)`` gives the '-' wrist from the '+' wrist;
+    * the '-' shoulder with elbow ``s3`` has ``theta23 -> -theta23`` and the wrist
+      ``(theta4, -theta5, theta6 + pi)`` of the '+' shoulder with elbow ``-s3``
+      and the other wrist sign.
+
+    At the wrist singularity (bit 4) theta4 = 0 is kept on every branch and
+    theta6 carries the sum, as in :func:`arm_ik`.
+    """
+    P = ik.parts
+    bindings: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def bind(name: str, key: str, s3: int = 1) -> sp.Symbol:
+        b = sp.Symbol(name, real=True)
+        bindings.append((b, P[key].subs({sym.s1: 1, sym.s3: s3, sym.s5: 1})))
+        return b
+
+    theta1 = bind("ik_theta1", "theta1")
+    th3 = bind("ik_theta3", "theta3")
+    theta3 = {1: th3, -1: _reflect(th3)}
+    Hsq, cos3_sq = bind("ik_Hsq", "Hsq"), bind("ik_cos3_sq", "cos3_sq")
+    theta23: dict[int, sp.Symbol] = {}
+    wrist: dict[tuple[int, int], tuple[sp.Expr, ...]] = {}
+    small: dict[int, sp.Expr] = {}
+    for s3, tag in ((1, "p"), (-1, "m")):
+        theta23[s3] = bind(f"ik_theta23{tag}", "theta23", s3)
+        # Shoulder '+', wrist '+': the only wrist atan2 calls.
+        t4, t5, t6 = (bind(f"ik_{k}{tag}", k, s3) for k in ("theta4", "theta5", "theta6"))
+        small[s3] = bind(f"ik_wrist_sq{tag}", "wrist_sq", s3) < sym.eps_ang**2
+        wrist[(s3, 1)] = (t4, t5, t6)
+        # Wrist flip; at the singularity theta4 stays 0 and theta6 carries the sum.
+        wrist[(s3, -1)] = (
+            sp.Piecewise((0, small[s3]), (_turn_pi(t4), True)),
+            -t5,
+            sp.Piecewise((t6, small[s3]), (_turn_pi(t6), True)),
+        )
+    px, py = sym.T[0, 3], sym.T[1, 3]
+    shared = (
+        _flag(cos3_sq < 0, 1)
+        + _flag(px**2 + py**2 < sym.eps_len**2, 2)
+        + _flag(Hsq < sym.eps_len**2, 8)
+    )
+    q: list[tuple[sp.Expr, ...]] = []
+    status: list[sp.Expr] = []
+    for s1, s3, s5 in BRANCHES:
+        if s1 > 0:
+            t1, t23 = theta1, theta23[s3]
+            t4, t5, t6 = wrist[(s3, s5)]
+            w = small[s3]
+        else:
+            t1, t23 = _turn_pi(theta1), -theta23[-s3]
+            m4, m5, m6 = wrist[(-s3, -s5)]
+            t4, t5, t6 = m4, -m5, _turn_pi(m6)
+            w = small[-s3]
+        q.append((t1, t23 - theta3[s3], theta3[s3], t4, t5, t6))
+        status.append(shared + _flag(w, 4))
+    return ArmIKBranches(tuple(bindings), tuple(q), tuple(status))
 
 
 @cache

@@ -31,10 +31,6 @@ def _pose_subs(sym: arm.ArmSymbols, T: Arg) -> dict[sp.Symbol, sp.Symbol]:
     return {sym.T[i, j]: tsyms[4 * i + j] for i in range(4) for j in range(4)}
 
 
-def _branch_subs(sym: arm.ArmSymbols, signs: tuple[int, int, int]) -> dict[sp.Symbol, int]:
-    return dict(zip((sym.s1, sym.s3, sym.s5), signs, strict=True))
-
-
 def group(dims: dict[str, int] | None = None) -> KernelGroup:
     """FK, all-branch IK and singularity measures of the WV15 (Table 1)."""
     dims = dims or arm.WV15
@@ -59,19 +55,18 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
     tsub = _pose_subs(sym, T)
     tsub[sym.eps_len] = eps_len.symbols()[0]
     tsub[sym.eps_ang] = eps_ang.symbols()[0]
-    q_exprs: list[sp.Expr] = []
-    status: list[sp.Expr] = []
-    for signs in arm.BRANCHES:
-        sub = {**nums, **_branch_subs(sym, signs)}
-        q_exprs += [e.subs(sub).subs(tsub) for e in ik.q]
-        status.append(ik.status.subs(sub).subs(tsub))
+    branches = arm.ik_branches(sym, ik)
+    bindings = tuple((b, e.subs(nums).subs(tsub)) for b, e in branches.bindings)
+    q_exprs = [e.subs(nums).subs(tsub) for qb in branches.q for e in qb]
+    status = [e.subs(nums).subs(tsub) for e in branches.status]
     ik_kernel = Kernel(
         name="arm_ik",
         doc="all eight closed-form IK branches of the WV15, branch b = (shoulder, elbow, wrist) "
         "signs in the order +++ ++- +-+ +-- -++ -+- --+ ---",
-        source="derive/arm.py:arm_ik",
+        source="derive/arm.py:arm_ik, ik_branches",
         equations="eqs. 17-24",
         inputs=(T, eps_len, eps_ang),
+        bindings=bindings,
         outputs=(
             Output("q", (8, 6), tuple(q_exprs), doc="theta1..theta6 of each branch, rad"),
             Output(

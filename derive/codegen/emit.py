@@ -91,11 +91,39 @@ def _py_slots(args: tuple[Arg, ...]) -> dict[sp.Symbol, str]:
     return slots
 
 
+def _ordered(
+    temps: list[tuple[sp.Symbol, sp.Expr]], bound: list[tuple[sp.Symbol, sp.Expr]]
+) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """CSE temporaries and bindings in one list, each after what it reads.
+
+    A stable topological order: the CSE order, a binding placed as soon as its
+    own reads are available and before the first line that reads it.
+    """
+    names = {s for s, _ in bound} | {s for s, _ in temps}
+    pending = [(s, e, e.free_symbols & names) for s, e in (*bound, *temps)]
+    done: set[sp.Symbol] = set()
+    order: list[tuple[sp.Symbol, sp.Expr]] = []
+    while pending:
+        for k, (s, e, reads) in enumerate(pending):
+            if reads <= done:
+                order.append((s, e))
+                done.add(s)
+                del pending[k]
+                break
+        else:
+            raise ValueError(f"cyclic kernel bindings: {[str(s) for s, _ in pending]}")
+    return order
+
+
 def _emit_kernel(kernel: Kernel) -> _Emitted:
-    flat = [sp.sympify(e) for out in kernel.outputs for e in out.exprs]
+    bound = [sp.sympify(e) for _, e in kernel.bindings]
+    flat = bound + [sp.sympify(e) for out in kernel.outputs for e in out.exprs]
     temps, reduced = sp.cse(flat, symbols=sp.numbered_symbols("t"), order="canonical")
+    nb = len(bound)
+    body = _ordered(temps, [(s, reduced[i]) for i, (s, _) in enumerate(kernel.bindings)])
+    reduced = reduced[nb:]
     cp, pp = CPrinter(_c_slots(kernel.inputs)), NumpyPrinter(_py_slots(kernel.inputs))
-    temp_lines = tuple(_Line(str(s), cp.doprint(e), pp.doprint(e)) for s, e in temps)
+    temp_lines = tuple(_Line(str(s), cp.doprint(e), pp.doprint(e)) for s, e in body)
     outs: list[tuple[_Line, ...]] = []
     pos = 0
     for out in kernel.outputs:

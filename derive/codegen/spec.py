@@ -91,12 +91,26 @@ class Kernel:
     inputs: tuple[Arg, ...]
     outputs: tuple[Output, ...]
     equations: str = ""
+    #: Named intermediates ``(symbol, expr)``, in order: each expr may use the
+    #: inputs and earlier bindings, the outputs may use all of them. A value
+    #: several outputs share (an angle and its turned copies) is written once,
+    #: and SymPy never has to fold a Piecewise whose condition holds another.
+    bindings: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
 
     def __post_init__(self) -> None:
         names = [a.name for a in self.inputs] + [o.name for o in self.outputs]
         if len(set(names)) != len(names):
             raise ValueError(f"kernel {self.name}: duplicate argument names {names}")
         known = {s for a in self.inputs for s in a.symbols()}
+        for sym, expr in self.bindings:
+            free = sp.sympify(expr).free_symbols - known
+            if free:
+                raise ValueError(
+                    f"kernel {self.name}: binding {sym} uses undeclared {sorted(map(str, free))}"
+                )
+            if sym in known:
+                raise ValueError(f"kernel {self.name}: binding {sym} is bound twice")
+            known.add(sym)
         for out in self.outputs:
             for e in out.exprs:
                 free = sp.sympify(e).free_symbols - known
