@@ -8,6 +8,7 @@ from pathlib import Path
 
 import weldgen.coordinator
 import weldgen.errors
+import weldgen.export.errors
 import weldgen.geometry_errors
 import weldgen.plan_output
 from weldgen.cell import MESSAGES
@@ -15,7 +16,13 @@ from weldgen.errors import Interrupted, WeldgenError
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 TEXT = (DOCS / "errors.md").read_text(encoding="utf-8")
-MODULES = (weldgen.errors, weldgen.geometry_errors, weldgen.coordinator, weldgen.plan_output)
+MODULES = (
+    weldgen.errors,
+    weldgen.geometry_errors,
+    weldgen.coordinator,
+    weldgen.plan_output,
+    weldgen.export.errors,
+)
 
 
 def _all_subclasses(cls: type) -> set[type]:

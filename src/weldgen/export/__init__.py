@@ -1,0 +1,36 @@
+"""Interoperability: the cell and its plan in other tools' formats (issue 9).
+
+- :func:`urdf_text`: the whole cell as URDF (metres, radians), joint names ``track``,
+  ``q1``..``q6``, ``table_1``..``table_K`` (:mod:`weldgen.export.names`);
+- :func:`joint_trajectory_yaml`: a plan as a ROS 2 ``trajectory_msgs/msg/JointTrajectory``;
+- :func:`rapid_module`: a plan as an ABB RAPID module (``MoveAbsJ``, external axes);
+- :func:`view_html`: a self-contained HTML page animating a plan.
+
+Inputs: :func:`read_plan` (a plan folder: ``cell.json`` + ``trajectory.csv``) and
+:func:`load_geometry` (a cell file, a ``cell.json`` or a plan folder). Command line:
+``weldgen export`` and ``weldgen view`` (:mod:`weldgen.export.cli`); docs/export-*.md,
+docs/view.md.
+"""
+
+from .cell_geometry import CellGeometry, load_geometry
+from .errors import ExportError
+from .names import moving_joint_names
+from .plan_data import PlanData, read_plan
+from .rapid import decimate, rapid_module
+from .ros2 import joint_trajectory_yaml
+from .urdf import urdf_text
+from .view import view_html
+
+__all__ = [
+    "CellGeometry",
+    "ExportError",
+    "PlanData",
+    "decimate",
+    "joint_trajectory_yaml",
+    "load_geometry",
+    "moving_joint_names",
+    "rapid_module",
+    "read_plan",
+    "urdf_text",
+    "view_html",
+]

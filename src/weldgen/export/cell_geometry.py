@@ -1,0 +1,214 @@
+"""The kinematic description of a cell that every export needs, from either source.
+
+A :class:`CellGeometry` is read from a resolved ``cell.json`` (a plan folder's, CONTRACT.md:
+radians, 4x4 poses) or built from a loaded :class:`weldgen.cell.Cell`. Units: mm and rad;
+frames as in docs/conventions.md (O world, B arm base on the track, Torg table base, Tbl
+table top, Part the part, 6 the flange, tool the torch tip).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..cell import Cell, load_cell
+from .errors import ExportError
+
+__all__ = ["CellGeometry", "from_cell", "from_cell_json", "load_geometry", "read_cell_json"]
+
+
+@dataclass(frozen=True, eq=False)
+class CellGeometry:
+    """Arm, track, table and torch of a cell; mm and rad.
+
+    Attributes
+    ----------
+    arm_dh : (6, 4)
+        Arm DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad).
+    tool : (4, 4)
+        ``6_T_tool``: flange to torch tip, mm.
+    arm_limits : (6, 2)
+        ``[lo, hi]`` per arm joint, rad.
+    track_origin : (4, 4)
+        ``O_T_B`` at ``d = 0``, mm.
+    track_axis : (3,)
+        Unit vector in O along which B moves.
+    track_limits : (2,)
+        ``[d_min, d_max]``, mm.
+    table_base : (4, 4)
+        ``O_T_Torg``, mm.
+    table_dh : (K, 4)
+        Table DH rows (rad, mm, mm, rad).
+    table_fixed : Mapping[int, float]
+        Fixed table joints, 1-based number -> value, rad.
+    table_part : (4, 4)
+        ``Tbl_T_Part``, mm.
+    stickout : float
+        Tip-to-weld-point distance along the torch axis (tool z), mm.
+    speed : float
+        Weld speed, mm/s.
+    source : str
+        Where the description came from, for messages.
+    """
+
+    arm_dh: np.ndarray
+    tool: np.ndarray
+    arm_limits: np.ndarray
+    track_origin: np.ndarray
+    track_axis: np.ndarray
+    track_limits: np.ndarray
+    table_base: np.ndarray
+    table_dh: np.ndarray
+    table_fixed: Mapping[int, float]
+    table_part: np.ndarray
+    stickout: float
+    speed: float
+    source: str = "<cell>"
+
+    @property
+    def n_table(self) -> int:
+        """Number of table joints K, fixed ones included."""
+        return int(self.table_dh.shape[0])
+
+    @property
+    def table_free(self) -> tuple[int, ...]:
+        """1-based numbers of the table joints that move, ascending."""
+        return tuple(j for j in range(1, self.n_table + 1) if j not in self.table_fixed)
+
+    def track_pose(self, d: np.ndarray) -> np.ndarray:
+        """``O_T_B(d)`` for track positions ``d`` (mm) of shape (...,): (..., 4, 4)."""
+        d = np.asarray(d, dtype=float)
+        T = np.broadcast_to(self.track_origin, (*d.shape, 4, 4)).copy()
+        T[..., :3, 3] += d[..., None] * self.track_axis
+        return T
+
+
+def from_cell(cell: Cell) -> CellGeometry:
+    """The geometry of a loaded cell (``weldgen.cell.load_cell``)."""
+    return CellGeometry(
+        arm_dh=np.array(cell.robot.dh, dtype=float),
+        tool=np.array(cell.robot.tool, dtype=float),
+        arm_limits=np.array(cell.robot.joint_limits, dtype=float),
+        track_origin=np.array(cell.track.origin, dtype=float),
+        track_axis=np.array(cell.track.axis, dtype=float),
+        track_limits=np.array(cell.track.limits, dtype=float),
+        table_base=np.array(cell.table.base, dtype=float),
+        table_dh=np.array(cell.table.dh, dtype=float),
+        table_fixed=dict(cell.table.fixed),
+        table_part=np.array(cell.table.part, dtype=float),
+        stickout=float(cell.torch.stickout),
+        speed=float(cell.process.speed),
+        source=cell.source,
+    )
+
+
+def _array(
+    data: Mapping[str, Any], section: str, key: str, shape: tuple[int | None, ...], source: str
+) -> np.ndarray:
+    """``data[section][key]`` as a finite float array of ``shape`` (None: any length)."""
+    where = f"{source}: [{section}] {key}"
+    try:
+        value = data[section][key]
+    except (KeyError, TypeError):
+        raise ExportError(f"{where}: missing; is this a cell.json of weldgen plan?") from None
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ExportError(f"{where}: expected numbers, got {str(value)[:60]}") from None
+    bad_shape = array.ndim != len(shape) or any(
+        want is not None and have != want for have, want in zip(array.shape, shape, strict=True)
+    )
+    if bad_shape:
+        want = " x ".join("K" if n is None else str(n) for n in shape)
+        raise ExportError(f"{where}: expected an array of shape {want}, got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ExportError(f"{where}: must hold finite numbers only")
+    return array
+
+
+def _number(data: Mapping[str, Any], section: str, key: str, source: str) -> float:
+    value = _array(data, section, key, (), source)
+    return float(value)
+
+
+def from_cell_json(data: Any, source: str) -> CellGeometry:
+    """The geometry of a resolved ``cell.json`` document (already parsed JSON).
+
+    Raises
+    ------
+    ExportError
+        A section or key is missing, or a value has the wrong shape or is not finite.
+    """
+    if not isinstance(data, Mapping):
+        raise ExportError(f"{source}: expected a JSON object (a resolved cell.json)")
+    table = data.get("table")
+    fixed_raw = table.get("fixed", {}) if isinstance(table, Mapping) else {}
+    table_dh = _array(data, "table", "dh", (None, 4), source)
+    if table_dh.shape[0] == 0:
+        raise ExportError(f"{source}: [table] dh: the table needs at least one joint row")
+    fixed: dict[int, float] = {}
+    if not isinstance(fixed_raw, Mapping):
+        raise ExportError(f'{source}: [table] fixed: expected an object {{"1": value_rad}}')
+    for name, value in fixed_raw.items():
+        if not (isinstance(name, str) and name.isdigit() and 1 <= int(name) <= table_dh.shape[0]):
+            raise ExportError(f"{source}: [table] fixed: no table joint {name!r}")
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not (number and math.isfinite(value)):
+            raise ExportError(f"{source}: [table] fixed.{name}: expected a finite number")
+        fixed[int(name)] = float(value)
+    axis = _array(data, "track", "axis", (3,), source)
+    if abs(float(np.linalg.norm(axis)) - 1.0) > 1e-9:
+        raise ExportError(f"{source}: [track] axis: must be a unit vector, got {axis.tolist()}")
+    return CellGeometry(
+        arm_dh=_array(data, "robot", "dh", (6, 4), source),
+        tool=_array(data, "robot", "tool", (4, 4), source),
+        arm_limits=_array(data, "robot", "joint_limits", (6, 2), source),
+        track_origin=_array(data, "track", "origin", (4, 4), source),
+        track_axis=axis,
+        track_limits=_array(data, "track", "limits", (2,), source),
+        table_base=_array(data, "table", "base", (4, 4), source),
+        table_dh=table_dh,
+        table_fixed=dict(sorted(fixed.items())),
+        table_part=_array(data, "table", "part", (4, 4), source),
+        stickout=_number(data, "torch", "stickout", source),
+        speed=_number(data, "process", "speed", source),
+        source=source,
+    )
+
+
+def read_cell_json(path: Path) -> tuple[CellGeometry, dict[str, Any]]:
+    """Read and check a resolved ``cell.json``: its geometry and the raw document."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise ExportError(f"cannot read {path} ({reason})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ExportError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    return from_cell_json(data, str(path)), data
+
+
+def load_geometry(path: Path) -> CellGeometry:
+    """The geometry of a cell file (TOML), a ``cell.json``, or a plan folder (its cell.json).
+
+    Raises
+    ------
+    ExportError, weldgen.errors.CellError
+        The file is missing or is not a valid cell.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "cell.json"
+        if not path.is_file():
+            raise ExportError(f"{path.parent}: not a plan folder (no cell.json)")
+    if path.suffix.lower() == ".json":
+        return read_cell_json(path)[0]
+    return from_cell(load_cell(path))

@@ -1,0 +1,181 @@
+"""The ``weldgen export`` and ``weldgen view`` subcommands (issue 9).
+
+- ``weldgen export urdf CELL -o cell.urdf``: the cell as URDF; ``CELL`` is a cell file
+  (TOML), a resolved ``cell.json`` or a plan folder (then the seam drawn is the plan's).
+- ``weldgen export DIR --format ros2 -o traj.yaml``: the plan as a ROS 2 JointTrajectory.
+- ``weldgen export DIR --format rapid [--tolerance MM] -o seam.mod``: an ABB RAPID module.
+- ``weldgen view DIR -o view.html``: a self-contained page animating the plan.
+
+Every output is one file written atomically; an existing file needs ``--force``. Notes go
+to stderr (none with ``-q``); errors are one line and exit status 2 (weldgen.cli).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ExportError
+from .output import write_text_atomically
+
+__all__ = ["register"]
+
+_FORMATS = ("urdf", "ros2", "rapid")
+_SUFFIX = {"urdf": ".urdf", "ros2": ".yaml", "rapid": ".mod"}
+
+
+def _say(args: argparse.Namespace, message: str) -> None:
+    if not args.quiet:
+        print(f"weldgen: {message}", file=sys.stderr, flush=True)
+
+
+def _seam_of_cell_file(path: Path) -> np.ndarray | None:
+    """Seam points of a cell file (part frame, mm) at 129 values of ``lam``, for drawing.
+
+    The expressions were parsed by the cell loader's whitelist parser; they are evaluated
+    by SymPy (no Python ``eval``). Points where the seam is not a finite real are left out.
+    """
+    import sympy
+
+    from ..cell import load_cell
+
+    cell = load_cell(path)
+    lam = sympy.Symbol("lam", real=True)
+    exprs = [cell.seam.r, cell.seam.alpha, cell.seam.z]
+    symbol = next(iter(set().union(*(e.free_symbols for e in exprs))), lam)
+    lo, hi = cell.seam.lam
+    points = []
+    for value in np.linspace(lo, hi, 129):
+        try:
+            r, alpha, z = (complex(e.evalf(subs={symbol: float(value)})) for e in exprs)
+        except (TypeError, ValueError, ZeroDivisionError):
+            continue
+        if all(abs(v.imag) < 1e-12 and math.isfinite(v.real) for v in (r, alpha, z)):
+            points.append([r.real * math.cos(alpha.real), r.real * math.sin(alpha.real), z.real])
+    return np.array(points) if len(points) > 1 else None
+
+
+def _export(args: argparse.Namespace) -> int:
+    from .plan_data import read_plan
+
+    source = Path(args.source)
+    fmt = args.format
+    if fmt is None:
+        raise ExportError(
+            "give the format: weldgen export urdf CELL, or "
+            "weldgen export DIR --format ros2|rapid|urdf"
+        )
+    output = Path(args.output) if args.output else None
+    if output is None:
+        raise ExportError("give the output file with -o, e.g. -o cell" + _SUFFIX[fmt])
+    if fmt != "rapid" and args.tolerance != 0:
+        raise ExportError("--tolerance applies to --format rapid only")
+    if not math.isfinite(args.tolerance) or args.tolerance < 0:
+        raise ExportError(f"--tolerance must be a finite number of mm >= 0, got {args.tolerance}")
+    if fmt == "urdf":
+        from .cell_geometry import load_geometry
+        from .urdf import urdf_text
+
+        if source.is_dir():
+            plan = read_plan(source)
+            text = urdf_text(plan.geometry, seam=plan.part_point)
+        else:
+            geometry = load_geometry(source)
+            seam = _seam_of_cell_file(source) if source.suffix.lower() != ".json" else None
+            text = urdf_text(geometry, seam=seam)
+        write_text_atomically(output, text, force=args.force)
+        _say(args, f"URDF (metres, radians) written to {output}")
+        return 0
+    if not source.is_dir():
+        raise ExportError(f"{source}: --format {fmt} needs a plan folder (weldgen plan -o DIR)")
+    plan = read_plan(source)
+    unreachable = int((~plan.reachable).sum())
+    if unreachable and not args.allow_unreachable:
+        raise ExportError(
+            f"{source}: {unreachable} of {plan.n} samples are out of reach "
+            "(planned with --allow-unreachable); the program would miss the "
+            "seam there; use --allow-unreachable to export anyway"
+        )
+    if fmt == "ros2":
+        from .ros2 import joint_trajectory_yaml
+
+        text = joint_trajectory_yaml(plan)
+        write_text_atomically(output, text, force=args.force)
+        _say(args, f"JointTrajectory of {plan.n} points written to {output}")
+        return 0
+    from .rapid import rapid_module
+
+    text = rapid_module(plan, tolerance=args.tolerance, module=args.module)
+    write_text_atomically(output, text, force=args.force)
+    targets = text.count("CONST jointtarget")
+    _say(args, f"RAPID module: {targets} targets for {plan.n} samples written to {output}")
+    return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    from .plan_data import read_plan
+    from .view import view_html
+
+    plan = read_plan(Path(args.plan))
+    text = view_html(plan)
+    write_text_atomically(Path(args.output), text, force=args.force)
+    _say(args, f"view ({len(text.encode()) // 1024} KiB) written to {args.output}")
+    return 0
+
+
+def _parse_export(args: argparse.Namespace) -> int:
+    """``export urdf CELL`` (format as first word) or ``export DIR --format F``."""
+    if args.what in _FORMATS and args.source is not None:
+        if args.format not in (None, args.what):
+            raise ExportError(f"two formats given: {args.what} and --format {args.format}")
+        args.format = args.what
+    elif args.what in _FORMATS:
+        raise ExportError(
+            f"give the cell or plan folder to export: weldgen export {args.what} CELL -o FILE"
+        )
+    elif args.source is None:
+        args.source = args.what
+    else:
+        raise ExportError(f"unknown export format {args.what!r}; formats are {', '.join(_FORMATS)}")
+    return _export(args)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``export`` and ``view`` parsers to ``weldgen``'s subcommands."""
+    e = subparsers.add_parser(
+        "export",
+        help="export a cell (URDF) or a plan (ROS 2 trajectory, ABB RAPID)",
+        description="weldgen export urdf CELL -o cell.urdf | "
+        "weldgen export DIR --format ros2|rapid|urdf -o FILE",
+    )
+    e.add_argument("what", metavar="urdf|DIR", help="'urdf' then a cell, or a plan folder")
+    e.add_argument("source", nargs="?", help="with 'urdf': a cell file, cell.json or plan folder")
+    e.add_argument("--format", choices=_FORMATS, help="what to write for a plan folder")
+    e.add_argument("-o", "--output", help="output file")
+    e.add_argument("--force", action="store_true", help="replace an existing output file")
+    e.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.0,
+        metavar="MM",
+        help="rapid: drop samples the joint-linear moves keep within MM of the "
+        "torch path (part frame); 0 keeps every sample",
+    )
+    e.add_argument("--module", default="WeldgenSeam", help="rapid: the module name")
+    e.add_argument(
+        "--allow-unreachable",
+        action="store_true",
+        help="export a plan that has samples out of reach",
+    )
+    e.add_argument("-q", "--quiet", action="store_true", help="no notes on stderr")
+    e.set_defaults(func=_parse_export)
+    v = subparsers.add_parser("view", help="an HTML page animating a plan (self-contained)")
+    v.add_argument("plan", help="plan folder (weldgen plan -o DIR)")
+    v.add_argument("-o", "--output", required=True, help="output HTML file")
+    v.add_argument("--force", action="store_true", help="replace an existing output file")
+    v.add_argument("-q", "--quiet", action="store_true", help="no notes on stderr")
+    v.set_defaults(func=_view)

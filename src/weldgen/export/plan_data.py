@@ -1,0 +1,177 @@
+"""A plan folder read back for export: ``cell.json`` + ``trajectory.csv`` (CONTRACT.md).
+
+Only these two files are used (``report.json`` is not needed). Columns are checked by
+name, so extra columns (``reachable`` and any later extension) are harmless. Units as in
+the files: mm, rad, s.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .cell_geometry import CellGeometry, read_cell_json
+from .errors import ExportError
+
+__all__ = ["PlanData", "read_plan"]
+
+_NEEDED = (
+    "i",
+    "t",
+    "s",
+    "lam",
+    "track_d",
+    "q1",
+    "q2",
+    "q3",
+    "q4",
+    "q5",
+    "q6",
+    "part_x",
+    "part_y",
+    "part_z",
+    "part_nx",
+    "part_ny",
+    "part_nz",
+    "world_x",
+    "world_y",
+    "world_z",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class PlanData:
+    """A plan, N samples.
+
+    Attributes
+    ----------
+    geometry : CellGeometry
+        From ``cell.json``.
+    t, s, lam : (N,)
+        Time (s), arc length (mm), seam parameter.
+    table_q : (N, K)
+        Every table joint, fixed ones included, rad (continuous).
+    track_d : (N,)
+        Track position, mm.
+    q : (N, 6)
+        Arm joints, rad (continuous).
+    part_point, part_normal : (N, 3)
+        Weld point (mm) and unit surface normal, part frame.
+    world_point : (N, 3)
+        Weld point in O, mm.
+    reachable : (N,) bool
+        False for rows planned with ``--allow-unreachable`` out of reach.
+    source : str
+        The plan folder.
+    """
+
+    geometry: CellGeometry
+    t: np.ndarray
+    s: np.ndarray
+    lam: np.ndarray
+    table_q: np.ndarray
+    track_d: np.ndarray
+    q: np.ndarray
+    part_point: np.ndarray
+    part_normal: np.ndarray
+    world_point: np.ndarray
+    reachable: np.ndarray
+    source: str
+
+    @property
+    def n(self) -> int:
+        """Number of samples N."""
+        return int(self.t.shape[0])
+
+    @property
+    def table_free_q(self) -> np.ndarray:
+        """The moving table joints (``geometry.table_free`` order), (N, F), rad."""
+        return self.table_q[:, [j - 1 for j in self.geometry.table_free]]
+
+
+def _read_columns(path: Path, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise ExportError(f"cannot read {path} ({reason})") from None
+    if not rows:
+        raise ExportError(f"{path}: empty file; expected a header row and samples")
+    header, body = rows[0], rows[1:]
+    missing = [n for n in names if n not in header]
+    if missing:
+        raise ExportError(f"{path}: missing column(s) {', '.join(missing)}")
+    if not body:
+        raise ExportError(f"{path}: no samples")
+    out: dict[str, np.ndarray] = {}
+    for name in names:
+        k = header.index(name)
+        values = np.empty(len(body))
+        for r, row in enumerate(body):
+            try:
+                values[r] = float(row[k])
+            except (IndexError, ValueError):
+                cell = row[k] if k < len(row) else "nothing"
+                raise ExportError(
+                    f"{path}: row {r + 1}, column {name}: expected a number, got {cell[:40]!r}"
+                ) from None
+            if not math.isfinite(values[r]):
+                raise ExportError(f"{path}: row {r + 1}, column {name}: not a finite number")
+        out[name] = values
+    return out
+
+
+def read_plan(folder: Path) -> PlanData:
+    """Read a plan folder written by ``weldgen plan``.
+
+    Raises
+    ------
+    ExportError
+        The folder, ``cell.json`` or ``trajectory.csv`` is missing or unreadable, a column
+        is missing or not numeric, the table joint columns do not match ``cell.json``, or
+        ``t`` does not increase.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ExportError(f"{folder}: not a plan folder (give the -o folder of weldgen plan)")
+    geometry, _ = read_cell_json(folder / "cell.json")
+    K = geometry.n_table
+    table_names = tuple(f"tbl_q{k + 1}" for k in range(K))
+    csv_path = folder / "trajectory.csv"
+    cols = _read_columns(csv_path, _NEEDED + table_names)
+    with open(csv_path, newline="", encoding="utf-8") as fh:
+        header = next(csv.reader(fh))
+    extra_tbl = [h for h in header if h.startswith("tbl_q") and h not in table_names]
+    if extra_tbl:
+        raise ExportError(
+            f"{csv_path}: columns {', '.join(extra_tbl)} but cell.json has {K} table joint(s)"
+        )
+    reachable = np.ones(len(cols["t"]), dtype=bool)
+    if "reachable" in header:
+        reachable = _read_columns(csv_path, ("reachable",))["reachable"] != 0
+    t = cols["t"]
+    if len(t) > 1 and not (np.diff(t) > 0).all():
+        raise ExportError(f"{csv_path}: column t must increase from row to row")
+
+    def stack(*names: str) -> np.ndarray:
+        return np.stack([cols[n] for n in names], axis=-1)
+
+    return PlanData(
+        geometry=geometry,
+        t=t,
+        s=cols["s"],
+        lam=cols["lam"],
+        table_q=stack(*table_names),
+        track_d=cols["track_d"],
+        q=stack("q1", "q2", "q3", "q4", "q5", "q6"),
+        part_point=stack("part_x", "part_y", "part_z"),
+        part_normal=stack("part_nx", "part_ny", "part_nz"),
+        world_point=stack("world_x", "world_y", "world_z"),
+        reachable=reachable,
+        source=str(folder),
+    )

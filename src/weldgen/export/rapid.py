@@ -1,0 +1,189 @@
+"""A plan as an ABB RAPID module: ``MoveAbsJ`` through ``jointtarget`` s (issue 9).
+
+Each target holds the arm joints ``q1..q6`` in degrees (weldgen's DH angles) and, as
+external axes (``extax``), the track in mm (``eax_a``, a linear axis) and the moving
+table joints in degrees (``eax_b``, ``eax_c``, ...); unused axes are ``9E9``. Every
+move after the first takes exactly the weld time between its targets (``\\T``), so the
+program keeps the weld speed ``[process] speed`` (docs/export-rapid.md).
+
+Decimation (``tolerance`` mm > 0): a sample is dropped when moving every axis linearly
+in time between the kept neighbours (what ``MoveAbsJ`` does) puts both the torch tip and
+the weld point, in the part frame, within ``tolerance`` of where the sample has them.
+Greedy: from a kept target, the next kept one is the farthest for which every sample in
+between passes. ``tolerance = 0`` keeps every sample.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+
+import numpy as np
+
+from .. import __version__
+from .errors import ExportError
+from .kinematics import torch_points_in_part
+from .names import table_joint_name
+from .plan_data import PlanData
+from .text import comment_text
+from .transforms import quaternion
+
+__all__ = ["DECIMALS", "UNUSED_AXIS", "decimate", "interpolation_error", "rapid_module"]
+
+UNUSED_AXIS = "9E9"
+DECIMALS = 6
+"""Decimals of every number in the module (deg, mm, s)."""
+_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
+
+
+def _axes(plan: PlanData) -> np.ndarray:
+    """All interpolated axes, (N, 1 + 6 + K): track mm, arm rad, every table joint rad."""
+    return np.column_stack([plan.track_d, plan.q, plan.table_q])
+
+
+def interpolation_error(
+    plan: PlanData, kept: Sequence[int], points: np.ndarray | None = None
+) -> np.ndarray:
+    """Per sample: distance (mm) of torch tip / weld point, the larger, between the
+    sample and the joint-linear interpolation of the ``kept`` samples at its time."""
+    axes = _axes(plan)
+    kept = np.asarray(kept)
+    interp = np.column_stack(
+        [np.interp(plan.t, plan.t[kept], axes[kept, c]) for c in range(axes.shape[1])]
+    )
+    if points is None:
+        points = _points(plan, axes)
+    return np.linalg.norm(_points(plan, interp) - points, axis=-1).max(axis=-1)
+
+
+def _points(plan: PlanData, axes: np.ndarray) -> np.ndarray:
+    return torch_points_in_part(plan.geometry, axes[:, 0], axes[:, 1:7], axes[:, 7:])
+
+
+def decimate(plan: PlanData, tolerance: float) -> list[int]:
+    """Indices of the samples kept for ``tolerance`` mm (first and last always kept)."""
+    n = plan.n
+    if tolerance <= 0 or n <= 2:
+        return list(range(n))
+    axes = _axes(plan)
+    points = _points(plan, axes)
+    t = plan.t
+
+    def fits(a: int, b: int) -> bool:
+        inner = np.arange(a + 1, b)
+        f = ((t[inner] - t[a]) / (t[b] - t[a]))[:, None]
+        mid = axes[a] + f * (axes[b] - axes[a])
+        dev = np.linalg.norm(_points(plan, mid) - points[inner], axis=-1)
+        return bool(dev.max() <= tolerance)
+
+    kept = [0]
+    a = 0
+    while a < n - 1:
+        b = a + 1
+        while b + 1 < n and fits(a, b + 1):
+            b += 1
+        kept.append(b)
+        a = b
+    return kept
+
+
+def _fmt(x: float) -> str:
+    text = f"{float(x):.{DECIMALS}f}"
+    return "0" if float(text) == 0 else text.rstrip("0").rstrip(".")
+
+
+def _jointtarget(arm_deg: np.ndarray, ext: list[str]) -> str:
+    return f"[[{','.join(_fmt(v) for v in arm_deg)}],[{','.join(ext)}]]"
+
+
+def _rate(values: np.ndarray, t: np.ndarray) -> float:
+    if len(t) < 2:
+        return 0.0
+    return float(np.abs(np.diff(values, axis=0) / np.diff(t)[:, None]).max(initial=0.0))
+
+
+def rapid_module(
+    plan: PlanData,
+    *,
+    tolerance: float = 0.0,
+    module: str = "WeldgenSeam",
+    proc: str = "weldgen_seam",
+) -> str:
+    """The RAPID module text of a plan.
+
+    Parameters
+    ----------
+    plan : PlanData
+        The plan folder read back.
+    tolerance : float
+        Decimation tolerance, mm (see the module docstring); 0 keeps every sample.
+    module, proc : str
+        RAPID identifiers of the module and of its procedure.
+
+    Raises
+    ------
+    ExportError
+        A name is not a RAPID identifier, or the table has more than 5 moving joints
+        (the track takes one of the 6 external axes).
+    """
+    for what, name in (("module", module), ("procedure", proc)):
+        if not _IDENTIFIER.fullmatch(name):
+            raise ExportError(
+                f"the RAPID {what} name {name!r} is not an identifier "
+                "(a letter, then letters, digits or _, at most 32)"
+            )
+    g = plan.geometry
+    free = g.table_free
+    if len(free) > 5:
+        raise ExportError(
+            f"{plan.source}: the table has {len(free)} moving joints; RAPID has "
+            "room for 5 beside the track"
+        )
+    kept = decimate(plan, tolerance)
+    arm_deg = np.degrees(plan.q)
+    tbl_deg = np.degrees(plan.table_free_q)
+    worst = float(interpolation_error(plan, kept).max(initial=0.0))
+    w, x, y, z = quaternion(g.tool[:3, :3])
+    tool = (
+        f"[TRUE,[[{','.join(_fmt(v) for v in g.tool[:3, 3])}],"
+        f"[{_fmt(w)},{_fmt(x)},{_fmt(y)},{_fmt(z)}]],[1,[0,0,1],[1,0,0,0],0,0,0]]"
+    )
+    v_leax = max(1.0, math.ceil(1.2 * _rate(plan.track_d[:, None], plan.t)))
+    v_reax = max(1.0, math.ceil(1.2 * _rate(np.column_stack([arm_deg, tbl_deg]), plan.t)))
+    axes_doc = ", ".join(
+        f"eax_{'bcdef'[k]} = {table_joint_name(j)} (deg)" for k, j in enumerate(free)
+    )
+    lines = [
+        f"MODULE {module}",
+        f"  ! Written by weldgen {__version__} from {comment_text(plan.source)}: {plan.n} samples, "
+        f"{len(kept)} targets.",
+        "  ! Robot axes: weldgen's DH joint angles q1..q6 in degrees; check them against the",
+        "  ! controller's axis calibration (zero position and direction of each axis).",
+        f"  ! External axes: eax_a = track (mm, linear){', ' + axes_doc if axes_doc else ''};",
+        f"  ! unused axes {UNUSED_AXIS}.",
+        f"  ! Decimation tolerance {_fmt(tolerance)} mm on the torch tip and the weld point in",
+        f"  ! the part frame (joint-linear moves); largest deviation {worst:.4g} mm.",
+        f"  ! Weld speed {_fmt(g.speed)} mm/s: each move takes the weld time between its "
+        "targets (\\T, s).",
+        f"  PERS tooldata tWeldgenTorch := {tool};",
+        f"  CONST speeddata vWeldgen := [{_fmt(g.speed)},{_fmt(v_reax)},{_fmt(v_leax)},"
+        f"{_fmt(v_reax)}];",
+    ]
+    width = max(4, len(str(plan.n - 1)))
+    names = [f"jt_{i:0{width}d}" for i in kept]
+    for name, i in zip(names, kept, strict=True):
+        ext = [_fmt(plan.track_d[i]), *(_fmt(v) for v in tbl_deg[i])]
+        ext += [UNUSED_AXIS] * (6 - len(ext))
+        lines.append(f"  CONST jointtarget {name} := {_jointtarget(arm_deg[i], ext)};")
+    lines += ["", f"  PROC {proc}()"]
+    for k, (name, i) in enumerate(zip(names, kept, strict=True)):
+        last = k == len(kept) - 1
+        zone = "fine" if k == 0 or last else "z0"
+        if k == 0:
+            lines.append(f"    MoveAbsJ {name}, vWeldgen, {zone}, tWeldgenTorch;")
+        else:
+            dt = plan.t[i] - plan.t[kept[k - 1]]
+            lines.append(f"    MoveAbsJ {name}, vWeldgen\\T:={_fmt(dt)}, {zone}, tWeldgenTorch;")
+    lines += ["  ENDPROC", "ENDMODULE"]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,111 @@
+"""Small rigid-transform helpers for the exports (NumPy, no weldgen kernels).
+
+Conventions (docs/conventions.md): 4x4 homogeneous matrices ``X_T_Y`` map coordinates in
+``Y`` to ``X``; standard DH ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``
+with rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad); roll-pitch-yaw means
+``R = Rz(yaw) Ry(pitch) Rx(roll)``, the cell file's and URDF's convention alike.
+Lengths are whatever the caller passes (mm inside weldgen); angles are radians.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "dh_chain",
+    "dh_fixed",
+    "frame_with_z",
+    "quaternion",
+    "rot_z",
+    "rpy",
+    "translation",
+]
+
+
+def rot_z(theta: np.ndarray | float) -> np.ndarray:
+    """``Rz(theta)`` as 4x4 matrices, shape ``(*theta.shape, 4, 4)``; theta in rad."""
+    th = np.asarray(theta, dtype=float)
+    T = np.zeros((*th.shape, 4, 4))
+    c, s = np.cos(th), np.sin(th)
+    T[..., 0, 0], T[..., 0, 1], T[..., 1, 0], T[..., 1, 1] = c, -s, s, c
+    T[..., 2, 2] = T[..., 3, 3] = 1.0
+    return T
+
+
+def translation(xyz: np.ndarray) -> np.ndarray:
+    """The 4x4 pure translation by ``xyz`` (3,)."""
+    T = np.eye(4)
+    T[:3, 3] = xyz
+    return T
+
+
+def dh_fixed(alpha: float, a: float, d: float) -> np.ndarray:
+    """The constant part ``Tz(d) Tx(a) Rx(alpha)`` of a standard DH row (4x4)."""
+    c, s = math.cos(alpha), math.sin(alpha)
+    return np.array([[1.0, 0.0, 0.0, a], [0.0, c, -s, 0.0], [0.0, s, c, d], [0.0, 0.0, 0.0, 1.0]])
+
+
+def dh_chain(q: np.ndarray, dh: np.ndarray) -> np.ndarray:
+    """``A_1 A_2 ... A_n`` at joint values ``q`` of shape ``(..., n)``: ``(..., 4, 4)``."""
+    q = np.asarray(q, dtype=float)
+    T = np.broadcast_to(np.eye(4), (*q.shape[:-1], 4, 4))
+    for i, (alpha, a, d, offset) in enumerate(np.asarray(dh, dtype=float)):
+        T = T @ rot_z(q[..., i] + offset) @ dh_fixed(alpha, a, d)
+    return T
+
+
+def rpy(R: np.ndarray) -> tuple[float, float, float]:
+    """``(roll, pitch, yaw)`` rad with ``Rz(yaw) Ry(pitch) Rx(roll) = R`` (3x3 rotation).
+
+    Yaw is taken from the first column, then roll and pitch from ``Rz(-yaw) R``, so the
+    angles recompose ``R`` to rounding error even at pitch = +-90 deg (gimbal lock, where
+    yaw is set to 0 and roll carries the whole turn about the vertical).
+    """
+    R = np.asarray(R, dtype=float)[:3, :3]
+    gimbal_lock = math.hypot(R[0, 0], R[1, 0]) < 1e-12
+    yaw = 0.0 if gimbal_lock else math.atan2(R[1, 0], R[0, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    Rp = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ R  # = Ry(pitch) Rx(roll)
+    pitch = math.atan2(-Rp[2, 0], Rp[0, 0])
+    roll = math.atan2(-Rp[1, 2], Rp[1, 1])
+    return roll + 0.0, pitch + 0.0, yaw + 0.0
+
+
+def quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
+    """Unit quaternion ``(w, x, y, z)`` of a 3x3 rotation, ``w >= 0`` (Shepperd's method)."""
+    R = np.asarray(R, dtype=float)[:3, :3]
+    tr = float(np.trace(R))
+    candidates = [tr, R[0, 0], R[1, 1], R[2, 2]]
+    k = int(np.argmax(candidates))
+    if k == 0:
+        w = math.sqrt(max(1.0 + tr, 0.0)) / 2
+        x = (R[2, 1] - R[1, 2]) / (4 * w)
+        y = (R[0, 2] - R[2, 0]) / (4 * w)
+        z = (R[1, 0] - R[0, 1]) / (4 * w)
+    else:
+        i, j, m = (k - 1), k % 3, (k + 1) % 3
+        v = [0.0, 0.0, 0.0]
+        v[i] = math.sqrt(max(1.0 + R[i, i] - R[j, j] - R[m, m], 0.0)) / 2
+        v[j] = (R[j, i] + R[i, j]) / (4 * v[i])
+        v[m] = (R[m, i] + R[i, m]) / (4 * v[i])
+        w = (R[m, j] - R[j, m]) / (4 * v[i])
+        x, y, z = v
+    if w < 0:
+        w, x, y, z = -w, -x, -y, -z
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    return w / n + 0.0, x / n + 0.0, y / n + 0.0, z / n + 0.0
+
+
+def frame_with_z(direction: np.ndarray) -> np.ndarray:
+    """A 3x3 rotation whose z column is the unit vector along ``direction`` (3,).
+
+    Used to lay a cylinder (its axis is its local z in URDF) along a segment.
+    """
+    z = np.asarray(direction, dtype=float)
+    z = z / np.linalg.norm(z)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])

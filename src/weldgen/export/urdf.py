@@ -1,0 +1,278 @@
+"""The whole cell as URDF: track + arm + torch, and table + part + seam (issue 9).
+
+Kinematic tree (link names in quotes, joint names bare; docs/export-urdf.md)::
+
+    "world" -track_mount(fixed)-> "track_rail" -track(prismatic)-> "arm_base" (frame B)
+      -q1-> "link_1" -q2-> ... -q6-> "link_6" -flange_mount(fixed)-> "flange" (frame 6)
+      -torch_mount(fixed)-> "torch_tip" (tool frame) -weld_point_mount(fixed)-> "weld_point"
+    "world" -table_mount(fixed)-> "table_origin" (Torg) -table_1-> "table_link_1" ...
+      -table_K-> "table_link_K" -table_top_mount(fixed)-> "table_top" (Tbl)
+      -part_mount(fixed)-> "part" (Part frame, carries the seam)
+
+Standard DH rows ``Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)`` (docs/conventions.md) become
+a joint about its own z whose origin holds ``Rz(offset)``, preceded by the constant part
+``Tz(d) Tx(a) Rx(alpha)`` of the previous row; so link ``i`` is DH frame ``i - 1`` turned
+by ``theta_i + offset_i`` and DH frame ``i`` is ``link_i * Tz(d_i) Tx(a_i) Rx(alpha_i)``.
+A table joint held by ``[table] fixed`` is a URDF fixed joint with its value in the origin.
+
+Units: URDF uses metres and radians. Every length of the cell (mm) is divided by 1000,
+the track joint position is ``track_d / 1000`` m; numbers are written with ``repr`` (17
+significant digits), so forward kinematics of the URDF equals weldgen's to rounding.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+
+import numpy as np
+
+from .. import __version__
+from .cell_geometry import CellGeometry
+from .names import ARM_JOINTS, TRACK_JOINT, table_joint_name
+from .text import comment_text
+from .transforms import dh_fixed, frame_with_z, rot_z, rpy, translation
+
+__all__ = ["MM_TO_M", "SEAM_SEGMENTS_MAX", "urdf_text"]
+
+MM_TO_M = 1e-3
+"""URDF lengths are metres: every cell length (mm) is multiplied by this."""
+SEAM_SEGMENTS_MAX = 200
+"""The seam's visual line strip has at most this many cylinders (every k-th point)."""
+
+_COLOURS = {
+    "arm": (0.95, 0.55, 0.1, 1.0),
+    "joint": (0.25, 0.25, 0.25, 1.0),
+    "track": (0.55, 0.55, 0.6, 1.0),
+    "table": (0.3, 0.45, 0.7, 1.0),
+    "part": (0.75, 0.75, 0.72, 1.0),
+    "seam": (0.85, 0.1, 0.1, 1.0),
+    "torch": (0.2, 0.6, 0.3, 1.0),
+}
+# Placeholders: weldgen knows no dynamics. Documented in docs/export-urdf.md.
+_EFFORT = "1000"
+_VELOCITY_REV = "3.14"
+_VELOCITY_LIN = "1"
+
+
+def _num(x: float) -> str:
+    return repr(float(x) + 0.0)
+
+
+def _origin(parent: ET.Element, T: np.ndarray) -> None:
+    """``<origin xyz rpy>`` of the 4x4 ``T`` given in mm (written in m)."""
+    xyz = " ".join(_num(v * MM_TO_M) for v in T[:3, 3])
+    ET.SubElement(parent, "origin", xyz=xyz, rpy=" ".join(_num(v) for v in rpy(T[:3, :3])))
+
+
+class _Builder:
+    """Accumulates links and joints of one ``<robot>``."""
+
+    def __init__(self, name: str) -> None:
+        self.robot = ET.Element("robot", name=name)
+        self.links: dict[str, ET.Element] = {}
+        for colour, rgba in _COLOURS.items():
+            material = ET.SubElement(self.robot, "material", name=colour)
+            ET.SubElement(material, "color", rgba=" ".join(_num(c) for c in rgba))
+
+    def comment(self, text: str) -> None:
+        self.robot.append(ET.Comment(f" {text} "))
+
+    def link(self, name: str) -> ET.Element:
+        self.links[name] = ET.SubElement(self.robot, "link", name=name)
+        return self.links[name]
+
+    def joint(
+        self,
+        name: str,
+        kind: str,
+        parent: str,
+        child: str,
+        T: np.ndarray,
+        axis: Sequence[float] | None = None,
+        limits: tuple[float, float, str] | None = None,
+    ) -> None:
+        """A joint; ``T`` its origin (mm); ``limits`` ``(lower, upper, velocity)`` SI units."""
+        joint = ET.SubElement(self.robot, "joint", name=name, type=kind)
+        _origin(joint, T)
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=child)
+        if axis is not None:
+            ET.SubElement(joint, "axis", xyz=" ".join(_num(v) for v in axis))
+        if limits is not None:
+            lo, hi, velocity = limits
+            ET.SubElement(
+                joint, "limit", lower=_num(lo), upper=_num(hi), effort=_EFFORT, velocity=velocity
+            )
+
+    def box(self, link: str, T: np.ndarray, size_mm: Sequence[float], material: str) -> None:
+        visual = ET.SubElement(self.links[link], "visual")
+        _origin(visual, T)
+        geometry = ET.SubElement(visual, "geometry")
+        ET.SubElement(geometry, "box", size=" ".join(_num(v * MM_TO_M) for v in size_mm))
+        ET.SubElement(visual, "material", name=material)
+
+    def cylinder(
+        self, link: str, T: np.ndarray, radius_mm: float, length_mm: float, material: str
+    ) -> None:
+        """A cylinder about the local z of ``T`` (mm), centred at ``T``'s origin."""
+        visual = ET.SubElement(self.links[link], "visual")
+        _origin(visual, T)
+        geometry = ET.SubElement(visual, "geometry")
+        ET.SubElement(
+            geometry, "cylinder", radius=_num(radius_mm * MM_TO_M), length=_num(length_mm * MM_TO_M)
+        )
+        ET.SubElement(visual, "material", name=material)
+
+    def segment(
+        self, link: str, p: np.ndarray, q: np.ndarray, radius_mm: float, material: str
+    ) -> None:
+        """A cylinder from point ``p`` to ``q`` (mm, link frame); nothing if they coincide."""
+        p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+        length = float(np.linalg.norm(q - p))
+        if length < 1e-9:
+            return
+        T = translation((p + q) / 2)
+        T[:3, :3] = frame_with_z(q - p)
+        self.cylinder(link, T, radius_mm, length, material)
+
+    def text(self) -> str:
+        ET.indent(self.robot, space="  ")
+        return '<?xml version="1.0"?>\n' + ET.tostring(self.robot, encoding="unicode") + "\n"
+
+
+def _scale(g: CellGeometry) -> float:
+    """A characteristic length of the arm (mm) that sizes the visual geometry."""
+    return max(float(np.abs(g.arm_dh[:, 1:3]).sum()) / 2, 200.0)
+
+
+def _add_track_and_arm(b: _Builder, g: CellGeometry) -> None:
+    L = _scale(g)
+    r = 0.05 * L
+    b.comment("track: prismatic joint along [track] axis; position = track_d / 1000 m")
+    b.link("track_rail")
+    b.joint("track_mount", "fixed", "world", "track_rail", g.track_origin)
+    axis_local = g.track_origin[:3, :3].T @ g.track_axis
+    lo, hi = (float(v) for v in g.track_limits)
+    rail = translation(axis_local * (lo + hi) / 2 + [0.0, 0.0, -1.5 * r])
+    rail[:3, :3] = frame_with_z(axis_local)
+    b.box("track_rail", rail, (2 * r, 2 * r, max(hi - lo, 1.0) + 6 * r), "track")
+    b.link("arm_base")
+    b.joint(
+        TRACK_JOINT,
+        "prismatic",
+        "track_rail",
+        "arm_base",
+        np.eye(4),
+        axis=axis_local,
+        limits=(lo * 1e-3, hi * 1e-3, _VELOCITY_LIN),
+    )
+    b.box("arm_base", translation([0.0, 0.0, -0.5 * r]), (6 * r, 6 * r, r), "track")
+    b.comment("arm: standard DH rows; link_i = DH frame i-1 turned by q_i + offset_i")
+    previous_fixed = np.eye(4)
+    parent = "arm_base"
+    for i, (alpha, a, d, offset) in enumerate(g.arm_dh, start=1):
+        child = f"link_{i}"
+        b.link(child)
+        lo_q, hi_q = (float(v) for v in g.arm_limits[i - 1])
+        b.joint(
+            ARM_JOINTS[i - 1],
+            "revolute",
+            parent,
+            child,
+            previous_fixed @ rot_z(offset),
+            axis=(0.0, 0.0, 1.0),
+            limits=(lo_q, hi_q, _VELOCITY_REV),
+        )
+        b.cylinder(child, np.eye(4), 1.2 * r, 2.4 * r, "joint")
+        elbow = np.array([0.0, 0.0, d])
+        b.segment(child, np.zeros(3), elbow, r, "arm")
+        b.segment(child, elbow, elbow + np.array([a, 0.0, 0.0]), r, "arm")
+        previous_fixed = dh_fixed(alpha, a, d)
+        parent = child
+    b.link("flange")
+    b.joint("flange_mount", "fixed", parent, "flange", previous_fixed)
+    b.cylinder("flange", translation([0.0, 0.0, 0.1 * r]), 0.8 * r, 0.2 * r, "joint")
+    b.segment("flange", np.zeros(3), g.tool[:3, 3], 0.35 * r, "torch")
+    b.link("torch_tip")
+    b.joint("torch_mount", "fixed", "flange", "torch_tip", g.tool)
+    b.link("weld_point")
+    b.joint("weld_point_mount", "fixed", "torch_tip", "weld_point", translation([0, 0, g.stickout]))
+
+
+def _add_table_and_part(b: _Builder, g: CellGeometry, seam: np.ndarray | None) -> None:
+    L = _scale(g)
+    r = 0.05 * L
+    b.comment("table: standard DH rows; joints held by [table] fixed are fixed joints")
+    b.link("table_origin")
+    b.joint("table_mount", "fixed", "world", "table_origin", g.table_base)
+    b.box("table_origin", translation([0.0, 0.0, -1.5 * r]), (5 * r, 5 * r, 3 * r), "table")
+    previous_fixed = np.eye(4)
+    parent = "table_origin"
+    for j, (alpha, a, d, offset) in enumerate(g.table_dh, start=1):
+        child = f"table_link_{j}"
+        b.link(child)
+        name = table_joint_name(j)
+        if j in g.table_fixed:
+            b.joint(name, "fixed", parent, child, previous_fixed @ rot_z(offset + g.table_fixed[j]))
+        else:
+            b.joint(
+                name,
+                "continuous",
+                parent,
+                child,
+                previous_fixed @ rot_z(offset),
+                axis=(0.0, 0.0, 1.0),
+            )
+            b.cylinder(child, np.eye(4), 1.4 * r, 2.0 * r, "table")
+        elbow = np.array([0.0, 0.0, d])
+        b.segment(child, np.zeros(3), elbow, 0.8 * r, "table")
+        b.segment(child, elbow, elbow + np.array([a, 0.0, 0.0]), 0.8 * r, "table")
+        previous_fixed = dh_fixed(alpha, a, d)
+        parent = child
+    b.link("table_top")
+    b.joint("table_top_mount", "fixed", parent, "table_top", previous_fixed)
+    b.cylinder("table_top", translation([0.0, 0.0, -0.25 * r]), 4 * r, 0.5 * r, "table")
+    b.link("part")
+    b.joint("part_mount", "fixed", "table_top", "part", g.table_part)
+    if seam is not None and len(seam) > 1:
+        b.comment("the seam, part frame: a line strip of thin cylinders")
+        step = max(1, math.ceil((len(seam) - 1) / SEAM_SEGMENTS_MAX))
+        keep = list(range(0, len(seam), step))
+        if keep[-1] != len(seam) - 1:
+            keep.append(len(seam) - 1)
+        for k0, k1 in itertools.pairwise(keep):
+            b.segment("part", seam[k0], seam[k1], 0.08 * r, "seam")
+
+
+def urdf_text(
+    geometry: CellGeometry, *, seam: np.ndarray | None = None, name: str = "weldgen_cell"
+) -> str:
+    """The URDF document of a cell.
+
+    Parameters
+    ----------
+    geometry : CellGeometry
+        The cell, mm and rad.
+    seam : (M, 3) array, optional
+        Seam points in the part frame, mm, drawn as a line strip of thin cylinders
+        (at most :data:`SEAM_SEGMENTS_MAX`).
+    name : str
+        The ``<robot name>``.
+
+    Returns
+    -------
+    str
+        URDF XML, metres and radians.
+    """
+    b = _Builder(name)
+    b.comment(
+        f"written by weldgen {__version__} from {comment_text(geometry.source)}; lengths in metres "
+        "(cell mm / 1000), angles in radians"
+    )
+    b.link("world")
+    _add_track_and_arm(b, geometry)
+    _add_table_and_part(b, geometry, seam)
+    return b.text()
