@@ -98,8 +98,9 @@ def _ranges(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
 def _wrist_continuity(q_pair: FloatArray) -> NDArray[np.int64]:
     """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips."""
 
-    def dist(a, b):
-        return np.abs(np.angle(np.exp(1j * (a - b)))).sum(axis=-1)
+    def dist(a: FloatArray, b: FloatArray) -> FloatArray:
+        d = (a - b + np.pi) % (2 * np.pi) - np.pi  # wrapped difference, [-pi, pi)
+        return np.abs(d).sum(axis=-1)
 
     plus, minus = q_pair[:, 0], q_pair[:, 1]
     same = dist(plus[1:], plus[:-1])
@@ -214,7 +215,8 @@ def plan(
     pair = q_all[:, 2 * PAIR : 2 * PAIR + 2]
     wrist = _wrist_continuity(pair)
     q = np.unwrap(pair[np.arange(len(wrist)), wrist], axis=0)
-    branch = ["++" + ("+" if w == 0 else "-") for w in wrist]
+    labels = ("+++", "++-")
+    branch = [labels[w] for w in wrist.tolist()]
     timings["step7_ik"] = time.perf_counter() - t
     return Plan(
         weld=weld,

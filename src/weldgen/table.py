@@ -164,13 +164,112 @@ def _cell_inputs(table: Table, consts: TableConstants) -> list[FloatArray]:
 def _continuous_joints(
     lib: KernelLibrary, shared: list[FloatArray], R_part_sur: FloatArray
 ) -> tuple[FloatArray, FloatArray, NDArray[np.int8]]:
-    """``(q_a, q_b, branch)`` along the seam by the continuity rule of the module docstring."""
+    """``(q_a, q_b, branch)`` along the seam by the continuity rule of the module docstring.
+
+    Vectorised where the rule is a plain choice between the two branches (steps 2 of the
+    rule at every sample); from the first sample where step 1 or 3 applies, or a
+    branch is not finite, the rule is followed sample by sample (:func:`_follow`).
+    """
     qa2, qb2, _psi2, abd, _ab2, _disc, axis2 = lib.table_downhand(*shared, R_part_sur)
     n = R_part_sur.shape[0]
     qa, qb = np.zeros(n), np.zeros(n)
     branch = np.full(n, -1, dtype=np.int8)
-    ref = [0.0, 0.0]  # (q_a, q_b) of the previous sample, unwrapped
+    if n == 0:
+        return qa, qb, branch
+    i, ref = 0, (0.0, 0.0)
+    while i < n:
+        stop = i + _choose_branches(qa2[i:], qb2[i:], abd[i:], axis2[i:], ref, i, qa, qb, branch)
+        if stop == n:
+            break
+        if stop > i:
+            ref = (float(qa[stop - 1]), float(qb[stop - 1]))
+        both = (qa2, qb2, abd, axis2)
+        i, ref = _follow(lib, shared, R_part_sur, both, qa, qb, branch, stop, ref)
+    return qa, qb, branch
+
+
+def _choose_branches(
+    qa2: FloatArray,
+    qb2: FloatArray,
+    abd: FloatArray,
+    axis2: FloatArray,
+    ref: tuple[float, float],
+    at: int,
+    qa: FloatArray,
+    qb: FloatArray,
+    branch: NDArray[np.int8],
+) -> int:
+    """Step 2 of the rule for a stretch of samples at once; returns how far it holds.
+
+    With both branches finite and ``q_a`` not free, the branch nearest the previous
+    sample's choice is a map of the previous branch, one of: keep, swap, or a fixed
+    branch. The choices then follow from the last fixed map and the parity of the swaps
+    since (a scan, no Python loop). ``qa2 ...`` start at sample ``at``, ``ref`` holds the
+    unwrapped joints before it; fills ``qa, qb, branch`` from ``at`` on and returns the
+    number of samples before the first where the plain choice is not the rule (the kept
+    ``q_b`` still solves eq. 15, ``q_a`` is free, a branch is not finite).
+    """
+    n = qa2.shape[0]
+    finite = np.isfinite(qa2) & np.isfinite(qb2)
+    regular = finite.all(axis=1) & (axis2 > AXIS_TOL).all(axis=1)
+    stop = n if regular.all() else int(np.argmin(regular))
+    if stop == 0:
+        return 0
+    a, b = qa2[:stop], qb2[:stop]
+    # cost[i, k_prev, k] from branch k_prev at sample i - 1 to branch k at sample i
+    da = wrap_angle(a[1:, None, :] - a[:-1, :, None])
+    db = wrap_angle(b[1:, None, :] - b[:-1, :, None])
+    nxt = ((da * da + db * db)[..., 1] < (da * da + db * db)[..., 0]).astype(np.int8)
+    c0 = wrap_angle(a[0] - ref[0]) ** 2 + wrap_angle(b[0] - ref[1]) ** 2  # from the reference
+    first = np.int8(1 if c0[1] < c0[0] else 0)
+    fixed = np.concatenate(([True], nxt[:, 0] == nxt[:, 1]))
+    fixed_to = np.concatenate(([first], nxt[:, 0]))
+    swap = np.concatenate(([0], ((nxt[:, 0] == 1) & (nxt[:, 1] == 0)).astype(np.int64)))
+    last = np.maximum.accumulate(np.where(fixed, np.arange(stop), 0))
+    turns = np.cumsum(swap)
+    k = (fixed_to[last] ^ ((turns - turns[last]) & 1)).astype(np.int8)
+    rows = np.arange(stop)
+    ak, bk = a[rows, k], b[rows, k]
+    out = slice(at, at + stop)
+    steps_a = np.concatenate(([ref[0] + wrap_angle(ak[0] - ref[0])], wrap_angle(np.diff(ak))))
+    steps_b = np.concatenate(([ref[1] + wrap_angle(bk[0] - ref[1])], wrap_angle(np.diff(bk))))
+    # The sums of the wrapped steps only count the turns: each joint is its branch
+    # value plus whole turns, so no rounding accumulates along the seam.
+    qa[out] = _plus_turns(ak, np.cumsum(steps_a))
+    qb[out] = _plus_turns(bk, np.cumsum(steps_b))
+    branch[out] = k
+    # Step 1: where the previous q_b (the reference before the first) still solves eq. 15.
+    ref_b = np.concatenate(([ref[1]], qb[at : at + stop - 1]))
+    A, B, D = abd[:stop, 0], abd[:stop, 1], abd[:stop, 2]
+    kept = np.abs(A * np.cos(ref_b) + B * np.sin(ref_b) + D) <= FREE_TOL
+    return int(np.argmax(kept)) if kept.any() else stop
+
+
+def _plus_turns(wrapped: FloatArray, unwrapped: FloatArray) -> FloatArray:
+    """``wrapped + 2 pi k`` with the whole number ``k`` that brings it nearest ``unwrapped``."""
+    return wrapped + 2 * np.pi * np.round((unwrapped - wrapped) / (2 * np.pi))
+
+
+def _follow(
+    lib: KernelLibrary,
+    shared: list[FloatArray],
+    R_part_sur: FloatArray,
+    both: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    qa: FloatArray,
+    qb: FloatArray,
+    branch: NDArray[np.int8],
+    start: int,
+    ref_in: tuple[float, float],
+) -> tuple[int, tuple[float, float]]:
+    """The rule sample by sample from ``start`` on; ``ref_in`` the unwrapped joints before it.
+
+    Stops after the first plain branch choice that follows a sample the plain choice
+    did not decide (or at the end); returns the next sample and the reference there.
+    """
+    qa2, qb2, abd, axis2 = (x[start:] for x in both)
     pending: list[int] = []  # kept q_b, q_a not yet computed
+    ref = list(ref_in)
+    n = start + qa2.shape[0]
 
     def flush() -> None:
         if not pending:
@@ -183,9 +282,8 @@ def _continuous_joints(
             qa[j] = ref[0]
         pending.clear()
 
-    for i, ((A, B, D), a_k, b_k, ax_k) in enumerate(
-        zip(abd.tolist(), qa2.tolist(), qb2.tolist(), axis2.tolist(), strict=True)
-    ):
+    for i in range(start, n):
+        (A, B, D), a_k, b_k, ax_k = (x[i - start].tolist() for x in (abd, qa2, qb2, axis2))
         if abs(A * math.cos(ref[1]) + B * math.sin(ref[1]) + D) <= FREE_TOL:
             qb[i] = ref[1]
             pending.append(i)
@@ -208,8 +306,10 @@ def _continuous_joints(
         ref[0] += da
         ref[1] += db
         qa[i], qb[i], branch[i] = ref[0], ref[1], k
+        if i > start:
+            return i + 1, (ref[0], ref[1])
     flush()
-    return qa, qb, branch
+    return n, (ref[0], ref[1])
 
 
 def _ranges(idx: NDArray[np.intp], limit: int = 3) -> str:
