@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 export PYTHONHASHSEED := 0
 
-.PHONY: setup derive derive-check test lint demo bench clean
+.PHONY: setup derive derive-check test lint demo bench bench-quick clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,11 +36,25 @@ demo: $(STAMP)
 	$(BIN)/weldgen plan examples/skewed_pipe.toml -o out/skewed_pipe --force
 	@echo "see out/skewed_pipe/: trajectory.csv, cell.json, report.json, fig*.png"
 
-## bench: timings (arm kernels as ratios measured in one run; the coordinator per sample
-## for generated/REPORT.md, written to benchmarks/report_timing.json: `make derive` after)
-bench: $(STAMP)
+BENCH_STAMP := $(VENV)/.bench-stamp
+$(BENCH_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	touch $(BENCH_STAMP)
+
+## bench: every timing in one pinned process per script (docs/benchmarks.md): the arm
+## kernels, the coordinator per sample (benchmarks/report_timing.json, quoted by
+## generated/REPORT.md: `make derive` after), weldgen against the pseudoinverse method
+## (RMRC), the Robotics Toolbox and Pinocchio with the scaling sweep
+## (benchmarks/results.json), and the layout search (benchmarks/results_layout.json)
+bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_arm.py
 	$(BIN)/python benchmarks/bench_report.py
+	$(BIN)/python benchmarks/bench_compare.py
+	$(BIN)/python benchmarks/bench_layout.py
+
+## bench-quick: a fast smoke run of the comparison (ours and RMRC, no peers, no scaling)
+bench-quick: $(STAMP)
+	$(BIN)/python benchmarks/bench_compare.py --quick --no-peers --no-scaling
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis

@@ -9,6 +9,7 @@ from pathlib import Path
 import weldgen.coordinator
 import weldgen.errors
 import weldgen.export.errors
+import weldgen.layout.errors
 import weldgen.geometry_errors
 import weldgen.plan_output
 from weldgen.cell import MESSAGES
@@ -22,6 +23,7 @@ MODULES = (
     weldgen.coordinator,
     weldgen.plan_output,
     weldgen.export.errors,
+    weldgen.layout.errors,
 )
 
 

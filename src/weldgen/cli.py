@@ -30,7 +30,7 @@ __all__ = ["main"]
 
 # Further subcommands live in their own modules; each has ``register(subparsers)``
 # which adds its parser and sets ``func`` (returning the exit status).
-_SUBCOMMAND_MODULES: tuple[str, ...] = ("weldgen.export.cli",)
+_SUBCOMMAND_MODULES: tuple[str, ...] = ("weldgen.export.cli", "weldgen.layout.cli")
 
 
 def _cmd_kernels(_args: argparse.Namespace) -> int:

@@ -20,12 +20,12 @@ from numpy.typing import NDArray
 
 from .cell import Cell
 from .kernels import library
-from .seam import sample_seam
+from .seam import SeamSamples, sample_seam
 from .seam_kernels import seam_library
-from .table import solve_table
+from .table import TableMotion, solve_table
 from .torch import torch_pose
 
-__all__ = ["WeldTrajectory", "weld_trajectory"]
+__all__ = ["WeldTrajectory", "assemble_weld_trajectory", "weld_trajectory"]
 
 FloatArray = NDArray[np.float64]
 
@@ -130,14 +130,36 @@ def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory
     seam_kernels = seam_library(cell, backend=backend)
     seam = sample_seam(cell, seam_kernels)
     motion = solve_table(cell.table, seam.R_part_sur, builtin, lam=seam.lam)
-    O_T_part = motion.O_T_Tbl @ np.asarray(cell.table.part, dtype=float)
+    both_c = builtin.backend == seam_kernels.backend == "c"
+    out = assemble_weld_trajectory(cell, seam, motion, motion.O_T_Tbl, both_c=both_c)
+    _check_outputs(out)
+    return out
+
+
+def assemble_weld_trajectory(
+    cell: Cell,
+    seam: SeamSamples,
+    motion: TableMotion,
+    O_T_Tbl: FloatArray,
+    *,
+    both_c: bool,
+) -> WeldTrajectory:
+    """The :class:`WeldTrajectory` of ``cell`` from its seam samples and table motion.
+
+    The last part of :func:`weld_trajectory`, shared with the layout search, which
+    samples the seam once and moves the table (``O_T_Tbl``, (N, 4, 4), mm, the table
+    top in the world frame) between candidates: world weld points and sur frames, the
+    torch pose (Sph transform, Fig. 5) and the down-hand error. ``both_c`` says the
+    built-in and the seam kernels ran in C.
+    """
+    O_T_part = O_T_Tbl @ np.asarray(cell.table.part, dtype=float)
     O_R_part = O_T_part[:, :3, :3]
     world_point = np.einsum("nij,nj->ni", O_R_part, seam.point) + O_T_part[:, :3, 3]
     O_R_sur = O_R_part @ seam.R_part_sur
     O_T_sur = np.zeros((seam.lam.shape[0], 4, 4))
     O_T_sur[:, :3, :3], O_T_sur[:, :3, 3], O_T_sur[:, 3, 3] = O_R_sur, world_point, 1.0
     n_world = O_R_sur[..., 2]
-    out = WeldTrajectory(
+    return WeldTrajectory(
         lam=seam.lam,
         s=seam.s,
         t=seam.t,
@@ -154,11 +176,8 @@ def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory
         O_R_sur=_frozen(O_R_sur),
         O_T_tool=_frozen(torch_pose(O_T_sur, cell.torch)),
         downhand_error=_frozen(np.arctan2(np.hypot(n_world[:, 0], n_world[:, 1]), n_world[:, 2])),
-        # "c" only if both the built-in and the seam kernels run in C
-        backend="c" if builtin.backend == seam_kernels.backend == "c" else "numpy",
+        backend="c" if both_c else "numpy",
     )
-    _check_outputs(out)
-    return out
 
 
 def _check_outputs(traj: WeldTrajectory, tol: float = 1e-9) -> None:

@@ -1,0 +1,174 @@
+"""One candidate layout's evaluation: a pure function of the parameter vector.
+
+:class:`LayoutProblem` holds the start cell's TOML document, the varied keys and the
+weights; it is small and picklable, so it can be sent to worker processes and Dask
+workers. Evaluating ``x`` (file units: mm, deg) builds the candidate document, validates
+it through :func:`weldgen.cell.parse_cell` (so a candidate is always a valid cell), runs
+Step 1 on the shared seam (:class:`~weldgen.layout.step1.SharedStep1`), then the whole
+coordinator (:func:`weldgen.coordinator.plan`), and reduces the plan to the objective
+(:mod:`weldgen.layout.objective`). Nothing is written and nothing is random: the same
+``x`` gives the same ``J`` bit for bit in every process.
+
+Each process keeps the shared Step 1 of the problems it has seen (at most a few), keyed
+by a digest of the problem, so a worker samples the seam once per search.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from collections import OrderedDict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..cell import Cell, parse_cell
+from ..coordinator import Plan, plan
+from ..geometry_errors import GeometryError, TableUnreachableError
+from .keys import LayoutKey, apply_values
+from .objective import Metrics, Weights, failure_objective, measure, objective
+from .step1 import SharedStep1
+
+__all__ = ["Evaluation", "LayoutProblem"]
+
+_CONTEXTS: OrderedDict[str, SharedStep1] = OrderedDict()
+_MAX_CONTEXTS = 4
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The result of one candidate.
+
+    Attributes
+    ----------
+    x : tuple of float
+        The parameter values (file units), in the order of the problem's keys.
+    objective : float
+        ``J``, to be minimised.
+    terms : dict
+        The weighted terms of ``J`` (empty when Step 1 failed).
+    metrics : Metrics or None
+        None when the table cannot make the seam down-hand (``failure`` says why).
+    failure : str
+        The Step 1 error message, or ``""``.
+    """
+
+    x: tuple[float, ...]
+    objective: float
+    terms: dict[str, float] = field(default_factory=dict)
+    metrics: Metrics | None = None
+    failure: str = ""
+
+
+@dataclass(frozen=True)
+class LayoutProblem:
+    """The layout search's evaluation function: ``problem(x) -> J``.
+
+    Parameters
+    ----------
+    doc
+        The start cell's TOML document (as :func:`tomllib.loads` gives it).
+    source
+        The cell file's name (for messages).
+    keys
+        The varied parameters.
+    weights
+        The objective's weights.
+    exact_wrist
+        Plan wrist-violating candidates with the wrist constraint on (slow: a root
+        search per active sample) instead of screening them with it off (the default,
+        see :func:`weldgen.layout.objective.measure`).
+    backend
+        Kernel backend (None: C where possible).
+    """
+
+    doc: Mapping[str, Any]
+    source: str
+    keys: tuple[LayoutKey, ...]
+    weights: Weights = field(default_factory=Weights)
+    exact_wrist: bool = False
+    backend: str | None = None
+
+    @property
+    def token(self) -> str:
+        """A digest of everything the evaluation depends on (per-process cache key)."""
+        data = json.dumps(
+            [self.doc, self.source, [dataclasses.astuple(k) for k in self.keys],
+             dataclasses.astuple(self.weights), self.exact_wrist, self.backend],
+            sort_keys=True, default=str,
+        )  # fmt: skip
+        return hashlib.sha256(data.encode()).hexdigest()
+
+    def cell(self, x: Sequence[float]) -> Cell:
+        """The candidate cell for ``x`` (validated by the cell loader)."""
+        return parse_cell(apply_values(self.doc, self.keys, x), source=self.source)
+
+    def prepare(self) -> SharedStep1:
+        """Load the start cell and sample its seam in this process.
+
+        Raises
+        ------
+        CellError, GeometryError
+            The start cell is invalid or its seam cannot be sampled (errors no layout
+            can cure, so they are the user's to fix before a search).
+        """
+        return self._shared(parse_cell(self.doc, source=self.source))
+
+    def _shared(self, cell: Cell) -> SharedStep1:
+        token = self.token
+        shared = _CONTEXTS.get(token)
+        if shared is None:
+            shared = SharedStep1(cell, backend=self.backend)
+            _CONTEXTS[token] = shared
+            while len(_CONTEXTS) > _MAX_CONTEXTS:
+                _CONTEXTS.popitem(last=False)
+        return shared
+
+    def plan(self, x: Sequence[float]) -> tuple[Cell, Plan, bool]:
+        """Plan candidate ``x``: ``(cell, plan, wrist_screened)``.
+
+        Raises
+        ------
+        weldgen.geometry_errors.GeometryError
+            Step 1 fails for this candidate (e.g. the table cannot make it down-hand).
+        """
+        cell = self.cell(x)
+        weld = self._shared(cell).weld(cell)
+        screen = cell.constraints.theta5 and not self.exact_wrist
+        if screen:
+            free = dataclasses.replace(
+                cell, constraints=dataclasses.replace(cell.constraints, theta5=False)
+            )
+            p = plan(free, allow_unreachable=True, weld=weld, backend=self.backend)
+            if not (np.abs(p.cos_q5) > cell.constraints.delta5).any():
+                # The constraint would not act: the constrained plan is this one.
+                return cell, p, False
+            return cell, p, True
+        return cell, plan(cell, allow_unreachable=True, weld=weld, backend=self.backend), False
+
+    def evaluate(self, x: Sequence[float]) -> Evaluation:
+        """Objective, terms and metrics of candidate ``x``."""
+        xs = tuple(float(v) for v in x)
+        try:
+            cell, p, screened = self.plan(xs)
+        except TableUnreachableError as exc:
+            n = self._n_samples()
+            miss = float(exc.miss) if np.isfinite(exc.miss) else np.pi
+            j = failure_objective(self.weights, n, len(exc.samples), miss)
+            return Evaluation(xs, j, failure=str(exc))
+        except GeometryError as exc:
+            return Evaluation(xs, failure_objective(self.weights, 1, 1, np.pi), failure=str(exc))
+        metrics = measure(cell, p, wrist_screened=screened)
+        j, terms = objective(metrics, self.weights, cell)
+        return Evaluation(xs, j, terms, metrics)
+
+    def _n_samples(self) -> int:
+        shared = _CONTEXTS.get(self.token)
+        return shared.n_samples if shared is not None else 1
+
+    def __call__(self, x: Sequence[float]) -> float:
+        """``J`` of candidate ``x`` (what the optimiser minimises)."""
+        return self.evaluate(x).objective

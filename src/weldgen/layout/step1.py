@@ -1,0 +1,97 @@
+"""Step 1 shared between candidate layouts of one cell.
+
+No layout key changes the seam, the surface or the process, so the seam samples
+(equal arc length, sur frames, eqs. 6-13 and 54) are computed once per cell. The
+table's down-hand solution (eqs. 14-15) depends on the rotations of ``[table] base``
+and ``[table] part`` only (the normal is turned, not moved), so it is reused while they
+stay the same; a moved table base only moves the table-top frame (``table_fk`` of the
+same joint values). The torch pose (Sph transform) is recomputed for every candidate.
+
+:meth:`SharedStep1.weld` assembles the :class:`~weldgen.weld_trajectory.WeldTrajectory`
+of a candidate with :func:`weldgen.weld_trajectory.assemble_weld_trajectory`, the same
+code :func:`weldgen.weld_trajectory.weld_trajectory` ends with, so the two are
+bit-identical (a test checks it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..cell import Cell, Table
+from ..kernels import library
+from ..seam import SeamSamples, sample_seam
+from ..seam_kernels import seam_library
+from ..table import TableMotion, solve_table, table_fk
+from ..weld_trajectory import WeldTrajectory, assemble_weld_trajectory
+
+__all__ = ["SharedStep1"]
+
+
+def _rotation_key(table: Table) -> tuple[bytes, ...]:
+    """What the down-hand solution depends on: the rotations and the table's joints."""
+    fixed = np.array(sorted(table.fixed.items()), dtype=float).reshape(-1, 2)
+    return (np.ascontiguousarray(table.base[:3, :3]).tobytes(),
+            np.ascontiguousarray(table.part[:3, :3]).tobytes(),
+            np.ascontiguousarray(table.dh).tobytes(), fixed.tobytes())  # fmt: skip
+
+
+@dataclass
+class _TableEntry:
+    key: tuple[bytes, ...]
+    base: np.ndarray
+    motion: TableMotion | None
+    error: Exception | None
+
+
+class SharedStep1:
+    """Step 1 of the candidates of one cell (same part, seam, process, table joints).
+
+    Parameters
+    ----------
+    cell
+        Any candidate of the layout search (the start cell): its seam is sampled once.
+    backend
+        Kernel backend, as for :func:`weldgen.weld_trajectory.weld_trajectory`.
+    """
+
+    def __init__(self, cell: Cell, *, backend: str | None = None) -> None:
+        self.builtin = library(backend)
+        self.seam_kernels = seam_library(cell, backend=backend)
+        self.seam: SeamSamples = sample_seam(cell, self.seam_kernels)
+        self._table: _TableEntry | None = None
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.seam.lam.shape[0])
+
+    def _motion(self, table: Table) -> tuple[TableMotion, np.ndarray]:
+        """The table motion for ``table`` and its ``O_T_Tbl`` (N, 4, 4), mm."""
+        key = _rotation_key(table)
+        entry = self._table
+        if entry is None or entry.key != key:
+            try:
+                motion = solve_table(table, self.seam.R_part_sur, self.builtin, lam=self.seam.lam)
+                entry = _TableEntry(key, np.array(table.base), motion, None)
+            except Exception as exc:  # re-raised for every candidate of this rotation
+                entry = _TableEntry(key, np.array(table.base), None, exc)
+            self._table = entry
+        if entry.error is not None:
+            raise entry.error
+        assert entry.motion is not None
+        if np.array_equal(entry.base, table.base):
+            return entry.motion, entry.motion.O_T_Tbl
+        return entry.motion, table_fk(table, entry.motion.q_unwrapped)
+
+    def weld(self, cell: Cell) -> WeldTrajectory:
+        """Step 1 of candidate ``cell``: world weld points, sur frames, table, torch.
+
+        Raises
+        ------
+        weldgen.geometry_errors.TableUnreachableError
+            The table cannot make the normal vertical with this table base or mounting.
+        """
+        motion, O_T_Tbl = self._motion(cell.table)
+        both_c = self.builtin.backend == self.seam_kernels.backend == "c"
+        return assemble_weld_trajectory(cell, self.seam, motion, O_T_Tbl, both_c=both_c)
