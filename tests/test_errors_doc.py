@@ -9,8 +9,8 @@ from pathlib import Path
 import weldgen.coordinator
 import weldgen.errors
 import weldgen.export.errors
-import weldgen.layout.errors
 import weldgen.geometry_errors
+import weldgen.layout.errors
 import weldgen.plan_output
 from weldgen.cell import MESSAGES
 from weldgen.errors import Interrupted, WeldgenError
