@@ -16,6 +16,7 @@ Branches are numbered ``b = 4 i1 + 2 i3 + i5`` with ``i = 0`` for a ``+`` sign a
 
 from __future__ import annotations
 
+import math
 from typing import Final
 
 import numpy as np
@@ -30,6 +31,7 @@ __all__ = [
     "STATUS_OUT_OF_REACH",
     "STATUS_SHOULDER_SINGULAR",
     "STATUS_WRIST_SINGULAR",
+    "PoseIK",
     "fk",
     "ik",
     "ik_status",
@@ -139,3 +141,46 @@ def measures(
     cos_q5 : (..., 4) ``cos theta5`` for (shoulder, elbow) = ``++ +- -+ --`` (eq. 48).
     """
     return library().arm_measures(p, a, float(eps_len))
+
+
+class PoseIK:
+    """Inverse kinematics one pose per call, for loops that cannot batch (eqs. 17-24).
+
+    The same kernel and results as :func:`ik`, without its per-call validation,
+    broadcasting and allocation: the buffers are allocated once and the generated scalar
+    C function (``weldgen_arm_ik``) is called directly (the NumPy kernel on that
+    backend). The returned arrays are this object's buffers, overwritten by the next
+    call: copy them to keep them. One object per thread.
+
+    Parameters
+    ----------
+    backend : ``"c"``, ``"numpy"`` or None (the default backend)
+    eps_len, eps_ang : the singularity tolerances of :func:`ik_status`.
+    """
+
+    def __init__(
+        self, *, backend: str | None = None, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG
+    ) -> None:
+        if not (eps_len > 0 and eps_ang > 0):
+            raise ValueError(
+                f"tolerances must be positive, got eps_len={eps_len}, eps_ang={eps_ang}"
+            )
+        self._kernel = library(backend).one("arm_ik")
+        self._eps = (float(eps_len), float(eps_ang))
+        self._mask = np.zeros(8, dtype=np.int32)
+        self._valid = np.zeros(8, dtype=bool)
+
+    def __call__(self, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(q, valid)`` for one flange pose ``B_T_6`` (4, 4), mm; as :func:`ik`.
+
+        Raises
+        ------
+        ValueError
+            ``T`` is not a (4, 4) array, or its rotation or position is not finite.
+        """
+        q, status = self._kernel(T, *self._eps)
+        if not math.isfinite(q.sum()):  # a non-finite pose entry makes the angles NaN
+            raise ValueError("ik: the pose contains NaN or infinity")
+        np.bitwise_and(status, STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED, out=self._mask)
+        np.equal(self._mask, 0, out=self._valid)
+        return q, self._valid

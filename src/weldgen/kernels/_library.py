@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ._manifest import KernelSpec, Manifest, generated_dir
+from ._one import OneSample
 
 __all__ = ["KernelLibrary"]
 
@@ -72,6 +73,21 @@ class KernelLibrary:
         self._py: dict[str, ModuleType] = {}
         for spec in manifest.kernels.values():
             setattr(self, spec.name, self._bind(spec))
+
+    @property
+    def c_module(self) -> ModuleType:
+        """The compiled cffi module (``ffi``, ``lib``); only on the C backend."""
+        if self._c is None:
+            raise AttributeError("the NumPy backend has no C module")
+        return self._c
+
+    def numpy_function(self, name: str) -> Callable[..., Any]:
+        """The emitted NumPy function of kernel ``name`` (either backend)."""
+        return self._numpy_function(self.manifest.kernels[name])
+
+    def one(self, name: str) -> OneSample:
+        """Kernel ``name`` for one sample per call, buffers allocated once (:class:`OneSample`)."""
+        return OneSample(self, name)
 
     def _numpy_function(self, spec: KernelSpec) -> Callable[..., Any]:
         if spec.group not in self._py:
