@@ -13,7 +13,7 @@ import sympy as sp
 
 from . import arm
 from .codegen import Arg, Kernel, KernelGroup, Output
-from .verify import wrap_angle
+from .verify import random_rotation, wrap_angle
 
 #: Emission order of the discovered groups (lower first).
 ORDER = 10
@@ -80,6 +80,8 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
         ),
     )
 
+    on_track = _ik_on_track_kernel(sym, ik, branches, nums, eps_len, eps_ang)
+
     p = Arg("p", (3,), doc="wrist centre in the arm base frame B, mm")
     a = Arg("a", (3,), doc="approach vector (z of frame 6) in B, unit")
     msub = {sym.T[i, 3]: p.symbols()[i] for i in range(3)}
@@ -103,7 +105,81 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
         ),
     )
     return KernelGroup(
-        "arm", "Cybotech WV15 arm: FK, IK, singularity measures", (fk, ik_kernel, measures)
+        "arm",
+        "Cybotech WV15 arm: FK, IK, singularity measures",
+        (fk, ik_kernel, on_track, measures),
+    )
+
+
+def _reads(expr: sp.Expr) -> set[sp.Symbol]:
+    return set(sp.sympify(expr).free_symbols)
+
+
+def _needed(
+    bindings: tuple[tuple[sp.Symbol, sp.Expr], ...], exprs: list[sp.Expr]
+) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
+    """The bindings ``exprs`` read, directly or through other bindings, in order."""
+    need = set().union(*(_reads(e) for e in exprs))
+    for b, e in reversed(bindings):
+        if b in need:
+            need |= _reads(e)
+    return tuple((b, e) for b, e in bindings if b in need)
+
+
+def _ik_on_track_kernel(
+    sym: arm.ArmSymbols,
+    ik: arm.ArmIK,
+    branches: arm.ArmIKBranches,
+    nums: dict[sp.Symbol, int],
+    eps_len: Arg,
+    eps_ang: Arg,
+) -> Kernel:
+    """Steps 7-8 fused: the '++' pair of IK branches from the world flange pose.
+
+    ``B_T_6 = O_T_B(d)^-1 O_T_6`` with ``O_T_B(d) = [O_R_B, o + u d]`` (eq. 44, the
+    track of CONTRACT.md), written as bindings the IK reads, so the transform, the two
+    wrist branches of shoulder '+' and elbow '+' and the measures H, rho (eqs. 18, 23)
+    are one pass; the branches of the other shoulder and elbow are not computed.
+    """
+    T = Arg("O_T_6", (4, 4), doc="flange pose in the world frame O, row-major 4x4, mm")
+    d = Arg("d", doc="track position, mm")
+    R_o = Arg("O_R_B", (3, 3), batched=False, doc="rotation of the track origin pose in O")
+    o = Arg("o", (3,), batched=False, doc="position of the arm base B in O at d = 0, mm")
+    u = Arg("u", (3,), batched=False, doc="unit track axis in O")
+    Tw, Rm, om, um = T.matrix(), R_o.matrix(), o.matrix(), u.matrix()
+    (dd,) = d.symbols()
+    R_B6 = Rm.T * Tw[:3, :3]
+    p_B = Rm.T * (Tw[:3, 3] - om - um * dd)
+    pose: list[tuple[sp.Symbol, sp.Expr]] = []
+    tsub: dict[sp.Symbol, sp.Expr] = {
+        sym.eps_len: eps_len.symbols()[0], sym.eps_ang: eps_ang.symbols()[0]
+    }
+    for i in range(3):
+        for j in range(4):
+            b = sp.Symbol(f"B_T_6_{i}_{j}", real=True)
+            pose.append((b, R_B6[i, j] if j < 3 else p_B[i]))
+            tsub[sym.T[i, j]] = b
+    ik_b = tuple((b, e.subs(nums).subs(tsub)) for b, e in branches.bindings)
+    q_exprs = [e.subs(nums).subs(tsub) for qb in branches.q[:2] for e in qb]
+    status = [e.subs(nums).subs(tsub) for e in branches.status[:2]]
+    px, py = tsub[sym.T[0, 3]], tsub[sym.T[1, 3]]
+    Hsq = next(b for b, _ in branches.bindings if b.name == "ik_Hsq")
+    H, rho = sp.sqrt(Hsq), sp.sqrt(px**2 + py**2)
+    bindings = _needed((*pose, *ik_b), [*q_exprs, *status, H, rho])
+    return Kernel(
+        name="arm_ik_on_track",
+        doc="the shoulder '+', elbow '+' IK branches (wrist + and -) of the WV15 carried by "
+        "the track at d, from the world flange pose, with H and rho",
+        source="derive/arm.py:arm_ik, ik_branches; derive/kernels_arm.py",
+        equations="eqs. 17-24, 44",
+        inputs=(T, d, R_o, o, u, eps_len, eps_ang),
+        bindings=bindings,
+        outputs=(
+            Output("q", (2, 6), tuple(q_exprs), doc="theta1..theta6 of +++ and ++-, rad"),
+            Output("status", (2,), tuple(status), ctype="int", doc="bit mask as arm_ik's"),
+            Output("H", (), (H,), doc="shoulder to wrist centre, mm (eq. 18)"),
+            Output("rho", (), (rho,), doc="wrist centre off the z0 axis, mm (eq. 23)"),
+        ),
     )
 
 
@@ -129,6 +205,10 @@ def wv15_rows() -> np.ndarray:
         [[h, 0, arm.WV15["d1"], 0], [0, arm.WV15["a2"], 0, 0], [-h, 0, 0, 0],
          [h, 0, arm.WV15["d4"], 0], [-h, 0, 0, 0], [0, 0, 0, 0]], dtype=float,
     )  # fmt: skip
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
 
 
 def check(mod: types.ModuleType) -> dict[str, float]:
@@ -160,7 +240,23 @@ def check(mod: types.ModuleType) -> dict[str, float]:
         2 * arm.WV15["a2"] * arm.WV15["d4"]
     )
     sin3_err = float(np.where(valid, np.abs(sin3 - sin3_ref), 0).max())
+    # The fused track kernel equals arm_ik's first two branches of B_T_6 = O_T_B^-1 O_T_6.
+    R_o = random_rotation(rng)
+    o, u = rng.uniform(-500, 500, 3), _unit(rng.normal(size=3))
+    d = rng.uniform(-800, 800, N_SAMPLES)
+    O_T_B = np.broadcast_to(np.eye(4), (N_SAMPLES, 4, 4)).copy()
+    O_T_B[:, :3, :3], O_T_B[:, :3, 3] = R_o, o + u * d[:, None]
+    O_T_6 = O_T_B @ T_ref
+    q2, st2, H2, rho2 = mod.arm_ik_on_track(O_T_6, d, R_o, o, u, 1e-9, 1e-12)
+    both = valid[:, :2] & ((st2 & 9) == 0)
+    on_track = max(
+        float(np.where(both, np.abs(wrap_angle(q2 - qs[:, :2])).max(axis=-1), 0).max()),
+        float(np.abs(H2 - H).max()), float(np.abs(rho2 - rho).max()),
+    )  # fmt: skip
+    if not np.array_equal(st2 & 9, status[:, :2] & 9):
+        raise AssertionError("arm_ik_on_track reach flags differ from arm_ik's")
     return {
+        "ik_on_track_vs_ik": on_track,
         "fk_vs_dh_mm": fk_err,
         "fk_ik_roundtrip_mm": round_trip_mm,
         "fk_ik_roundtrip_rot": round_trip_rot,

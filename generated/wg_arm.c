@@ -298,6 +298,131 @@ void weldgen_arm_ik_batch(size_t n, const double * restrict T, double eps_len, d
 }
 
 /*
+ * arm_ik_on_track: the shoulder '+', elbow '+' IK branches (wrist + and -) of the WV15 carried by the track at d, from the world flange pose, with H and rho
+ * Derived in derive/arm.py:arm_ik, ik_branches; derive/kernels_arm.py (paper: eqs. 17-24, 44).
+ * Operations after CSE (87 temporaries):
+ *   171 mul, 98 add, 5 div, 6 sqrt, 6 call, 14 neg, 8 cmp, 14 select, 3 minmax
+ */
+static inline void weldgen_arm_ik_on_track_impl(const double * restrict O_T_6, double d, const double * restrict O_R_B, const double * restrict o, const double * restrict u, double eps_len, double eps_ang, double * restrict q, int * restrict status, double * restrict H, double * restrict rho)
+{
+    const double B_T_6_0_0 = O_R_B[0]*O_T_6[0] + O_R_B[3]*O_T_6[4] + O_R_B[6]*O_T_6[8];
+    const double B_T_6_0_2 = O_R_B[0]*O_T_6[2] + O_R_B[3]*O_T_6[6] + O_R_B[6]*O_T_6[10];
+    const double B_T_6_1_0 = O_R_B[1]*O_T_6[0] + O_R_B[4]*O_T_6[4] + O_R_B[7]*O_T_6[8];
+    const double B_T_6_1_2 = O_R_B[1]*O_T_6[2] + O_R_B[4]*O_T_6[6] + O_R_B[7]*O_T_6[10];
+    const double B_T_6_2_0 = O_R_B[2]*O_T_6[0] + O_R_B[5]*O_T_6[4] + O_R_B[8]*O_T_6[8];
+    const double B_T_6_2_2 = O_R_B[2]*O_T_6[2] + O_R_B[5]*O_T_6[6] + O_R_B[8]*O_T_6[10];
+    const double t0 = O_T_6[3] - d*u[0] - o[0];
+    const double t1 = O_T_6[7] - d*u[1] - o[1];
+    const double t2 = O_T_6[11] - d*u[2] - o[2];
+    const double B_T_6_0_3 = O_R_B[0]*t0 + O_R_B[3]*t1 + O_R_B[6]*t2;
+    const double B_T_6_1_3 = O_R_B[1]*t0 + O_R_B[4]*t1 + O_R_B[7]*t2;
+    const double B_T_6_2_3 = O_R_B[2]*t0 + O_R_B[5]*t1 + O_R_B[8]*t2;
+    const double t3 = (eps_len*eps_len);
+    const double t4 = (B_T_6_0_3*B_T_6_0_3);
+    const double t5 = (B_T_6_1_3*B_T_6_1_3);
+    const double t6 = t4 + t5;
+    const double t7 = t3 > t6;
+    const double t8 = sqrt(t6);
+    const double t9 = (1.0/t8);
+    const double t10 = B_T_6_1_3*t9;
+    const double t11 = ((t7) ? (0.0) : (t10));
+    const double t12 = B_T_6_0_3*t9;
+    const double t13 = ((t7) ? (1.0) : (t12));
+    const double ik_theta1 = atan2(t11, t13);
+    const double t14 = B_T_6_2_3 - 1000.0;
+    const double t15 = (t14*t14);
+    const double t16 = B_T_6_0_3*t13 + B_T_6_1_3*t11;
+    const double t17 = (t16*t16);
+    const double t18 = t15 + t17;
+    const double ik_Hsq = t18;
+    const double t19 = (2.5e-13)*t18*(4000000.0 - t18);
+    const double ik_cos3_sq = t19;
+    const double t20 = fmax(0.0, t19);
+    const double t21 = sqrt(t20);
+    const double ik_theta3 = atan2(-5e-07*t15 - 5e-07*t17 + 1.0, t21);
+    const double t22 = (1.0/t18);
+    const double t23 = 2000000.0 - t18;
+    const double t24 = (0.0005)*t23;
+    const double t25 = (2.5e-10)*(t23*t23);
+    const double t26 = 1000.0*t14;
+    const double t27 = 1000.0*t16;
+    const double t28 = t22*(t16*t24 - t16*t25 - t20*t27 + t21*t26);
+    const double t29 = -t14*t24 + t14*t25 + t20*t26 + t21*t27;
+    const double t30 = t22*t29;
+    const double ik_theta23p = atan2(t28, t30);
+    const double t31 = (eps_ang*eps_ang);
+    const double t32 = t15 + t4;
+    const double t33 = (1.0/t32);
+    const double t34 = 2000000.0 - t32;
+    const double t35 = (2.5e-10)*(t34*t34);
+    const double t36 = fmax(0.0, (2.5e-13)*t32*(4000000.0 - t32));
+    const double t37 = 1000.0*B_T_6_0_3;
+    const double t38 = sqrt(t36);
+    const double t39 = t4*t9 + t5*t9;
+    const double t40 = t15 + (t39*t39);
+    const double t41 = (1.0/t40);
+    const double t42 = 2000000.0 - t40;
+    const double t43 = (0.0005)*t42;
+    const double t44 = (2.5e-10)*(t42*t42);
+    const double t45 = fmax(0.0, (2.5e-13)*t40*(4000000.0 - t40));
+    const double t46 = sqrt(t45);
+    const double t47 = 1000.0*t39;
+    const double t48 = t41*(-t14*t43 + t14*t44 + t26*t45 + t46*t47);
+    const double t49 = ((t7) ? (t31 > (B_T_6_1_2*B_T_6_1_2) + ((B_T_6_0_2*t33*(-0.0005*t14*t34 + t14*t35 + t26*t36 + t37*t38) + B_T_6_2_2*t33*((0.0005)*B_T_6_0_3*t34 - B_T_6_0_3*t35 + 1000.0*t14*t38 - t36*t37))*(B_T_6_0_2*t33*(-0.0005*t14*t34 + t14*t35 + t26*t36 + t37*t38) + B_T_6_2_2*t33*((0.0005)*B_T_6_0_3*t34 - B_T_6_0_3*t35 + 1000.0*t14*t38 - t36*t37)))) : (t31 > ((-B_T_6_0_2*t10 + B_T_6_0_3*B_T_6_1_2*t9)*(-B_T_6_0_2*t10 + B_T_6_0_3*B_T_6_1_2*t9)) + ((B_T_6_0_2*t12*t48 + B_T_6_1_2*t10*t48 + B_T_6_2_2*t41*(t26*t46 + t39*t43 - t39*t44 - t45*t47))*(B_T_6_0_2*t12*t48 + B_T_6_1_2*t10*t48 + B_T_6_2_2*t41*(t26*t46 + t39*t43 - t39*t44 - t45*t47)))));
+    const double t50 = B_T_6_0_2*t11 - B_T_6_1_2*t13;
+    const double t51 = B_T_6_0_2*t13;
+    const double t52 = B_T_6_1_2*t11;
+    const double t53 = B_T_6_2_2*t28 + t30*t51 + t30*t52;
+    const double ik_theta4p = ((t49) ? (0.0) : (atan2(t50, -t53)));
+    const double t54 = -t50;
+    const double t55 = (t53*t53) + (t54*t54);
+    const double ik_wrist_sqp = t55;
+    const double t56 = sqrt(t55);
+    const double t57 = B_T_6_2_2*t22*t29 - t28*t51 - t28*t52;
+    const double ik_theta5p = atan2(t56, t57);
+    const double t58 = -B_T_6_0_0*t11 + B_T_6_1_0*t13;
+    const double t59 = (1.0/t56);
+    const double t60 = ((t49) ? (1.0) : (-t53*t59));
+    const double t61 = B_T_6_0_0*t13;
+    const double t62 = B_T_6_1_0*t11;
+    const double t63 = B_T_6_2_0*t28 + t30*t61 + t30*t62;
+    const double t64 = ((t49) ? (0.0) : (-t54*t59));
+    const double ik_theta6p = atan2(t58*t60 - t63*t64, t56*(B_T_6_2_0*t22*t29 - t28*t61 - t28*t62) + t57*t58*t64 + t57*t60*t63);
+    const double t65 = ik_theta23p - ik_theta3;
+    const double t66 = ik_wrist_sqp < t31;
+    const double t67 = -3.141592653589793;
+    const double t68 = ((ik_cos3_sq < 0.0) ? (1.0) : (0.0)) + ((t7) ? (2.0) : (0.0)) + ((t66) ? (4.0) : (0.0)) + ((ik_Hsq < t3) ? (8.0) : (0.0));
+    q[0] = ik_theta1;
+    q[1] = t65;
+    q[2] = ik_theta3;
+    q[3] = ik_theta4p;
+    q[4] = ik_theta5p;
+    q[5] = ik_theta6p;
+    q[6] = ik_theta1;
+    q[7] = t65;
+    q[8] = ik_theta3;
+    q[9] = ((t66) ? (0.0) : (((ik_theta4p > 0.0) ? (ik_theta4p + t67) : (ik_theta4p + 3.141592653589793))));
+    q[10] = -ik_theta5p;
+    q[11] = ((t66) ? (ik_theta6p) : (((ik_theta6p > 0.0) ? (ik_theta6p + t67) : (ik_theta6p + 3.141592653589793))));
+    status[0] = t68;
+    status[1] = t68;
+    H[0] = sqrt(ik_Hsq);
+    rho[0] = t8;
+}
+
+void weldgen_arm_ik_on_track(const double * restrict O_T_6, double d, const double * restrict O_R_B, const double * restrict o, const double * restrict u, double eps_len, double eps_ang, double * restrict q, int * restrict status, double * restrict H, double * restrict rho)
+{
+    weldgen_arm_ik_on_track_impl(O_T_6, d, O_R_B, o, u, eps_len, eps_ang, q, status, H, rho);
+}
+
+void weldgen_arm_ik_on_track_batch(size_t n, const double * restrict O_T_6, const double * restrict d, const double * restrict O_R_B, const double * restrict o, const double * restrict u, double eps_len, double eps_ang, double * restrict q, int * restrict status, double * restrict H, double * restrict rho)
+{
+    for (size_t i = 0; i < n; ++i) {
+        weldgen_arm_ik_on_track_impl(O_T_6 + 16 * i, d[i], O_R_B, o, u, eps_len, eps_ang, q + 12 * i, status + 2 * i, H + 1 * i, rho + 1 * i);
+    }
+}
+
+/*
  * arm_measures: singularity measures from the wrist centre p and approach a alone: H (shoulder to wrist centre), rho = sqrt(px^2 + py^2), cos theta5 per (shoulder, elbow)
  * Derived in derive/arm.py:arm_ik (paper: eqs. 18-24, 48).
  * Operations after CSE (49 temporaries):

@@ -37,6 +37,23 @@ void weldgen_arm_ik(const double * restrict T, double eps_len, double eps_ang, d
 void weldgen_arm_ik_batch(size_t n, const double * restrict T, double eps_len, double eps_ang, double * restrict q, int * restrict status);
 
 /*
+ * arm_ik_on_track: the shoulder '+', elbow '+' IK branches (wrist + and -) of the WV15 carried by the track at d, from the world flange pose, with H and rho
+ *   in  O_T_6[16] [4, 4]: flange pose in the world frame O, row-major 4x4, mm
+ *   in  d[1]: track position, mm
+ *   in  O_R_B[9] [3, 3] (shared by the batch): rotation of the track origin pose in O
+ *   in  o[3] [3] (shared by the batch): position of the arm base B in O at d = 0, mm
+ *   in  u[3] [3] (shared by the batch): unit track axis in O
+ *   in  eps_len[1] (shared by the batch): mm: rho or H below this is singular
+ *   in  eps_ang[1] (shared by the batch): |sin theta5| below this is the wrist singularity
+ *   out q[12] [2, 6] double: theta1..theta6 of +++ and ++-, rad
+ *   out status[2] [2] int: bit mask as arm_ik's
+ *   out H[1] [] double: shoulder to wrist centre, mm (eq. 18)
+ *   out rho[1] [] double: wrist centre off the z0 axis, mm (eq. 23)
+ */
+void weldgen_arm_ik_on_track(const double * restrict O_T_6, double d, const double * restrict O_R_B, const double * restrict o, const double * restrict u, double eps_len, double eps_ang, double * restrict q, int * restrict status, double * restrict H, double * restrict rho);
+void weldgen_arm_ik_on_track_batch(size_t n, const double * restrict O_T_6, const double * restrict d, const double * restrict O_R_B, const double * restrict o, const double * restrict u, double eps_len, double eps_ang, double * restrict q, int * restrict status, double * restrict H, double * restrict rho);
+
+/*
  * arm_measures: singularity measures from the wrist centre p and approach a alone: H (shoulder to wrist centre), rho = sqrt(px^2 + py^2), cos theta5 per (shoulder, elbow)
  *   in  p[3] [3]: wrist centre in the arm base frame B, mm
  *   in  a[3] [3]: approach vector (z of frame 6) in B, unit

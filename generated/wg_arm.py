@@ -9,7 +9,7 @@ shape S is given as an array of shape (..., *S). Lengths in mm, angles in rad.
 
 import numpy
 
-__all__ = ["arm_fk", "arm_ik", "arm_measures"]
+__all__ = ["arm_fk", "arm_ik", "arm_ik_on_track", "arm_measures"]
 
 
 def arm_fk(q):
@@ -307,6 +307,159 @@ def arm_ik(T, eps_len, eps_ang):
         status[..., 6] = t121
         status[..., 7] = t121
     return (q, status, )
+
+
+
+def arm_ik_on_track(O_T_6, d, O_R_B, o, u, eps_len, eps_ang):
+    """the shoulder '+', elbow '+' IK branches (wrist + and -) of the WV15 carried by the track at d, from the world flange pose, with H and rho
+
+    Derived in derive/arm.py:arm_ik, ik_branches; derive/kernels_arm.py (paper: eqs. 17-24, 44).
+
+    Parameters
+    ----------
+    O_T_6 : (..., 4, 4)
+        flange pose in the world frame O, row-major 4x4, mm
+    d : (...)
+        track position, mm
+    O_R_B : (3, 3), shared by the batch
+        rotation of the track origin pose in O
+    o : (3), shared by the batch
+        position of the arm base B in O at d = 0, mm
+    u : (3), shared by the batch
+        unit track axis in O
+    eps_len : (), shared by the batch
+        mm: rho or H below this is singular
+    eps_ang : (), shared by the batch
+        |sin theta5| below this is the wrist singularity
+
+    Returns
+    -------
+    q : (..., 2, 6) double
+        theta1..theta6 of +++ and ++-, rad
+    status : (..., 2) int
+        bit mask as arm_ik's
+    H : (...) double
+        shoulder to wrist centre, mm (eq. 18)
+    rho : (...) double
+        wrist centre off the z0 axis, mm (eq. 23)
+    """
+    O_T_6 = numpy.asarray(O_T_6, dtype=numpy.float64)
+    d = numpy.asarray(d, dtype=numpy.float64)
+    O_R_B = numpy.asarray(O_R_B, dtype=numpy.float64)
+    o = numpy.asarray(o, dtype=numpy.float64)
+    u = numpy.asarray(u, dtype=numpy.float64)
+    eps_len = numpy.asarray(eps_len, dtype=numpy.float64)
+    eps_ang = numpy.asarray(eps_ang, dtype=numpy.float64)
+    batch = numpy.broadcast_shapes(O_T_6.shape[:O_T_6.ndim - 2], d.shape[:d.ndim - 0])
+    q = numpy.empty(batch + (2, 6), dtype=numpy.float64)
+    status = numpy.empty(batch + (2,), dtype=numpy.int32)
+    H = numpy.empty(batch + (), dtype=numpy.float64)
+    rho = numpy.empty(batch + (), dtype=numpy.float64)
+    with numpy.errstate(all="ignore"):
+        B_T_6_0_0 = O_R_B[0, 0]*O_T_6[..., 0, 0] + O_R_B[1, 0]*O_T_6[..., 1, 0] + O_R_B[2, 0]*O_T_6[..., 2, 0]
+        B_T_6_0_2 = O_R_B[0, 0]*O_T_6[..., 0, 2] + O_R_B[1, 0]*O_T_6[..., 1, 2] + O_R_B[2, 0]*O_T_6[..., 2, 2]
+        B_T_6_1_0 = O_R_B[0, 1]*O_T_6[..., 0, 0] + O_R_B[1, 1]*O_T_6[..., 1, 0] + O_R_B[2, 1]*O_T_6[..., 2, 0]
+        B_T_6_1_2 = O_R_B[0, 1]*O_T_6[..., 0, 2] + O_R_B[1, 1]*O_T_6[..., 1, 2] + O_R_B[2, 1]*O_T_6[..., 2, 2]
+        B_T_6_2_0 = O_R_B[0, 2]*O_T_6[..., 0, 0] + O_R_B[1, 2]*O_T_6[..., 1, 0] + O_R_B[2, 2]*O_T_6[..., 2, 0]
+        B_T_6_2_2 = O_R_B[0, 2]*O_T_6[..., 0, 2] + O_R_B[1, 2]*O_T_6[..., 1, 2] + O_R_B[2, 2]*O_T_6[..., 2, 2]
+        t0 = O_T_6[..., 0, 3] - d*u[0] - o[0]
+        t1 = O_T_6[..., 1, 3] - d*u[1] - o[1]
+        t2 = O_T_6[..., 2, 3] - d*u[2] - o[2]
+        B_T_6_0_3 = O_R_B[0, 0]*t0 + O_R_B[1, 0]*t1 + O_R_B[2, 0]*t2
+        B_T_6_1_3 = O_R_B[0, 1]*t0 + O_R_B[1, 1]*t1 + O_R_B[2, 1]*t2
+        B_T_6_2_3 = O_R_B[0, 2]*t0 + O_R_B[1, 2]*t1 + O_R_B[2, 2]*t2
+        t3 = eps_len**2
+        t4 = B_T_6_0_3**2
+        t5 = B_T_6_1_3**2
+        t6 = t4 + t5
+        t7 = numpy.greater(t3, t6)
+        t8 = numpy.sqrt(t6)
+        t9 = (1.0/t8)
+        t10 = B_T_6_1_3*t9
+        t11 = numpy.where(t7, 0, t10)
+        t12 = B_T_6_0_3*t9
+        t13 = numpy.where(t7, 1, t12)
+        ik_theta1 = numpy.arctan2(t11, t13)
+        t14 = B_T_6_2_3 - 1000
+        t15 = t14**2
+        t16 = B_T_6_0_3*t13 + B_T_6_1_3*t11
+        t17 = t16**2
+        t18 = t15 + t17
+        ik_Hsq = t18
+        t19 = (2.5e-13)*t18*(4000000 - t18)
+        ik_cos3_sq = t19
+        t20 = numpy.maximum(0, t19)
+        t21 = numpy.sqrt(t20)
+        ik_theta3 = numpy.arctan2(-5e-07*t15 - 5e-07*t17 + 1, t21)
+        t22 = (1.0/t18)
+        t23 = 2000000 - t18
+        t24 = (0.0005)*t23
+        t25 = (2.5e-10)*t23**2
+        t26 = 1000*t14
+        t27 = 1000*t16
+        t28 = t22*(t16*t24 - t16*t25 - t20*t27 + t21*t26)
+        t29 = -t14*t24 + t14*t25 + t20*t26 + t21*t27
+        t30 = t22*t29
+        ik_theta23p = numpy.arctan2(t28, t30)
+        t31 = eps_ang**2
+        t32 = t15 + t4
+        t33 = (1.0/t32)
+        t34 = 2000000 - t32
+        t35 = (2.5e-10)*t34**2
+        t36 = numpy.maximum(0, (2.5e-13)*t32*(4000000 - t32))
+        t37 = 1000*B_T_6_0_3
+        t38 = numpy.sqrt(t36)
+        t39 = t4*t9 + t5*t9
+        t40 = t15 + t39**2
+        t41 = (1.0/t40)
+        t42 = 2000000 - t40
+        t43 = (0.0005)*t42
+        t44 = (2.5e-10)*t42**2
+        t45 = numpy.maximum(0, (2.5e-13)*t40*(4000000 - t40))
+        t46 = numpy.sqrt(t45)
+        t47 = 1000*t39
+        t48 = t41*(-t14*t43 + t14*t44 + t26*t45 + t46*t47)
+        t49 = numpy.where(t7, numpy.greater(t31, B_T_6_1_2**2 + (B_T_6_0_2*t33*(-0.0005*t14*t34 + t14*t35 + t26*t36 + t37*t38) + B_T_6_2_2*t33*((0.0005)*B_T_6_0_3*t34 - B_T_6_0_3*t35 + 1000*t14*t38 - t36*t37))**2), numpy.greater(t31, (-B_T_6_0_2*t10 + B_T_6_0_3*B_T_6_1_2*t9)**2 + (B_T_6_0_2*t12*t48 + B_T_6_1_2*t10*t48 + B_T_6_2_2*t41*(t26*t46 + t39*t43 - t39*t44 - t45*t47))**2))
+        t50 = B_T_6_0_2*t11 - B_T_6_1_2*t13
+        t51 = B_T_6_0_2*t13
+        t52 = B_T_6_1_2*t11
+        t53 = B_T_6_2_2*t28 + t30*t51 + t30*t52
+        ik_theta4p = numpy.where(t49, 0, numpy.arctan2(t50, -t53))
+        t54 = -t50
+        t55 = t53**2 + t54**2
+        ik_wrist_sqp = t55
+        t56 = numpy.sqrt(t55)
+        t57 = B_T_6_2_2*t22*t29 - t28*t51 - t28*t52
+        ik_theta5p = numpy.arctan2(t56, t57)
+        t58 = -B_T_6_0_0*t11 + B_T_6_1_0*t13
+        t59 = (1.0/t56)
+        t60 = numpy.where(t49, 1, -t53*t59)
+        t61 = B_T_6_0_0*t13
+        t62 = B_T_6_1_0*t11
+        t63 = B_T_6_2_0*t28 + t30*t61 + t30*t62
+        t64 = numpy.where(t49, 0, -t54*t59)
+        ik_theta6p = numpy.arctan2(t58*t60 - t63*t64, t56*(B_T_6_2_0*t22*t29 - t28*t61 - t28*t62) + t57*t58*t64 + t57*t60*t63)
+        t65 = ik_theta23p - ik_theta3
+        t66 = numpy.less(ik_wrist_sqp, t31)
+        t67 = -numpy.pi
+        t68 = numpy.where(numpy.less(ik_cos3_sq, 0), 1, 0) + numpy.where(t7, 2, 0) + numpy.where(t66, 4, 0) + numpy.where(numpy.less(ik_Hsq, t3), 8, 0)
+        q[..., 0, 0] = ik_theta1
+        q[..., 0, 1] = t65
+        q[..., 0, 2] = ik_theta3
+        q[..., 0, 3] = ik_theta4p
+        q[..., 0, 4] = ik_theta5p
+        q[..., 0, 5] = ik_theta6p
+        q[..., 1, 0] = ik_theta1
+        q[..., 1, 1] = t65
+        q[..., 1, 2] = ik_theta3
+        q[..., 1, 3] = numpy.where(t66, 0, numpy.where(numpy.greater(ik_theta4p, 0), ik_theta4p + t67, ik_theta4p + numpy.pi))
+        q[..., 1, 4] = -ik_theta5p
+        q[..., 1, 5] = numpy.where(t66, ik_theta6p, numpy.where(numpy.greater(ik_theta6p, 0), ik_theta6p + t67, ik_theta6p + numpy.pi))
+        status[..., 0] = t68
+        status[..., 1] = t68
+        H[..., ] = numpy.sqrt(ik_Hsq)
+        rho[..., ] = t8
+    return (q, status, H, rho, )
 
 
 

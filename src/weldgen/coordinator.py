@@ -36,7 +36,7 @@ from .weld_trajectory import WeldTrajectory, weld_trajectory
 __all__ = ["Plan", "UnreachableError", "check_arm", "plan"]
 
 FloatArray = NDArray[np.float64]
-PAIR = 0  # (shoulder, elbow) = (+, +)
+PAIR = 0  # (shoulder, elbow) = (+, +): the pair arm_ik_on_track computes
 _REACH_TOL = 1e-9  # mm
 
 
@@ -93,6 +93,16 @@ def _inverse(T: FloatArray) -> FloatArray:
 def _ranges(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
     return [(int(a), int(b) - 1) for a, b in zip(idx[::2], idx[1::2], strict=True)]
+
+
+def _unwrapped(q: FloatArray) -> FloatArray:
+    """Joint angles (N, 6) continuous along the seam: each plus the whole turns that keep
+    every step within pi (``numpy.unwrap``, without accumulating rounding)."""
+    if len(q) < 2:
+        return q.copy()
+    step = np.diff(q, axis=0)
+    turns = np.rint(step / (2 * np.pi))
+    return q - 2 * np.pi * np.concatenate([np.zeros((1, q.shape[1])), np.cumsum(turns, axis=0)])
 
 
 def _wrist_continuity(q_pair: FloatArray) -> NDArray[np.int64]:
@@ -206,15 +216,14 @@ def plan(
     origin = np.asarray(cell.track.origin, dtype=float)
     O_T_B = np.broadcast_to(origin, (len(res.d), 4, 4)).copy()
     O_T_B[:, :3, 3] += np.asarray(cell.track.axis, dtype=float)[None] * res.d[:, None]
-    B_T_6 = _inverse(O_T_B) @ O_T_6
-    q_all, status = lib.arm_ik(B_T_6, 1e-9, 1e-12)
-    H, rho, _ = lib.arm_measures(B_T_6[:, :3, 3], B_T_6[:, :3, 2], 1e-9)
-    reachable = (status[:, 2 * PAIR] & 9) == 0
+    pair, status, H, rho = lib.arm_ik_on_track(
+        O_T_6, res.d, origin[:3, :3], origin[:3, 3], cell.track.axis, 1e-9, 1e-12
+    )
+    reachable = (status[:, 0] & 9) == 0
     if not allow_unreachable:
         _diagnose_reach(cell, weld, res, H)
-    pair = q_all[:, 2 * PAIR : 2 * PAIR + 2]
     wrist = _wrist_continuity(pair)
-    q = np.unwrap(pair[np.arange(len(wrist)), wrist], axis=0)
+    q = _unwrapped(pair[np.arange(len(wrist)), wrist])
     labels = ("+++", "++-")
     branch = [labels[w] for w in wrist.tolist()]
     timings["step7_ik"] = time.perf_counter() - t
