@@ -109,8 +109,8 @@ def _wrist_continuity(q_pair: FloatArray) -> NDArray[np.int64]:
     """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips."""
 
     def dist(a: FloatArray, b: FloatArray) -> FloatArray:
-        d = (a - b + np.pi) % (2 * np.pi) - np.pi  # wrapped difference, [-pi, pi)
-        return np.abs(d).sum(axis=-1)
+        d = a - b
+        return np.abs(d - 2 * np.pi * np.rint(d / (2 * np.pi))).sum(axis=-1)  # wrapped
 
     plus, minus = q_pair[:, 0], q_pair[:, 1]
     same = dist(plus[1:], plus[:-1])

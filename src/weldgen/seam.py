@@ -189,7 +189,7 @@ def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
     if not (np.isfinite(R).all() and np.isfinite(speed).all()):
         where = _first(~np.isfinite(R).all(axis=(-1, -2)), lam)
         raise GeometryError(f"[seam]: the sur frame is not defined at lam = {where:.9g}")
-    length = np.linalg.norm(R[..., 1:], axis=-2)  # |o_sur|, |a_sur| per sample
+    length = np.sqrt(np.einsum("...ij,...ij->...j", R[..., 1:], R[..., 1:]))  # |o_sur|, |a_sur|
     unit = np.abs(length - 1.0).max(axis=-1)
     if not (unit <= FRAME_TOL).all():
         k = int(np.flatnonzero(~(unit <= FRAME_TOL))[0])

@@ -124,7 +124,13 @@ class ArcLength:
         base = self.edges[k]
         width = self.cum[k + 1] - self.cum[k]
         frac = np.clip((target - self.cum[k]) / width, 0.0, 1.0)
-        lam = lo + frac * (hi - lo)
+        # Start from the cubic Hermite interpolant of lam(s) on the panel (end values and
+        # slopes 1 / speed): one Newton step then usually meets tol.
+        v = _eval_speed(self.speed, self.edges)
+        h00, h10 = (1 + 2 * frac) * (1 - frac) ** 2, frac * (1 - frac) ** 2
+        h01, h11 = frac**2 * (3 - 2 * frac), frac**2 * (frac - 1)
+        lam = h00 * lo + h01 * hi + width * (h10 / v[k] + h11 / v[k + 1])
+        lam = np.clip(lam, lo, hi)
         active = np.ones(target.shape, dtype=bool)
         for _ in range(max_iter):
             idx = np.flatnonzero(active)

@@ -217,8 +217,8 @@ def _choose_branches(
         return 0
     a, b = qa2[:stop], qb2[:stop]
     # cost[i, k_prev, k] from branch k_prev at sample i - 1 to branch k at sample i
-    da = wrap_angle(a[1:, None, :] - a[:-1, :, None])
-    db = wrap_angle(b[1:, None, :] - b[:-1, :, None])
+    da = _wrapped_step(a[1:, None, :] - a[:-1, :, None])
+    db = _wrapped_step(b[1:, None, :] - b[:-1, :, None])
     nxt = ((da * da + db * db)[..., 1] < (da * da + db * db)[..., 0]).astype(np.int8)
     c0 = wrap_angle(a[0] - ref[0]) ** 2 + wrap_angle(b[0] - ref[1]) ** 2  # from the reference
     first = np.int8(1 if c0[1] < c0[0] else 0)
@@ -243,6 +243,12 @@ def _choose_branches(
     A, B, D = abd[:stop, 0], abd[:stop, 1], abd[:stop, 2]
     kept = np.abs(A * np.cos(ref_b) + B * np.sin(ref_b) + D) <= FREE_TOL
     return int(np.argmax(kept)) if kept.any() else stop
+
+
+def _wrapped_step(x: FloatArray) -> FloatArray:
+    """``x`` less the nearest whole turns, in ``[-pi, pi]``: a cheaper :func:`wrap_angle`
+    for comparing steps (at exactly +-pi either sign may come out)."""
+    return x - 2 * np.pi * np.rint(x / (2 * np.pi))
 
 
 def _plus_turns(wrapped: FloatArray, unwrapped: FloatArray) -> FloatArray:
