@@ -11,7 +11,7 @@ import types
 import numpy as np
 import sympy as sp
 
-from . import arm
+from . import arm, fastmath
 from .codegen import Arg, Kernel, KernelGroup, Output
 from .verify import random_rotation, wrap_angle
 
@@ -255,7 +255,11 @@ def check(mod: types.ModuleType) -> dict[str, float]:
     )  # fmt: skip
     if not np.array_equal(st2 & 9, status[:, :2] & 9):
         raise AssertionError("arm_ik_on_track reach flags differ from arm_ik's")
+    atan2 = fastmath.check()
     return {
+        "weldgen_atan2_vs_libm_rad": atan2["atan2_abs_error_rad"],
+        "weldgen_atan2_signed_zeros": atan2["atan2_signed_zero_mismatches"],
+        "weldgen_atan2_nan_not_propagated": atan2["atan2_nan_not_propagated"],
         "ik_on_track_vs_ik": on_track,
         "fk_vs_dh_mm": fk_err,
         "fk_ik_roundtrip_mm": round_trip_mm,

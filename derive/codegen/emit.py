@@ -12,6 +12,7 @@ from pathlib import Path
 import jinja2
 import sympy as sp
 
+from .. import fastmath
 from .opcount import count_c_ops
 from .printers import CPrinter, NumpyPrinter
 from .spec import Arg, Kernel, KernelGroup
@@ -213,8 +214,11 @@ def emit_group(group: KernelGroup) -> EmittedGroup:
     """CSE, print and lay out every kernel of ``group``."""
     env = _environment()
     emitted = [_emit_kernel(k) for k in group.kernels]
+    lines = [ln.c for e in emitted for ln in (*e.temps, *(x for o in e.outputs for x in o))]
+    uses_helpers = any("weldgen_" in text for text in lines)
     ctx = {
         "group": group,
+        "fastmath": fastmath.c_source() if uses_helpers else "",
         "kernels": emitted,
         "prefix": C_PREFIX,
         "c": {e.kernel.name: _c_context(e) for e in emitted},

@@ -72,13 +72,33 @@ class CPrinter(C99CodePrinter):
         return f"pow({self._print(base)}, {self._print(exp)})"
 
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:
+        # weldgen_pick (derive/fastmath.py) evaluates both values and chooses on the
+        # bits: no data-dependent branch; a discarded value may be NaN, never trapped.
         *pairs, (last_val, last_cond) = expr.args
         if last_cond != sp.true:
             raise ValueError("Piecewise without a final True branch has no C value")
         text = self._print(last_val)
         for val, cond in reversed(pairs):
-            text = f"(({self._print(cond)}) ? ({self._print(val)}) : ({text}))"
+            text = f"weldgen_pick({self._print(cond)}, {self._print(val)}, {text})"
         return text
+
+    def _print_Max(self, expr: sp.Max) -> str:
+        return self._minmax("weldgen_max", expr.args)
+
+    def _print_Min(self, expr: sp.Min) -> str:
+        return self._minmax("weldgen_min", expr.args)
+
+    def _minmax(self, name: str, args: tuple[sp.Expr, ...]) -> str:
+        # fmax/fmin are library calls without -ffast-math; these are inline selects
+        text = self._print(args[0])
+        for a in args[1:]:
+            text = f"{name}({text}, {self._print(a)})"
+        return text
+
+    def _print_atan2(self, expr: sp.atan2) -> str:
+        # derive/fastmath.py: emitted with the kernels, a few ulp from the C library's
+        y, x = expr.args
+        return f"weldgen_atan2({self._print(y)}, {self._print(x)})"
 
     def _print_BooleanTrue(self, expr: sp.Basic) -> str:
         return "1"

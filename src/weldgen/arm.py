@@ -16,7 +16,6 @@ Branches are numbered ``b = 4 i1 + 2 i3 + i5`` with ``i = 0`` for a ``+`` sign a
 
 from __future__ import annotations
 
-import math
 from typing import Final
 
 import numpy as np
@@ -176,11 +175,12 @@ class PoseIK:
         Raises
         ------
         ValueError
-            ``T`` is not a (4, 4) array, or its rotation or position is not finite.
+            ``T`` is not a finite (4, 4) array.
         """
-        q, status = self._kernel(T, *self._eps)
-        if not math.isfinite(q.sum()):  # a non-finite pose entry makes the angles NaN
+        T = np.asarray(T, dtype=float)
+        if not np.isfinite(T).all():
             raise ValueError("ik: the pose contains NaN or infinity")
+        q, status = self._kernel(T, *self._eps)
         np.bitwise_and(status, STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED, out=self._mask)
         np.equal(self._mask, 0, out=self._valid)
         return q, self._valid

@@ -96,7 +96,7 @@ def _derive_root() -> Path:
 
 def _derivation_sources() -> list[Path]:
     root = _derive_root()
-    files = [root / "seam.py", root / "cell_kernels.py"]
+    files = [root / "seam.py", root / "cell_kernels.py", root / "fastmath.py"]
     files += sorted((root / "codegen").glob("*.py")) + sorted((root / "templates").glob("*.j2"))
     return files
 
