@@ -3,7 +3,9 @@
 A :class:`KernelLibrary` exposes every kernel of the manifest as a method taking
 NumPy arrays with leading batch axes and returning a tuple of output arrays. The
 C backend calls the generated ``*_batch`` loop once per call (no Python inside
-the loop); the NumPy backend calls the generated vectorised functions.
+the loop); the NumPy backend calls the generated vectorised functions. ``out=`` (a
+tuple with one array per output) lets a caller that runs batch after batch reuse its
+output arrays: for large batches, fresh memory costs its page faults on every call.
 """
 
 from __future__ import annotations
@@ -38,6 +40,27 @@ def _as_float_array(name: str, value: Any, spec_shape: tuple[int, ...], kernel: 
             f"got {arr.shape}"
         )
     return arr
+
+
+def _check_out(spec: KernelSpec, out: tuple[np.ndarray, ...], batch: tuple[int, ...]) -> None:
+    """``out=`` must hold one C-contiguous, writable array per output, of its exact
+    shape (batch + per-sample) and dtype: the kernel writes into them."""
+    if len(out) != len(spec.outputs):
+        raise TypeError(f"{spec.name}: out= needs {len(spec.outputs)} arrays, got {len(out)}")
+    for o, buf in zip(spec.outputs, out, strict=True):
+        want = batch + o.shape
+        ok = (
+            isinstance(buf, np.ndarray)
+            and buf.shape == want
+            and buf.dtype == _DTYPES[o.ctype]
+            and buf.flags.c_contiguous
+            and buf.flags.writeable
+        )
+        if not ok:
+            raise ValueError(
+                f"{spec.name}: out {o.name} must be a writable C-contiguous "
+                f"{np.dtype(_DTYPES[o.ctype]).name} array of shape {want}"
+            )
 
 
 def _load_numpy_module(manifest: Manifest, stem: str) -> ModuleType:
@@ -99,7 +122,7 @@ class KernelLibrary:
         np_func = self._numpy_function(spec) if self.backend == "numpy" else None
         c_func = getattr(self._c.lib, f"weldgen_{spec.name}_batch") if self._c else None
 
-        def kernel(*args: Any) -> tuple[np.ndarray, ...]:
+        def kernel(*args: Any, out: tuple[np.ndarray, ...] | None = None) -> tuple[np.ndarray, ...]:
             if len(args) != len(spec.inputs):
                 names = ", ".join(a.name for a in spec.inputs)
                 raise TypeError(f"{spec.name}({names}) takes {len(spec.inputs)} arguments")
@@ -119,16 +142,28 @@ class KernelLibrary:
                     raise ValueError(
                         f"{spec.name}: {a.name} is shared by the batch: shape {a.shape}"
                     )
+            if out is not None:
+                _check_out(spec, out, batch)
             if np_func is not None:
-                return tuple(np_func(*arrays))
-            return self._call_c(spec, c_func, arrays, batch)
+                results = tuple(np_func(*arrays))
+                if out is None:
+                    return results
+                for buf, res in zip(out, results, strict=True):
+                    buf[...] = res
+                return tuple(out)
+            return self._call_c(spec, c_func, arrays, batch, out)
 
         kernel.__name__ = spec.name
         kernel.__doc__ = spec.doc
         return kernel
 
     def _call_c(
-        self, spec: KernelSpec, func: Any, arrays: list[np.ndarray], batch: tuple[int, ...]
+        self,
+        spec: KernelSpec,
+        func: Any,
+        arrays: list[np.ndarray],
+        batch: tuple[int, ...],
+        out: tuple[np.ndarray, ...] | None = None,
     ) -> tuple[np.ndarray, ...]:
         ffi = self._c.ffi  # type: ignore[union-attr]
         n = prod(batch)
@@ -146,7 +181,11 @@ class KernelLibrary:
             buf = np.ascontiguousarray(np.broadcast_to(arr, batch + a.shape))
             keep.append(buf)
             c_args.append(ffi.from_buffer("double[]", buf))
-        outs = [np.empty(batch + o.shape, dtype=_DTYPES[o.ctype]) for o in spec.outputs]
+        outs = (
+            list(out)
+            if out is not None
+            else [np.empty(batch + o.shape, dtype=_DTYPES[o.ctype]) for o in spec.outputs]
+        )
         for o, out in zip(spec.outputs, outs, strict=True):
             c_args.append(ffi.from_buffer(f"{o.ctype}[]", out, require_writable=True))
         if n:
