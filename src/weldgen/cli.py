@@ -5,7 +5,9 @@ built-in skewed-pipe example of Section V when no cell is given) and writes
 ``trajectory.csv``, ``cell.json``, ``report.json`` and the figures;
 ``weldgen kernels`` lists the generated kernels, their backend and op counts;
 ``weldgen demo`` runs the arm pipeline end to end (FK -> all-branch IK -> FK) on
-seeded random poses and prints the closure errors. Errors a user can cause exit
+seeded random poses and prints the closure errors. ``weldgen export`` (URDF, ROS 2,
+ABB RAPID) and ``weldgen view`` (:mod:`weldgen.export.cli`) and ``weldgen layout``
+(:mod:`weldgen.layout.cli`) live in their own modules. Errors a user can cause exit
 with status 2 and a one-line message, never a traceback.
 """
 
