@@ -55,6 +55,11 @@ def _check_model(model: str | None) -> None:
         raise ValueError(f"unknown arm model {model!r}; built-in models: {', '.join(_MODELS)}")
 
 
+def _check_tolerances(eps_len: float, eps_ang: float) -> None:
+    if not (eps_len > 0 and eps_ang > 0):
+        raise ValueError(f"tolerances must be positive, got eps_len={eps_len}, eps_ang={eps_ang}")
+
+
 def fk(q: np.ndarray, model: str | None = None) -> np.ndarray:
     """Forward kinematics ``B_T_6(q)`` (eq. 16).
 
@@ -88,8 +93,7 @@ def ik_status(
     for finite input; out-of-reach branches hold the fully stretched arm.
     """
     _check_model(model)
-    if not (eps_len > 0 and eps_ang > 0):
-        raise ValueError(f"tolerances must be positive, got eps_len={eps_len}, eps_ang={eps_ang}")
+    _check_tolerances(eps_len, eps_ang)
     T = np.asarray(T)
     shaped = T.ndim >= 2 and T.shape[-2:] == (4, 4) and T.dtype.kind in "biuf"
     if shaped and not np.isfinite(T).all():
@@ -160,10 +164,7 @@ class PoseIK:
     def __init__(
         self, *, backend: str | None = None, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG
     ) -> None:
-        if not (eps_len > 0 and eps_ang > 0):
-            raise ValueError(
-                f"tolerances must be positive, got eps_len={eps_len}, eps_ang={eps_ang}"
-            )
+        _check_tolerances(eps_len, eps_ang)
         self._kernel = library(backend).one("arm_ik")
         self._eps = (float(eps_len), float(eps_ang))
         self._mask = np.zeros(8, dtype=np.int32)

@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from .angles import unwrap, wrapped_step
+from .arm import BRANCH_LABELS
 from .cell import ARM_MODELS, Cell
 from .cell._messages import cell_error, show
 from .errors import WeldgenError
@@ -95,22 +97,11 @@ def _ranges(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return [(int(a), int(b) - 1) for a, b in zip(idx[::2], idx[1::2], strict=True)]
 
 
-def _unwrapped(q: FloatArray) -> FloatArray:
-    """Joint angles (N, 6) continuous along the seam: each plus the whole turns that keep
-    every step within pi (``numpy.unwrap``, without accumulating rounding)."""
-    if len(q) < 2:
-        return q.copy()
-    step = np.diff(q, axis=0)
-    turns = np.rint(step / (2 * np.pi))
-    return q - 2 * np.pi * np.concatenate([np.zeros((1, q.shape[1])), np.cumsum(turns, axis=0)])
-
-
 def _wrist_continuity(q_pair: FloatArray) -> NDArray[np.int64]:
     """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips."""
 
     def dist(a: FloatArray, b: FloatArray) -> FloatArray:
-        d = a - b
-        return np.abs(d - 2 * np.pi * np.rint(d / (2 * np.pi))).sum(axis=-1)  # wrapped
+        return np.abs(wrapped_step(a - b)).sum(axis=-1)
 
     plus, minus = q_pair[:, 0], q_pair[:, 1]
     same = dist(plus[1:], plus[:-1])
@@ -223,9 +214,8 @@ def plan(
     if not allow_unreachable:
         _diagnose_reach(cell, weld, res, H)
     wrist = _wrist_continuity(pair)
-    q = _unwrapped(pair[np.arange(len(wrist)), wrist])
-    labels = ("+++", "++-")
-    branch = [labels[w] for w in wrist.tolist()]
+    q = unwrap(pair[np.arange(len(wrist)), wrist])
+    branch = [BRANCH_LABELS[2 * PAIR + w] for w in wrist.tolist()]
     timings["step7_ik"] = time.perf_counter() - t
     return Plan(
         weld=weld,

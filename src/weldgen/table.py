@@ -40,6 +40,7 @@ from weldgen_derive.table import TableConstants
 from weldgen_derive.table import full_joint_vector as _full_joint_vector
 from weldgen_derive.table import table_constants as _derived_constants
 
+from .angles import unwrap, wrap_angle, wrapped_step
 from .cell import Table
 from .geometry_errors import TableError, TableUnreachableError
 from .kernels import KernelLibrary
@@ -66,11 +67,6 @@ FREE_TOL: Final = 1e-13
 AXIS_TOL: Final = 1e-24
 #: Largest accepted angle between the normal and world +z, rad.
 DOWNHAND_TOL: Final = 1e-9
-
-
-def wrap_angle(x: FloatArray) -> FloatArray:
-    """Angles to ``(-pi, pi]``, rad."""
-    return -((-np.asarray(x, dtype=float) + np.pi) % (2 * np.pi) - np.pi)
 
 
 def _wrap1(x: float) -> float:
@@ -217,8 +213,8 @@ def _choose_branches(
         return 0
     a, b = qa2[:stop], qb2[:stop]
     # cost[i, k_prev, k] from branch k_prev at sample i - 1 to branch k at sample i
-    da = _wrapped_step(a[1:, None, :] - a[:-1, :, None])
-    db = _wrapped_step(b[1:, None, :] - b[:-1, :, None])
+    da = wrapped_step(a[1:, None, :] - a[:-1, :, None])
+    db = wrapped_step(b[1:, None, :] - b[:-1, :, None])
     nxt = ((da * da + db * db)[..., 1] < (da * da + db * db)[..., 0]).astype(np.int8)
     c0 = wrap_angle(a[0] - ref[0]) ** 2 + wrap_angle(b[0] - ref[1]) ** 2  # from the reference
     first = np.int8(1 if c0[1] < c0[0] else 0)
@@ -231,29 +227,12 @@ def _choose_branches(
     rows = np.arange(stop)
     ak, bk = a[rows, k], b[rows, k]
     out = slice(at, at + stop)
-    steps_a = np.concatenate(([ref[0] + wrap_angle(ak[0] - ref[0])], wrap_angle(np.diff(ak))))
-    steps_b = np.concatenate(([ref[1] + wrap_angle(bk[0] - ref[1])], wrap_angle(np.diff(bk))))
-    # The sums of the wrapped steps only count the turns: each joint is its branch
-    # value plus whole turns, so no rounding accumulates along the seam.
-    qa[out] = _plus_turns(ak, np.cumsum(steps_a))
-    qb[out] = _plus_turns(bk, np.cumsum(steps_b))
-    branch[out] = k
+    qa[out], qb[out], branch[out] = unwrap(ak, ref[0]), unwrap(bk, ref[1]), k
     # Step 1: where the previous q_b (the reference before the first) still solves eq. 15.
     ref_b = np.concatenate(([ref[1]], qb[at : at + stop - 1]))
     A, B, D = abd[:stop, 0], abd[:stop, 1], abd[:stop, 2]
     kept = np.abs(A * np.cos(ref_b) + B * np.sin(ref_b) + D) <= FREE_TOL
     return int(np.argmax(kept)) if kept.any() else stop
-
-
-def _wrapped_step(x: FloatArray) -> FloatArray:
-    """``x`` less the nearest whole turns, in ``[-pi, pi]``: a cheaper :func:`wrap_angle`
-    for comparing steps (at exactly +-pi either sign may come out)."""
-    return x - 2 * np.pi * np.rint(x / (2 * np.pi))
-
-
-def _plus_turns(wrapped: FloatArray, unwrapped: FloatArray) -> FloatArray:
-    """``wrapped + 2 pi k`` with the whole number ``k`` that brings it nearest ``unwrapped``."""
-    return wrapped + 2 * np.pi * np.round((unwrapped - wrapped) / (2 * np.pi))
 
 
 def _follow(

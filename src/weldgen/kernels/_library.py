@@ -25,8 +25,6 @@ from ._one import OneSample
 
 __all__ = ["KernelLibrary"]
 
-_DTYPES = {"double": np.float64, "int": np.int32}
-
 
 def _as_float_array(name: str, value: Any, spec_shape: tuple[int, ...], kernel: str) -> np.ndarray:
     arr = np.asarray(value)
@@ -52,14 +50,14 @@ def _check_out(spec: KernelSpec, out: tuple[np.ndarray, ...], batch: tuple[int, 
         ok = (
             isinstance(buf, np.ndarray)
             and buf.shape == want
-            and buf.dtype == _DTYPES[o.ctype]
+            and buf.dtype == o.dtype
             and buf.flags.c_contiguous
             and buf.flags.writeable
         )
         if not ok:
             raise ValueError(
                 f"{spec.name}: out {o.name} must be a writable C-contiguous "
-                f"{np.dtype(_DTYPES[o.ctype]).name} array of shape {want}"
+                f"{np.dtype(o.dtype).name} array of shape {want}"
             )
 
 
@@ -184,7 +182,7 @@ class KernelLibrary:
         outs = (
             list(out)
             if out is not None
-            else [np.empty(batch + o.shape, dtype=_DTYPES[o.ctype]) for o in spec.outputs]
+            else [np.empty(batch + o.shape, dtype=o.dtype) for o in spec.outputs]
         )
         for o, out in zip(spec.outputs, outs, strict=True):
             c_args.append(ffi.from_buffer(f"{o.ctype}[]", out, require_writable=True))

@@ -8,6 +8,8 @@ from importlib import resources
 from math import prod
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["ArgSpec", "KernelSpec", "Manifest", "OutSpec", "generated_dir", "load_manifest"]
 
 
@@ -33,6 +35,14 @@ class OutSpec:
     @property
     def size(self) -> int:
         return prod(self.shape)
+
+    @property
+    def dtype(self) -> type[np.generic]:
+        """The NumPy type of the C ``ctype`` (``double`` or ``int``)."""
+        return _DTYPES[self.ctype]
+
+
+_DTYPES: dict[str, type[np.generic]] = {"double": np.float64, "int": np.int32}
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,6 @@ if TYPE_CHECKING:
 
 __all__ = ["OneSample"]
 
-_DTYPES = {"double": np.float64, "int": np.int32}
-
 
 class OneSample:
     """Kernel ``name`` of ``lib`` for one sample at a time.
@@ -37,7 +35,7 @@ class OneSample:
         self.name = name
         self._spec = spec
         self._in = [np.zeros(a.shape) if a.shape else None for a in spec.inputs]
-        self.outputs = tuple(np.zeros(o.shape, dtype=_DTYPES[o.ctype]) for o in spec.outputs)
+        self.outputs = tuple(np.zeros(o.shape, dtype=o.dtype) for o in spec.outputs)
         self._c_func: Any = None
         self._numpy_func: Any = None
         if lib.backend == "c":
