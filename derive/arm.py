@@ -128,13 +128,26 @@ class ArmIK:
     rho: sp.Expr
     cos_q5: sp.Expr
     #: Intermediate expressions the eight-branch kernel shares between branches
-    #: (:func:`ik_branches`): ``theta1``, ``theta3``, ``theta23``, ``theta4..6``
-    #: and the status conditions, each still in the symbolic signs.
+    #: (:func:`ik_branches`): ``theta1``, ``theta3``, ``theta23``, ``theta4..6`` and
+    #: the squares the status bits compare (``Hsq``, ``cos3_sq``, ``wrist_sq``), each
+    #: still in the symbolic signs.
     parts: dict[str, sp.Expr] = field(default_factory=dict, compare=False)
 
 
 def _flag(cond: sp.Basic, bit: int) -> sp.Expr:
     return sp.Piecewise((bit, cond), (0, True))
+
+
+def _status(
+    sym: ArmSymbols, cos3_sq: sp.Expr, rho_sq: sp.Expr, wrist_sq: sp.Expr, Hsq: sp.Expr
+) -> sp.Expr:
+    """The bit mask of :class:`ArmIK` from the squares it compares."""
+    return (
+        _flag(cos3_sq < 0, 1)
+        + _flag(rho_sq < sym.eps_len**2, 2)
+        + _flag(wrist_sq < sym.eps_ang**2, 4)
+        + _flag(Hsq < sym.eps_len**2, 8)
+    )
 
 
 def arm_ik(sym: ArmSymbols) -> ArmIK:
@@ -205,7 +218,6 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
     cos3_sq_of_H = sp.factor(1 - sin3_of_H**2)
     _require(cos3_sq_of_H - (1 - sin3_of_H**2), "factored cos^2(theta3)")
     cos3_sq = cos3_sq_of_H.subs(Hsq_sym, Hsq)
-    out_of_reach = cos3_sq < 0
     c3 = sym.s3 * sp.sqrt(sp.Max(0, cos3_sq))
     theta3 = sp.atan2(k3, c3)
     sub = {c3s: c3, s3s: k3, H1s: H1, H2s: H2, Hsq_sym: Hsq}
@@ -216,8 +228,8 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
     theta2 = theta23 - theta3
 
     # Wrist: 3_R_6 = (0_R_3)^T 0_R_6 with 0_R_3 from (c1, s1, c23, s23).
-    R03_fk = frames[2][:3, :3]
-    R03 = _substitute_q123(R03_fk, sym, c1, s1, C23, S23)
+    R03_q23, q23 = _in_q23(frames[2][:3, :3], sym)
+    R03 = R03_q23.subs({sp.cos(q1): c1, sp.sin(q1): s1, sp.cos(q23): C23, sp.sin(q23): S23})
     R06 = T[:3, :3]
     R36 = R03.T * R06
     # Structure of 3_R_6(q4, q5, q6), derived from the chain:
@@ -243,27 +255,21 @@ def arm_ik(sym: ArmSymbols) -> ArmIK:
     theta6 = sp.atan2(R56[1, 0], R56[0, 0])
 
     H = sp.sqrt(Hsq)
-    status = (
-        _flag(out_of_reach, 1)
-        + _flag(rho_small, 2)
-        + _flag(wrist_small, 4)
-        + _flag(Hsq < sym.eps_len**2, 8)
-    )
+    status = _status(sym, cos3_sq, px**2 + py**2, ax3**2 + ay3**2, Hsq)
     cos_q5 = az3
     parts = {
         "theta1": theta1, "theta3": theta3, "theta23": theta23,
         "theta4": theta4, "theta5": theta5, "theta6": theta6,
-        "out_of_reach": out_of_reach, "rho_small": rho_small,
-        "wrist_small": wrist_small, "H_small": Hsq < sym.eps_len**2,
         "Hsq": Hsq, "cos3_sq": cos3_sq, "wrist_sq": ax3**2 + ay3**2,
     }  # fmt: skip
-    _assert_branch_symmetries(sym, frames, sol23, (c3s, H1s, c23, s23), R36_fk)
+    _assert_branch_symmetries(sym, R03_q23, q23, sol23, (c3s, H1s, c23, s23), R36_fk)
     return ArmIK((theta1, theta2, theta3, theta4, theta5, theta6), status, H, rho, cos_q5, parts)
 
 
 def _assert_branch_symmetries(
     sym: ArmSymbols,
-    frames: list[sp.Matrix],
+    R03: sp.Matrix,
+    q23: sp.Symbol,
     sol23: dict[sp.Symbol, sp.Expr],
     syms23: tuple[sp.Symbol, ...],
     R36_fk: sp.Matrix,
@@ -278,13 +284,10 @@ def _assert_branch_symmetries(
       other shoulder: ``H1 = s1 rho``; the other elbow) keeps ``cos q23`` and
       negates ``sin q23``: ``theta23 -> -theta23``.
     """
-    q1, q2, q3, q4, q5, q6 = sym.q
+    q1, q4, q5, q6 = sym.q[0], *sym.q[3:]
     _require_matrix(
         R36_fk.subs({q4: q4 + sp.pi, q5: -q5, q6: q6 + sp.pi}) - R36_fk, "wrist flip of 3_R_6"
     )
-    q23 = sp.Symbol("q23")
-    R03 = frames[2][:3, :3].applyfunc(lambda e: sp.trigsimp(e).subs(q2, q23 - q3))
-    R03 = R03.applyfunc(sp.simplify)
     Rz_pi = sp.diag(-1, -1, 1)
     _require_matrix(R03.subs({q1: q1 + sp.pi, q23: -q23}) - R03 * Rz_pi, "arm mirror of 0_R_3")
     _require_matrix(
@@ -325,6 +328,8 @@ class ArmIKBranches:
     bindings: tuple[tuple[sp.Symbol, sp.Expr], ...]
     q: tuple[tuple[sp.Expr, ...], ...]
     status: tuple[sp.Expr, ...]
+    #: The binding of ``H^2`` (eq. 18), mm^2, for kernels that also output ``H``.
+    Hsq: sp.Symbol
 
 
 def ik_branches(sym: ArmSymbols, ik: ArmIK) -> ArmIKBranches:
@@ -357,12 +362,14 @@ def ik_branches(sym: ArmSymbols, ik: ArmIK) -> ArmIKBranches:
     Hsq, cos3_sq = bind("ik_Hsq", "Hsq"), bind("ik_cos3_sq", "cos3_sq")
     theta23: dict[int, sp.Symbol] = {}
     wrist: dict[tuple[int, int], tuple[sp.Expr, ...]] = {}
+    wrist_sq: dict[int, sp.Symbol] = {}
     small: dict[int, sp.Expr] = {}
     for s3, tag in ((1, "p"), (-1, "m")):
         theta23[s3] = bind(f"ik_theta23{tag}", "theta23", s3)
         # Shoulder '+', wrist '+': the only wrist atan2 calls.
         t4, t5, t6 = (bind(f"ik_{k}{tag}", k, s3) for k in ("theta4", "theta5", "theta6"))
-        small[s3] = bind(f"ik_wrist_sq{tag}", "wrist_sq", s3) < sym.eps_ang**2
+        wrist_sq[s3] = bind(f"ik_wrist_sq{tag}", "wrist_sq", s3)
+        small[s3] = wrist_sq[s3] < sym.eps_ang**2
         wrist[(s3, 1)] = (t4, t5, t6)
         # Wrist flip; at the singularity theta4 stays 0 and theta6 carries the sum.
         wrist[(s3, -1)] = (
@@ -370,27 +377,22 @@ def ik_branches(sym: ArmSymbols, ik: ArmIK) -> ArmIKBranches:
             -t5,
             sp.Piecewise((t6, small[s3]), (_turn_pi(t6), True)),
         )
-    px, py = sym.T[0, 3], sym.T[1, 3]
-    shared = (
-        _flag(cos3_sq < 0, 1)
-        + _flag(px**2 + py**2 < sym.eps_len**2, 2)
-        + _flag(Hsq < sym.eps_len**2, 8)
-    )
+    rho_sq = sym.T[0, 3] ** 2 + sym.T[1, 3] ** 2
     q: list[tuple[sp.Expr, ...]] = []
     status: list[sp.Expr] = []
     for s1, s3, s5 in BRANCHES:
         if s1 > 0:
             t1, t23 = theta1, theta23[s3]
             t4, t5, t6 = wrist[(s3, s5)]
-            w = small[s3]
+            w = wrist_sq[s3]
         else:
             t1, t23 = _turn_pi(theta1), -theta23[-s3]
             m4, m5, m6 = wrist[(-s3, -s5)]
             t4, t5, t6 = m4, -m5, _turn_pi(m6)
-            w = small[-s3]
+            w = wrist_sq[-s3]
         q.append((t1, t23 - theta3[s3], theta3[s3], t4, t5, t6))
-        status.append(shared + _flag(w, 4))
-    return ArmIKBranches(tuple(bindings), tuple(q), tuple(status))
+        status.append(_status(sym, cos3_sq, rho_sq, w, Hsq))
+    return ArmIKBranches(tuple(bindings), tuple(q), tuple(status), Hsq)
 
 
 @cache
@@ -400,17 +402,15 @@ def derived_ik() -> tuple[ArmSymbols, ArmIK]:
     return sym, arm_ik(sym)
 
 
-def _substitute_q123(
-    M: sp.Matrix, sym: ArmSymbols, c1: sp.Expr, s1: sp.Expr, c23: sp.Expr, s23: sp.Expr
-) -> sp.Matrix:
-    """Write a matrix of ``q1, q2 + q3`` in given cosines and sines."""
-    q1, q2, q3 = sym.q[:3]
+def _in_q23(M: sp.Matrix, sym: ArmSymbols) -> tuple[sp.Matrix, sp.Symbol]:
+    """A matrix of ``q1, q2, q3`` written in ``q1`` and ``q23 = q2 + q3`` (and ``q23``)."""
+    q2, q3 = sym.q[1:3]
     q23 = sp.Symbol("q23")
     M = M.applyfunc(lambda e: sp.trigsimp(e).subs(q2, q23 - q3))
     M = M.applyfunc(sp.simplify)
     if M.free_symbols & {q2, q3}:
         raise AssertionError("0_R_3 does not depend on q2 + q3 alone")
-    return M.subs({sp.cos(q1): c1, sp.sin(q1): s1, sp.cos(q23): c23, sp.sin(q23): s23})
+    return M, q23
 
 
 def singularity_measures(sym: ArmSymbols) -> dict[str, sp.Expr]:

@@ -33,7 +33,10 @@ from typing import Any
 import mpmath
 import numpy as np
 
-__all__ = ["DEGREE", "TAN_PI_8", "c_source", "check", "coefficients", "evaluate"]
+__all__ = ["DEGREE", "HELPERS", "TAN_PI_8", "c_source", "check", "coefficients", "evaluate"]
+
+#: The C functions :func:`c_source` defines, which the C printer calls.
+HELPERS = ("weldgen_pick", "weldgen_max", "weldgen_min", "weldgen_atan2")
 
 #: Degree of ``P`` in ``u = t^2`` (``atan`` is then odd of degree 2 DEGREE + 1).
 DEGREE = 11
@@ -69,45 +72,49 @@ def evaluate(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     big = t0 > TAN_PI_8
     t = np.where(big, tr, t0)
     u = t * t
-    r = t * _estrin(c, u) + np.where(big, math.pi / 4, 0.0)
+    r = t * _estrin(c, u, lambda a, b, p: a + b * p, lambda p: p * p) + np.where(
+        big, math.pi / 4, 0.0
+    )
     r = np.where(ay > ax, math.pi / 2 - r, r)
     r = np.where(np.signbit(x), math.pi - r, r)
     return np.where(np.isnan(x) | np.isnan(y), x + y, np.copysign(r, y))
 
 
-def _estrin(c: tuple[float, ...], u: Any) -> Any:
-    """``sum c_k u^k`` by Estrin's scheme (pairs, then pairs of pairs with ``u^2, u^4,
-    ...``): a dependency depth of about log2(degree) instead of Horner's degree. The
-    same order of operations as :func:`_estrin_c`."""
-    terms = list(c)
+def _estrin(c: tuple[float, ...], u: Any, fma: Any, square: Any) -> Any:
+    """``sum c_k u^k`` by Estrin's scheme: pairs ``c_2i + c_2i+1 u``, then pairs of pairs
+    with ``u^2``, ``u^4``, ...: a dependency depth of about log2(degree) instead of
+    Horner's degree. ``fma(a, b, p)`` makes ``a + b p`` and ``square(p)`` makes ``p p``,
+    so the one scheme computes in NumPy (:func:`evaluate`) and writes the C text
+    (:func:`c_source`) in the same order of operations; an odd term is carried up as it
+    is."""
+    terms: list[Any] = list(c)
     power = u
     while len(terms) > 1:
-        if len(terms) % 2:
-            terms.append(0.0)
-        terms = [terms[i] + terms[i + 1] * power for i in range(0, len(terms), 2)]
-        power = power * power
+        paired = [fma(terms[i], terms[i + 1], power) for i in range(0, len(terms) - 1, 2)]
+        terms = paired + terms[len(paired) * 2 :]
+        if len(terms) > 1:
+            power = square(power)
     return terms[0]
 
 
 def _estrin_c(c: tuple[float, ...]) -> tuple[list[str], str]:
-    """C lines and the final expression of :func:`_estrin` for ``u``."""
+    """The C lines of :func:`_estrin` for ``u`` and the name of its result."""
     lines: list[str] = []
-    terms = [repr(x) for x in c]
-    power, level = "u", 0
-    while len(terms) > 1:
-        if len(terms) % 2:
-            terms.append("0.0")
-        names = []
-        for i in range(0, len(terms), 2):
-            name = f"e{level}_{i // 2}"
-            lines.append(f"    const double {name} = {terms[i]} + {terms[i + 1]} * {power};")
-            names.append(name)
-        terms = names
-        if len(terms) > 1:
-            lines.append(f"    const double u{level + 1} = {power} * {power};")
-            power = f"u{level + 1}"
-        level += 1
-    return lines, terms[0]
+
+    def emit(expr: str, prefix: str) -> str:
+        name = f"{prefix}{len(lines)}"
+        lines.append(f"    const double {name} = {expr};")
+        return name
+
+    def fma(a: Any, b: Any, p: str) -> str:
+        return emit(f"{_c_term(a)} + {_c_term(b)} * {p}", "e")
+
+    result = _estrin(c, "u", fma, lambda p: emit(f"{p} * {p}", "u"))
+    return lines, result
+
+
+def _c_term(x: Any) -> str:
+    return repr(x) if isinstance(x, float) else str(x)
 
 
 def c_source() -> str:

@@ -80,7 +80,7 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
         ),
     )
 
-    on_track = _ik_on_track_kernel(sym, ik, branches, nums, eps_len, eps_ang)
+    on_track = _ik_on_track_kernel(sym, branches, nums, eps_len, eps_ang)
 
     p = Arg("p", (3,), doc="wrist centre in the arm base frame B, mm")
     a = Arg("a", (3,), doc="approach vector (z of frame 6) in B, unit")
@@ -111,24 +111,8 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
     )
 
 
-def _reads(expr: sp.Expr) -> set[sp.Symbol]:
-    return set(sp.sympify(expr).free_symbols)
-
-
-def _needed(
-    bindings: tuple[tuple[sp.Symbol, sp.Expr], ...], exprs: list[sp.Expr]
-) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
-    """The bindings ``exprs`` read, directly or through other bindings, in order."""
-    need = set().union(*(_reads(e) for e in exprs))
-    for b, e in reversed(bindings):
-        if b in need:
-            need |= _reads(e)
-    return tuple((b, e) for b, e in bindings if b in need)
-
-
 def _ik_on_track_kernel(
     sym: arm.ArmSymbols,
-    ik: arm.ArmIK,
     branches: arm.ArmIKBranches,
     nums: dict[sp.Symbol, int],
     eps_len: Arg,
@@ -139,7 +123,8 @@ def _ik_on_track_kernel(
     ``B_T_6 = O_T_B(d)^-1 O_T_6`` with ``O_T_B(d) = [O_R_B, o + u d]`` (eq. 44, the
     track of CONTRACT.md), written as bindings the IK reads, so the transform, the two
     wrist branches of shoulder '+' and elbow '+' and the measures H, rho (eqs. 18, 23)
-    are one pass; the branches of the other shoulder and elbow are not computed.
+    are one pass; the branches of the other shoulder and elbow are not computed (their
+    bindings are read by no output, and the emitter drops them).
     """
     T = Arg("O_T_6", (4, 4), doc="flange pose in the world frame O, row-major 4x4, mm")
     d = Arg("d", doc="track position, mm")
@@ -163,9 +148,7 @@ def _ik_on_track_kernel(
     q_exprs = [e.subs(nums).subs(tsub) for qb in branches.q[:2] for e in qb]
     status = [e.subs(nums).subs(tsub) for e in branches.status[:2]]
     px, py = tsub[sym.T[0, 3]], tsub[sym.T[1, 3]]
-    Hsq = next(b for b, _ in branches.bindings if b.name == "ik_Hsq")
-    H, rho = sp.sqrt(Hsq), sp.sqrt(px**2 + py**2)
-    bindings = _needed((*pose, *ik_b), [*q_exprs, *status, H, rho])
+    H, rho = sp.sqrt(branches.Hsq), sp.sqrt(px**2 + py**2)
     return Kernel(
         name="arm_ik_on_track",
         doc="the shoulder '+', elbow '+' IK branches (wrist + and -) of the WV15 carried by "
@@ -173,7 +156,7 @@ def _ik_on_track_kernel(
         source="derive/arm.py:arm_ik, ik_branches; derive/kernels_arm.py",
         equations="eqs. 17-24, 44",
         inputs=(T, d, R_o, o, u, eps_len, eps_ang),
-        bindings=bindings,
+        bindings=(*pose, *ik_b),  # the emitter drops those of the other elbow
         outputs=(
             Output("q", (2, 6), tuple(q_exprs), doc="theta1..theta6 of +++ and ++-, rad"),
             Output("status", (2,), tuple(status), ctype="int", doc="bit mask as arm_ik's"),

@@ -116,12 +116,23 @@ def _ordered(
     return order
 
 
+def _read_bindings(kernel: Kernel) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """The kernel's bindings some output reads, directly or through others, in order:
+    a binding no output needs is not emitted."""
+    outputs = [sp.sympify(e) for out in kernel.outputs for e in out.exprs]
+    need: set[sp.Symbol] = set().union(*(e.free_symbols for e in outputs))
+    for b, e in reversed(kernel.bindings):
+        if b in need:
+            need |= sp.sympify(e).free_symbols
+    return [(b, sp.sympify(e)) for b, e in kernel.bindings if b in need]
+
+
 def _emit_kernel(kernel: Kernel) -> _Emitted:
-    bound = [sp.sympify(e) for _, e in kernel.bindings]
-    flat = bound + [sp.sympify(e) for out in kernel.outputs for e in out.exprs]
+    bindings = _read_bindings(kernel)
+    flat = [e for _, e in bindings] + [sp.sympify(e) for out in kernel.outputs for e in out.exprs]
     temps, reduced = sp.cse(flat, symbols=sp.numbered_symbols("t"), order="canonical")
-    nb = len(bound)
-    body = _ordered(temps, [(s, reduced[i]) for i, (s, _) in enumerate(kernel.bindings)])
+    nb = len(bindings)
+    body = _ordered(temps, [(s, reduced[i]) for i, (s, _) in enumerate(bindings)])
     reduced = reduced[nb:]
     cp, pp = CPrinter(_c_slots(kernel.inputs)), NumpyPrinter(_py_slots(kernel.inputs))
     temp_lines = tuple(_Line(str(s), cp.doprint(e), pp.doprint(e)) for s, e in body)
@@ -215,7 +226,7 @@ def emit_group(group: KernelGroup) -> EmittedGroup:
     env = _environment()
     emitted = [_emit_kernel(k) for k in group.kernels]
     lines = [ln.c for e in emitted for ln in (*e.temps, *(x for o in e.outputs for x in o))]
-    uses_helpers = any("weldgen_" in text for text in lines)
+    uses_helpers = any(f"{name}(" in text for text in lines for name in fastmath.HELPERS)
     ctx = {
         "group": group,
         "fastmath": fastmath.c_source() if uses_helpers else "",
