@@ -6,6 +6,9 @@ shared by the derivation and the runtime cannot hide.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
 #: Table 1 of the paper (alpha rad, a mm, d mm, offset rad).
@@ -45,6 +48,47 @@ def chain(q: np.ndarray, dh: np.ndarray) -> np.ndarray:
     for i, (alpha, a, d, off) in enumerate(dh):
         T = T @ link(q[..., i], alpha, a, d, off)
     return T
+
+
+def track_pose(origin: np.ndarray, axis: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """``O_T_B(d)``: the track origin (4x4, mm) moved by ``axis * d``; d (N,) mm -> (N, 4, 4)."""
+    d = np.asarray(d, dtype=float)
+    T = np.broadcast_to(np.asarray(origin, dtype=float), (len(d), 4, 4)).copy()
+    T[:, :3, 3] += np.asarray(axis, dtype=float) * d[:, None]
+    return T
+
+
+def part_pose(base: np.ndarray, dh: np.ndarray, part: np.ndarray, tbl_q: np.ndarray) -> np.ndarray:
+    """``O_T_Part = O_T_Torg chain(tbl_q) Tbl_T_Part`` (mm); tbl_q (N, K) rad -> (N, 4, 4)."""
+    T = np.asarray(base, dtype=float) @ chain(tbl_q, np.asarray(dh, dtype=float))
+    return T @ np.asarray(part, dtype=float)
+
+
+def tool_pose(cell: Mapping[str, Any], track_d: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``O_T_tool = O_T_B(d) chain(q) 6_T_tool`` (N, 4, 4), mm, from a cell.json alone.
+
+    ``cell`` is the parsed JSON document (mm, rad); ``track_d`` (N,) mm, ``q`` (N, 6) rad.
+    The weld point is ``stickout`` beyond the tip along the tool z axis (column 2).
+    """
+    O_T_B = track_pose(cell["track"]["origin"], cell["track"]["axis"], track_d)
+    B_T_6 = chain(q, np.array(cell["robot"]["dh"], dtype=float))
+    return O_T_B @ B_T_6 @ np.array(cell["robot"]["tool"], dtype=float)
+
+
+def torch_in_part(
+    cell: Mapping[str, Any], track_d: np.ndarray, q: np.ndarray, tbl_q: np.ndarray
+) -> np.ndarray:
+    """Torch tip and weld point in the part frame (N, 2, 3), mm, from a cell.json alone.
+
+    ``cell`` is the parsed JSON document (mm, rad); ``track_d`` (N,) mm, ``q`` (N, 6) and
+    ``tbl_q`` (N, K, every table joint) rad.
+    """
+    tip = tool_pose(cell, track_d, q)
+    weld = tip[:, :3, 3] + cell["torch"]["stickout"] * tip[:, :3, 2]
+    table = cell["table"]
+    part_T_O = np.linalg.inv(part_pose(table["base"], table["dh"], table["part"], tbl_q))
+    pts = np.stack([tip[:, :3, 3], weld], axis=1)
+    return np.einsum("nij,nkj->nki", part_T_O[:, :3, :3], pts) + part_T_O[:, None, :3, 3]
 
 
 def wrap(x: np.ndarray) -> np.ndarray:

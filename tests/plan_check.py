@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-from dh_reference import chain
+from dh_reference import chain, part_pose, tool_pose, track_pose
 
 CONTRACT_COLUMNS_HEAD = ["i", "t", "s", "lam"]
 CONTRACT_COLUMNS_TAIL = [
@@ -55,12 +55,9 @@ def check_plan(out: Path) -> dict[str, float]:
     cols, cell, report = load(out)
     K = check_columns(cols)
     assert (cols["reachable"] == 1).all(), "unreachable rows cannot satisfy the contract"
-    n = len(cols["i"])
     tbl_q = np.stack([cols[f"tbl_q{k + 1}"] for k in range(K)], -1)
-    table_dh = np.array(cell["table"]["dh"], dtype=float)
-    O_T_part = (
-        np.array(cell["table"]["base"]) @ chain(tbl_q, table_dh) @ np.array(cell["table"]["part"])
-    )
+    table = cell["table"]
+    O_T_part = part_pose(table["base"], table["dh"], table["part"], tbl_q)
     part_xyz = np.stack([cols["part_x"], cols["part_y"], cols["part_z"]], -1)
     part_n = np.stack([cols["part_nx"], cols["part_ny"], cols["part_nz"]], -1)
     world = np.stack([cols["world_x"], cols["world_y"], cols["world_z"]], -1)
@@ -75,12 +72,10 @@ def check_plan(out: Path) -> dict[str, float]:
     origin = np.array(cell["track"]["origin"])
     axis = np.array(cell["track"]["axis"])
     d = cols["track_d"]
-    O_T_B = np.broadcast_to(origin, (n, 4, 4)).copy()
-    O_T_B[:, :3, 3] += axis * d[:, None]
+    O_T_B = track_pose(origin, axis, d)
     q = np.stack([cols[f"q{k + 1}"] for k in range(6)], -1)
     arm_dh = np.array(cell["robot"]["dh"], dtype=float)
-    B_T_6 = chain(q, arm_dh)
-    tip = O_T_B @ B_T_6 @ np.array(cell["robot"]["tool"])
+    tip = tool_pose(cell, d, q)
     z_tool = tip[:, :3, 2]
     weld = tip[:, :3, 3] + cell["torch"]["stickout"] * z_tool
     weld_err = np.linalg.norm(weld - world, axis=-1).max()

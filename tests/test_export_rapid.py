@@ -10,12 +10,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from dh_reference import chain
+from dh_reference import torch_in_part
 from plan_check import load
 
 from weldgen.cli import main
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "skewed_pipe.toml"
 TARGET = re.compile(r"^\s*CONST jointtarget (\w+) := \[\[([^\]]*)\],\[([^\]]*)\]\];$", re.M)
 MOVE = re.compile(
     r"^\s*MoveAbsJ (\w+), vWeldgen(?:\\T:=([0-9.]+))?, (fine|z0), tWeldgenTorch;$", re.M
@@ -25,11 +24,8 @@ ROUND_MM = 1e-4  # 6 decimals on deg and mm: about 2e-5 mm at the torch, well be
 
 
 @pytest.fixture(scope="module")
-def plan_dir(tmp_path_factory) -> Path:
-    d = tmp_path_factory.mktemp("rapid")
-    (d / "cell.toml").write_text(EXAMPLE.read_text().replace("spacing = 2", "spacing = 10"))
-    assert main(["plan", str(d / "cell.toml"), "-o", str(d / "plan"), "-q", "--no-figures"]) == 0
-    return d / "plan"
+def plan_dir(planned_example) -> Path:
+    return planned_example(10).plan
 
 
 def _export(plan_dir: Path, out: Path, *extra: str) -> str:
@@ -52,23 +48,6 @@ def _parse(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
         exts.append([float(v) for v in ext.split(",")])
         zones.append(zone)
     return np.array(times), np.array(arms), np.array(exts), zones
-
-
-def _torch_in_part(cell: dict, track_d, q, tbl_q) -> np.ndarray:
-    """Torch tip and weld point in the part frame (N, 2, 3), mm, from cell.json alone."""
-    origin, axis = np.array(cell["track"]["origin"]), np.array(cell["track"]["axis"])
-    O_T_B = np.broadcast_to(origin, (len(track_d), 4, 4)).copy()
-    O_T_B[:, :3, 3] += axis * np.asarray(track_d)[:, None]
-    tip = O_T_B @ chain(q, np.array(cell["robot"]["dh"])) @ np.array(cell["robot"]["tool"])
-    weld = tip[:, :3, 3] + cell["torch"]["stickout"] * tip[:, :3, 2]
-    part = (
-        np.array(cell["table"]["base"])
-        @ chain(tbl_q, np.array(cell["table"]["dh"]))
-        @ np.array(cell["table"]["part"])
-    )
-    part_T_O = np.linalg.inv(part)
-    pts = np.stack([tip[:, :3, 3], weld], axis=1)
-    return np.einsum("nij,nkj->nki", part_T_O[:, :3, :3], pts) + part_T_O[:, None, :3, 3]
 
 
 def _columns(cols: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -110,8 +89,8 @@ def test_the_decimated_program_reproduces_every_sample_within_the_tolerance(
     axes = np.column_stack([ext[:, 0], np.radians(arm), fixed, np.radians(ext[:, 1:3])])
     # MoveAbsJ moves every axis linearly in time between targets.
     interp = np.column_stack([np.interp(t, times, axes[:, c]) for c in range(axes.shape[1])])
-    got = _torch_in_part(cell, interp[:, 0], interp[:, 1:7], interp[:, 7:])
-    want = _torch_in_part(cell, track_d, q, tbl)
+    got = torch_in_part(cell, interp[:, 0], interp[:, 1:7], interp[:, 7:])
+    want = torch_in_part(cell, track_d, q, tbl)
     dev = np.linalg.norm(got - want, axis=-1).max()
     assert dev <= tolerance + ROUND_MM, dev
     # ... and the decimation uses the room it has (not trivially conservative).
@@ -138,3 +117,30 @@ def test_bad_options_are_errors(plan_dir, tmp_path, capsys):
     assert not out.exists()
     err = capsys.readouterr().err
     assert err.count("weldgen: error: ") == 4 and "Traceback" not in err
+
+
+def test_the_note_counts_the_targets_of_the_module(plan_dir, tmp_path, capsys):
+    out = tmp_path / "n.mod"
+    argv = ["export", str(plan_dir), "--format", "rapid", "-o", str(out), "--tolerance", "0.5"]
+    assert main(argv) == 0
+    targets = len(TARGET.findall(out.read_text()))
+    n = len(load(plan_dir)[0]["i"])
+    note = capsys.readouterr().err.strip()
+    assert note == f"weldgen: RAPID module: {targets} targets for {n} samples written to {out}"
+    assert 2 <= targets < n
+
+
+def test_the_points_passed_in_change_nothing(plan_dir):
+    from weldgen.export import read_plan
+    from weldgen.export.rapid import decimate, interpolation_error, rapid_program, torch_points
+
+    plan = read_plan(plan_dir)
+    points = torch_points(plan)
+    kept = decimate(plan, 0.5)
+    assert decimate(plan, 0.5, points=points) == kept
+    program = rapid_program(plan, tolerance=0.5)
+    assert list(program.kept) == kept
+    worst = interpolation_error(plan, kept)
+    assert np.array_equal(interpolation_error(plan, kept, points=points), worst)
+    assert program.worst == worst.max() <= 0.5
+    assert program.text.count("CONST jointtarget") == len(kept)

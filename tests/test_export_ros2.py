@@ -14,15 +14,10 @@ from weldgen.cli import main
 
 yaml = pytest.importorskip("yaml")
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "skewed_pipe.toml"
-
 
 @pytest.fixture(scope="module")
-def plan_dir(tmp_path_factory) -> Path:
-    d = tmp_path_factory.mktemp("ros2")
-    (d / "cell.toml").write_text(EXAMPLE.read_text().replace("spacing = 2", "spacing = 20"))
-    assert main(["plan", str(d / "cell.toml"), "-o", str(d / "plan"), "-q", "--no-figures"]) == 0
-    return d / "plan"
+def plan_dir(planned_example) -> Path:
+    return planned_example(20).plan
 
 
 @pytest.fixture(scope="module")
@@ -87,6 +82,13 @@ def test_velocities_are_central_differences(message):
     assert np.abs(vel[1:-1] - central).max() <= 1e-9 * max(1.0, float(np.abs(central).max()))
 
 
+def _edit(path: Path, old: str, new: str) -> None:
+    """Replace the first ``old`` in the file by ``new``; ``old`` must be there."""
+    text = path.read_text()
+    assert old in text, old
+    path.write_text(text.replace(old, new, 1))
+
+
 def _copy(plan_dir: Path, tmp_path: Path) -> Path:
     d = tmp_path / "copy"
     shutil.copytree(plan_dir, d)
@@ -113,20 +115,11 @@ def test_unreachable_rows_need_allow_unreachable(plan_dir, tmp_path, capsys):
     [
         (lambda d: (d / "trajectory.csv").unlink(), "cannot read"),
         (lambda d: (d / "cell.json").write_text("{"), "not valid JSON"),
+        (lambda d: _edit(d / "trajectory.csv", ",q3,", ",qq3,"), "missing column"),
+        # sample i = 1, the second row after the header ("row 2"): its t becomes "nan_<t>"
         (
-            lambda d: (d / "trajectory.csv").write_text(
-                (d / "trajectory.csv").read_text().replace(",q3,", ",qq3,", 1)
-            ),
-            "missing column",
-        ),
-        (
-            lambda d: (d / "trajectory.csv").write_text(
-                (d / "trajectory.csv")
-                .read_text()
-                .replace(",ta,", ",ta,", 1)
-                .replace("\n1,", "\n1,nan_", 1)
-            ),
-            "expected a number",
+            lambda d: _edit(d / "trajectory.csv", "\n1,", "\n1,nan_"),
+            "row 2, column t: expected a number",
         ),
     ],
     ids=["no-csv", "bad-json", "missing-column", "bad-number"],

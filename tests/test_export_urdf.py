@@ -4,11 +4,12 @@ on the loader's matrices, not the exporter's transforms."""
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pytest
-from dh_reference import chain
+from dh_reference import chain, part_pose, track_pose
 from plan_check import load
 
 from weldgen.cell import load_cell
@@ -43,8 +44,6 @@ z = "lam"
 lam = [0, 600]
 """
 
-SMALL_PLAN = (Path(__file__).resolve().parents[1] / "examples" / "skewed_pipe.toml").read_text()
-
 
 @pytest.fixture(scope="module")
 def tricky(tmp_path_factory) -> tuple[Path, Path]:
@@ -55,17 +54,14 @@ def tricky(tmp_path_factory) -> tuple[Path, Path]:
 
 
 @pytest.fixture(scope="module")
-def plan_dir(tmp_path_factory) -> Path:
-    d = tmp_path_factory.mktemp("urdf_plan")
-    (d / "cell.toml").write_text(SMALL_PLAN.replace("spacing = 2", "spacing = 20"))
-    assert main(["plan", str(d / "cell.toml"), "-o", str(d / "plan"), "-q", "--no-figures"]) == 0
-    return d / "plan"
+def planned(planned_example):
+    """The example planned at 20 mm: its cell file and plan folder (shared: read only)."""
+    return planned_example(20)
 
 
-def _track_pose(cell, d: np.ndarray) -> np.ndarray:
-    T = np.broadcast_to(np.array(cell.track.origin), (len(d), 4, 4)).copy()
-    T[:, :3, 3] += np.array(cell.track.axis) * d[:, None]
-    return T
+@pytest.fixture(scope="module")
+def plan_dir(planned) -> Path:
+    return planned.plan
 
 
 def _urdf_pose(robot, link: str) -> np.ndarray:
@@ -73,6 +69,20 @@ def _urdf_pose(robot, link: str) -> np.ndarray:
     T = np.array(robot.get_transform(link, "world"), dtype=float)
     T[:3, 3] *= 1000.0
     return T
+
+
+def _without_seam(path: Path) -> str:
+    """The URDF without comments, layout whitespace and the seam's visuals."""
+    root = ET.parse(path).getroot()  # the default parser drops comments
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            material = visual.find("material")
+            if material is not None and material.get("name") == "seam":
+                link.remove(visual)
+    for element in root.iter():
+        element.text = (element.text or "").strip() or None
+        element.tail = None
+    return ET.tostring(root, encoding="unicode")
 
 
 def test_fk_of_the_urdf_equals_the_cells_at_random_joint_values(tricky):
@@ -95,10 +105,11 @@ def test_fk_of_the_urdf_equals_the_cells_at_random_joint_values(tricky):
     d = rng.uniform(*cell.track.limits, n)
     q = rng.uniform(cell.robot.joint_limits[:, 0], cell.robot.joint_limits[:, 1], (n, 6))
     tq = rng.uniform(-np.pi, np.pi, (n, 2))
-    tool = _track_pose(cell, d) @ chain(q, cell.robot.dh) @ np.array(cell.robot.tool)
+    O_T_B = track_pose(cell.track.origin, cell.track.axis, d)
+    tool = O_T_B @ chain(q, cell.robot.dh) @ np.array(cell.robot.tool)
     weld = tool[:, :3, 3] + cell.torch.stickout * tool[:, :3, 2]
     table_q = np.column_stack([np.full(n, cell.table.fixed[1]), tq])
-    part = np.array(cell.table.base) @ chain(table_q, cell.table.dh) @ np.array(cell.table.part)
+    part = part_pose(cell.table.base, cell.table.dh, cell.table.part, table_q)
     worst_mm = worst_rot = 0.0
     for k in range(n):
         robot.update_cfg(
@@ -170,16 +181,44 @@ def test_urdf_of_a_plan_folder_puts_the_weld_point_on_the_plans(plan_dir, tmp_pa
     assert worst <= 1e-6, worst
 
 
-def test_the_cell_json_of_a_plan_gives_the_same_kinematics(plan_dir, tmp_path):
-    a, b = tmp_path / "a.urdf", tmp_path / "b.urdf"
-    assert main(["export", "urdf", str(plan_dir / "cell.json"), "-o", str(a), "-q"]) == 0
-    assert main(["export", "urdf", str(plan_dir), "-o", str(b), "-q"]) == 0
+def test_the_cell_file_and_the_cell_json_of_its_plan_give_the_same_kinematics(planned, tmp_path):
+    """The two loaders (weldgen.cell for TOML, the export's cell.json reader) agree."""
+    a, b = tmp_path / "toml.urdf", tmp_path / "json.urdf"
+    assert main(["export", "urdf", str(planned.cell), "-o", str(a), "-q"]) == 0
+    assert main(["export", "urdf", str(planned.plan / "cell.json"), "-o", str(b), "-q"]) == 0
     ra = yourdfpy.URDF.load(str(a), load_meshes=False, build_scene_graph=True)
     rb = yourdfpy.URDF.load(str(b), load_meshes=False, build_scene_graph=True)
-    cfg = np.linspace(-0.7, 0.9, len(ra.actuated_joint_names))
-    ra.update_cfg(cfg)
-    rb.update_cfg(cfg)
-    assert np.abs(_urdf_pose(ra, "weld_point") - _urdf_pose(rb, "weld_point")).max() <= 1e-12
+    assert ra.actuated_joint_names == rb.actuated_joint_names
+    for name, joint in ra.joint_map.items():
+        other = rb.joint_map[name]
+        assert (joint.type, joint.parent, joint.child) == (other.type, other.parent, other.child)
+        assert np.array_equal(joint.origin, other.origin), name
+        assert np.array_equal(joint.axis, other.axis), name
+        if joint.limit is not None:
+            assert (joint.limit.lower, joint.limit.upper) == (other.limit.lower, other.limit.upper)
+    rng = np.random.default_rng(20)
+    worst = 0.0
+    for _ in range(10):
+        cfg = rng.uniform(-np.pi, np.pi, len(ra.actuated_joint_names))
+        cfg[0] = rng.uniform(-1.0, 1.0)  # the track, m
+        ra.update_cfg(cfg)
+        rb.update_cfg(cfg)
+        for link in ("torch_tip", "weld_point", "part"):
+            diff = np.abs(_urdf_pose(ra, link) - _urdf_pose(rb, link))
+            worst = max(worst, float(diff[:3, 3].max()))
+            assert diff[:3, :3].max() <= 1e-12, link
+    assert worst <= 1e-9, worst
+    # Only the seam differs: the cell file draws its seam, a bare cell.json has none.
+    seam_a = [v for v in ra.link_map["part"].visuals if v.material.name == "seam"]
+    seam_b = [v for v in rb.link_map["part"].visuals if v.material.name == "seam"]
+    assert len(seam_a) >= 20 and seam_b == []
+    assert _without_seam(a) == _without_seam(b)  # every number written the same
+    # A plan folder is read through its cell.json: the same kinematics again.
+    c = tmp_path / "plan.urdf"
+    assert main(["export", "urdf", str(planned.plan), "-o", str(c), "-q"]) == 0
+    rc = yourdfpy.URDF.load(str(c), load_meshes=False, build_scene_graph=True)
+    rc.update_cfg(cfg)
+    assert np.abs(_urdf_pose(rc, "weld_point") - _urdf_pose(rb, "weld_point")).max() <= 1e-12
 
 
 def test_user_errors_exit_2_and_write_nothing(tricky, tmp_path, capsys):
@@ -199,3 +238,22 @@ def test_user_errors_exit_2_and_write_nothing(tricky, tmp_path, capsys):
     assert main(["export", "urdf", str(toml), "-o", str(urdf), "-q", "--force"]) == 0
     assert urdf.read_text() == before  # deterministic
     assert not list(urdf.parent.glob(".*tmp*"))
+
+
+def test_one_file_output_errors_are_the_documented_messages(tricky, tmp_path, capsys):
+    """docs/errors.md, "One-file outputs"; nothing is written or left behind."""
+    toml, _urdf = tricky
+    a_file = tmp_path / "a_file"
+    a_file.write_text("keep")
+    missing = tmp_path / "no" / "x.urdf"
+    cases = [
+        (tmp_path, ["--force"], f"output {tmp_path} is a folder; give a file name"),
+        (a_file, [], f"output file {a_file} exists; use --force to replace it"),
+        (missing, ["--force"], f"cannot write the output file {missing}: No such file or "),
+    ]
+    for out, extra, message in cases:
+        assert main(["export", "urdf", str(toml), "-o", str(out), *extra]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(f"weldgen: error: {message}") and len(err.splitlines()) == 1, err
+    assert a_file.read_text() == "keep"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]

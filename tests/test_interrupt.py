@@ -98,3 +98,38 @@ def test_an_interrupt_swallowed_by_library_code_still_stops_the_rename(
     assert info.value.signum == sig
     assert list(tmp_path.iterdir()) == []
     assert write_plan_dir(tmp_path / "out", {"a.csv": "x\n"}) == tmp_path / "out"  # reset
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_swallowed_interrupt_stops_the_rename_of_a_one_file_output(
+    tmp_path: Path, sig: signal.Signals, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The one-file writer of ``weldgen export`` / ``view`` records the signal too: the
+    previous file stays, and the temporary file is removed."""
+    import os
+
+    from weldgen import plan_output
+    from weldgen.errors import Interrupted
+
+    target = tmp_path / "out.urdf"
+    target.write_text("the previous export")
+    real_chmod = os.chmod
+
+    def swallowing_chmod(path: str, mode: int) -> None:
+        real_chmod(path, mode)
+        try:
+            os.kill(os.getpid(), sig)
+            time.sleep(1.0)  # the handler runs here
+        except KeyboardInterrupt:
+            pass  # what a careless library (or a finaliser) does
+
+    monkeypatch.setattr(plan_output.os, "chmod", swallowing_chmod)
+    with pytest.raises(Interrupted) as info:
+        plan_output.write_text_file(target, "the new export", force=True)
+    assert info.value.signum == sig
+    assert [p.name for p in tmp_path.iterdir()] == ["out.urdf"]
+    assert target.read_text() == "the previous export"
+    monkeypatch.undo()
+    assert plan_output.write_text_file(target, "the new export", force=True) == target
+    assert target.read_text() == "the new export"
+    assert (target.stat().st_mode & 0o777) == 0o644

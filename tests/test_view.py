@@ -19,7 +19,6 @@ import pytest
 
 from weldgen.cli import main
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "skewed_pipe.toml"
 WIDTH, HEIGHT = 1280, 800
 SCENE = (11, 41, 831, 641)  # the 3D canvas (x0, y0, x1, y1), pixels, in the page layout
 
@@ -65,12 +64,15 @@ def _png_rgb(path: Path) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def page(tmp_path_factory) -> Path:
-    d = tmp_path_factory.mktemp("view")
-    (d / "cell.toml").write_text(EXAMPLE.read_text().replace("spacing = 2", "spacing = 20"))
-    assert main(["plan", str(d / "cell.toml"), "-o", str(d / "plan"), "-q", "--no-figures"]) == 0
-    assert main(["view", str(d / "plan"), "-o", str(d / "view.html"), "-q"]) == 0
-    return d / "view.html"
+def plan_dir(planned_example) -> Path:
+    return planned_example(20).plan
+
+
+@pytest.fixture(scope="module")
+def page(plan_dir, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("view") / "view.html"
+    assert main(["view", str(plan_dir), "-o", str(out), "-q"]) == 0
+    return out
 
 
 def test_the_page_is_self_contained(page):
@@ -99,9 +101,12 @@ def test_frames_are_decimated_by_the_stated_rule():
     from weldgen.export.view import MAX_FRAMES, frame_indices
 
     for n in (1, 2, MAX_FRAMES, MAX_FRAMES + 1, 1001, 5000):
-        keep = frame_indices(n)
+        keep = frame_indices(n, MAX_FRAMES)
         assert keep[0] == 0 and keep[-1] == n - 1 and len(keep) <= MAX_FRAMES
         assert len(set(np.diff(keep[:-1]))) <= 1
+        assert keep == sorted(set(keep))
+        if n <= MAX_FRAMES:
+            assert keep == list(range(n))
 
 
 def test_chromium_renders_the_scene_without_errors(page, tmp_path):
@@ -139,9 +144,9 @@ def test_chromium_renders_the_scene_without_errors(page, tmp_path):
     )
 
 
-def test_view_errors_exit_2(tmp_path, page, capsys):
+def test_view_errors_exit_2(tmp_path, page, plan_dir, capsys):
     assert main(["view", str(tmp_path / "nothing"), "-o", str(tmp_path / "v.html")]) == 2
-    assert main(["view", str(page.parent / "plan"), "-o", str(page)]) == 2  # exists
+    assert main(["view", str(plan_dir), "-o", str(page)]) == 2  # exists
     err = capsys.readouterr().err
     assert err.count("weldgen: error: ") == 2 and "Traceback" not in err
 

@@ -1,11 +1,13 @@
-"""Writing a plan: ``trajectory.csv``, ``cell.json``, ``report.json`` (CONTRACT.md).
+"""Writing a plan: ``trajectory.csv``, ``cell.json``, ``report.json`` (CONTRACT.md), and
+the one-file outputs of ``weldgen export`` and ``weldgen view``.
 
-Outputs are written atomically: everything goes into a private temporary folder
-beside the target, which is renamed into place only when complete. An interrupt
-(SIGINT or SIGTERM, see :func:`interrupts_as_errors`) or any error removes the
-temporary folder and leaves no partial result. A non-empty target folder is not
-replaced unless ``force`` is given. Numbers are written at full double precision (shortest
-round-trip ``repr``); a NaN or infinity never reaches a file.
+Outputs are written atomically: everything goes into a private temporary folder (or,
+for one file, a temporary file) beside the target, which is renamed into place only
+when complete. An interrupt (SIGINT or SIGTERM, see :func:`interrupts_as_errors`) or any
+error removes the temporary folder or file and leaves no partial result. A non-empty
+target folder, or an existing target file, is not replaced unless ``force`` is given;
+with ``force`` a previous output is kept until the new one is complete. Numbers are written at full
+double precision (shortest round-trip ``repr``); a NaN or infinity never reaches a file.
 """
 
 from __future__ import annotations
@@ -24,11 +26,25 @@ import numpy as np
 
 from .errors import Interrupted, WeldgenError
 
-__all__ = ["OutputError", "csv_text", "interrupts_as_errors", "write_plan_dir"]
+__all__ = [
+    "OutputError",
+    "check_output_dir",
+    "csv_text",
+    "interrupts_as_errors",
+    "write_plan_dir",
+    "write_text_file",
+]
 
 
 class OutputError(WeldgenError):
-    """The output folder cannot be written as asked."""
+    """The output folder or file cannot be written as asked."""
+
+
+def _cannot_write(what: str, path: Path, exc: OSError) -> OutputError:
+    """``cannot write the {what} {path}: {reason} ({file})`` for a refused write."""
+    reason = exc.strerror or type(exc).__name__
+    where = f" ({exc.filename})" if exc.filename else ""
+    return OutputError(f"cannot write the {what} {path}: {reason}{where}")
 
 
 def _cell_text(value: Any) -> str:
@@ -142,16 +158,30 @@ def write_plan_dir(
         system refuses to write there (permissions, a file on the path, disk full).
     """
     out_dir = Path(out_dir)
+    check_output_dir(out_dir, force=force)
+    try:
+        return _write_atomically(out_dir, files, extra)
+    except OSError as exc:
+        raise _cannot_write("output folder", out_dir, exc) from None
+
+
+def check_output_dir(out_dir: Path, *, force: bool = False) -> None:
+    """Refuse, before any work, an output folder :func:`write_plan_dir` would refuse.
+
+    Raises
+    ------
+    OutputError
+        ``out_dir`` is a file, or a non-empty folder and ``force`` is false, or the
+        system refuses to list it.
+    """
+    out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise OutputError(f"output {out_dir} exists and is not a folder")
     try:
         if out_dir.is_dir() and any(out_dir.iterdir()) and not force:
             raise OutputError(f"output folder {out_dir} is not empty; use --force to replace it")
-        return _write_atomically(out_dir, files, extra)
     except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        where = f" ({exc.filename})" if exc.filename else ""
-        raise OutputError(f"cannot write the output folder {out_dir}: {reason}{where}") from None
+        raise _cannot_write("output folder", out_dir, exc) from None
 
 
 def _write_atomically(
@@ -198,6 +228,58 @@ def _write_atomically(
                     if folder is not None and folder.exists():
                         shutil.rmtree(folder, ignore_errors=True)
     return out_dir
+
+
+def write_text_file(path: Path, text: str, *, force: bool = False) -> Path:
+    """Write ``text`` (UTF-8, ``\\n`` line ends, mode 0644) as the one file ``path``.
+
+    The text goes to a private temporary file beside ``path`` that is renamed into place
+    when complete (:func:`_write_file_atomically`): an error or an interrupt leaves no
+    partial file, and with ``force`` the previous file stays until the rename.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder, or exists and ``force`` is false, or the system refuses
+        to write there (permissions, a missing parent folder, disk full).
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise OutputError(f"output {path} is a folder; give a file name")
+    if path.exists() and not force:
+        raise OutputError(f"output file {path} exists; use --force to replace it")
+    try:
+        return _write_file_atomically(path, text)
+    except OSError as exc:
+        raise _cannot_write("output file", path, exc) from None
+
+
+def _write_file_atomically(path: Path, text: str) -> Path:
+    """The body of :func:`write_text_file`: temporary file, then rename.
+
+    As in :func:`_write_atomically`, creating, renaming and removing the temporary file
+    run with SIGINT and SIGTERM held back (:func:`_signals_deferred`) together with the
+    bookkeeping of ``tmp``, and a signal swallowed by library code stops the rename.
+    """
+    tmp: str | None = None
+    with interrupts_as_errors():
+        try:
+            with _signals_deferred():
+                fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
+                fh = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+            with fh:
+                fh.write(text)
+            os.chmod(tmp, 0o644)
+            _raise_if_interrupted()
+            with _signals_deferred():
+                os.replace(tmp, path)
+                tmp = None
+        finally:
+            with _signals_deferred():
+                if tmp is not None:
+                    with contextlib.suppress(OSError):
+                        os.unlink(tmp)
+    return path
 
 
 @contextlib.contextmanager

@@ -42,6 +42,7 @@ from weldgen_derive.table import table_constants as _derived_constants
 
 from .angles import unwrap, wrap_angle, wrapped_step
 from .cell import Table
+from .dh import dh_chain
 from .geometry_errors import TableError, TableUnreachableError
 from .kernels import KernelLibrary
 
@@ -101,25 +102,15 @@ def table_constants(table: Table) -> TableConstants:
 
 
 def table_fk(table: Table, q: FloatArray) -> FloatArray:
-    """``O_T_Tbl = O_T_Torg prod_i A_i(q_i)`` (standard DH), shape ``(..., 4, 4)``, mm.
+    """``O_T_Tbl = O_T_Torg prod_i A_i(q_i)`` (standard DH, :func:`weldgen.dh.dh_chain`),
+    shape ``(..., 4, 4)``, mm; the product is taken left to right from ``O_T_Torg``.
 
     Parameters
     ----------
     q : (..., K)
         Every table joint (fixed ones included), rad.
     """
-    q = np.asarray(q, dtype=float)
-    T = np.broadcast_to(np.asarray(table.base, dtype=float), (*q.shape[:-1], 4, 4))
-    for i, (alpha, a, d, offset) in enumerate(table.dh):
-        th = q[..., i] + offset
-        ct, st, ca, sa = np.cos(th), np.sin(th), math.cos(alpha), math.sin(alpha)
-        A = np.zeros((*th.shape, 4, 4))
-        A[..., 0, 0], A[..., 0, 1], A[..., 0, 2], A[..., 0, 3] = ct, -st * ca, st * sa, a * ct
-        A[..., 1, 0], A[..., 1, 1], A[..., 1, 2], A[..., 1, 3] = st, ct * ca, -ct * sa, a * st
-        A[..., 2, 1], A[..., 2, 2], A[..., 2, 3] = sa, ca, d
-        A[..., 3, 3] = 1.0
-        T = T @ A
-    return T
+    return dh_chain(q, table.dh, base=table.base)
 
 
 @dataclass(frozen=True, eq=False)

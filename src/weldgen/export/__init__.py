@@ -4,6 +4,7 @@
   ``q1``..``q6``, ``table_1``..``table_K`` (:mod:`weldgen.export.names`);
 - :func:`joint_trajectory_yaml`: a plan as a ROS 2 ``trajectory_msgs/msg/JointTrajectory``;
 - :func:`rapid_module`: a plan as an ABB RAPID module (``MoveAbsJ``, external axes);
+  :func:`rapid_program` gives it with the samples kept as targets;
 - :func:`view_html`: a self-contained HTML page animating a plan.
 
 Inputs: :func:`read_plan` (a plan folder: ``cell.json`` + ``trajectory.csv``) and
@@ -16,7 +17,7 @@ from .cell_geometry import CellGeometry, load_geometry
 from .errors import ExportError
 from .names import moving_joint_names
 from .plan_data import PlanData, read_plan
-from .rapid import decimate, rapid_module
+from .rapid import RapidModule, decimate, rapid_module, rapid_program
 from .ros2 import joint_trajectory_yaml
 from .urdf import urdf_text
 from .view import view_html
@@ -25,11 +26,13 @@ __all__ = [
     "CellGeometry",
     "ExportError",
     "PlanData",
+    "RapidModule",
     "decimate",
     "joint_trajectory_yaml",
     "load_geometry",
     "moving_joint_names",
     "rapid_module",
+    "rapid_program",
     "read_plan",
     "urdf_text",
     "view_html",

@@ -182,8 +182,14 @@ def from_cell_json(data: Any, source: str) -> CellGeometry:
     )
 
 
-def read_cell_json(path: Path) -> tuple[CellGeometry, dict[str, Any]]:
-    """Read and check a resolved ``cell.json``: its geometry and the raw document."""
+def read_cell_json(path: Path) -> CellGeometry:
+    """Read and check a resolved ``cell.json`` (a plan folder's): its geometry, mm and rad.
+
+    Raises
+    ------
+    ExportError
+        The file cannot be read, is not JSON, or is not a valid resolved cell.
+    """
     try:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -193,7 +199,7 @@ def read_cell_json(path: Path) -> tuple[CellGeometry, dict[str, Any]]:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ExportError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    return from_cell_json(data, str(path)), data
+    return from_cell_json(data, str(path))
 
 
 def load_geometry(path: Path) -> CellGeometry:
@@ -210,5 +216,5 @@ def load_geometry(path: Path) -> CellGeometry:
         if not path.is_file():
             raise ExportError(f"{path.parent}: not a plan folder (no cell.json)")
     if path.suffix.lower() == ".json":
-        return read_cell_json(path)[0]
+        return read_cell_json(path)
     return from_cell(load_cell(path))

@@ -16,11 +16,16 @@ import argparse
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..plan_output import write_text_file
 from .errors import ExportError
-from .output import write_text_atomically
+
+if TYPE_CHECKING:
+    from ..cell import Cell
+    from .cell_geometry import CellGeometry
 
 __all__ = ["register"]
 
@@ -33,30 +38,50 @@ def _say(args: argparse.Namespace, message: str) -> None:
         print(f"weldgen: {message}", file=sys.stderr, flush=True)
 
 
-def _seam_of_cell_file(path: Path) -> np.ndarray | None:
-    """Seam points of a cell file (part frame, mm) at 129 values of ``lam``, for drawing.
+def _seam_of_cell(cell: Cell) -> np.ndarray | None:
+    """Seam points of a loaded cell (part frame, mm) at 129 values of ``lam``, for drawing.
 
-    The expressions were parsed by the cell loader's whitelist parser; they are evaluated
-    by SymPy (no Python ``eval``). Points where the seam is not a finite real are left out.
+    The expressions were parsed by the cell loader's whitelist parser, in which the seam
+    variable is ``Symbol("lam", real=True)`` (``weldgen.cell.SEAM_VARIABLES``); they are
+    evaluated by SymPy (no Python ``eval``). Points where the seam is not a finite real
+    are left out; None if fewer than two remain.
     """
     import sympy
 
-    from ..cell import load_cell
+    from ..cell import SEAM_VARIABLES
 
-    cell = load_cell(path)
-    lam = sympy.Symbol("lam", real=True)
+    (name,) = SEAM_VARIABLES
+    lam = sympy.Symbol(name, real=True)
     exprs = [cell.seam.r, cell.seam.alpha, cell.seam.z]
-    symbol = next(iter(set().union(*(e.free_symbols for e in exprs))), lam)
     lo, hi = cell.seam.lam
     points = []
     for value in np.linspace(lo, hi, 129):
         try:
-            r, alpha, z = (complex(e.evalf(subs={symbol: float(value)})) for e in exprs)
+            r, alpha, z = (complex(e.evalf(subs={lam: float(value)})) for e in exprs)
         except (TypeError, ValueError, ZeroDivisionError):
             continue
         if all(abs(v.imag) < 1e-12 and math.isfinite(v.real) for v in (r, alpha, z)):
             points.append([r.real * math.cos(alpha.real), r.real * math.sin(alpha.real), z.real])
     return np.array(points) if len(points) > 1 else None
+
+
+def _urdf_source(source: Path) -> tuple[CellGeometry, np.ndarray | None]:
+    """The cell of ``weldgen export urdf SOURCE``, each file read once, and the seam drawn.
+
+    A plan folder gives its ``cell.json`` and its samples' weld points; a ``cell.json``
+    no seam; a cell file (TOML) its seam sampled by :func:`_seam_of_cell`. Part frame, mm.
+    """
+    from ..cell import load_cell
+    from .cell_geometry import from_cell, read_cell_json
+    from .plan_data import read_plan
+
+    if source.is_dir():
+        plan = read_plan(source)
+        return plan.geometry, plan.part_point
+    if source.suffix.lower() == ".json":
+        return read_cell_json(source), None
+    cell = load_cell(source)
+    return from_cell(cell), _seam_of_cell(cell)
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -77,17 +102,11 @@ def _export(args: argparse.Namespace) -> int:
     if not math.isfinite(args.tolerance) or args.tolerance < 0:
         raise ExportError(f"--tolerance must be a finite number of mm >= 0, got {args.tolerance}")
     if fmt == "urdf":
-        from .cell_geometry import load_geometry
         from .urdf import urdf_text
 
-        if source.is_dir():
-            plan = read_plan(source)
-            text = urdf_text(plan.geometry, seam=plan.part_point)
-        else:
-            geometry = load_geometry(source)
-            seam = _seam_of_cell_file(source) if source.suffix.lower() != ".json" else None
-            text = urdf_text(geometry, seam=seam)
-        write_text_atomically(output, text, force=args.force)
+        geometry, seam = _urdf_source(source)
+        text = urdf_text(geometry, seam=seam)
+        write_text_file(output, text, force=args.force)
         _say(args, f"URDF (metres, radians) written to {output}")
         return 0
     if not source.is_dir():
@@ -104,14 +123,14 @@ def _export(args: argparse.Namespace) -> int:
         from .ros2 import joint_trajectory_yaml
 
         text = joint_trajectory_yaml(plan)
-        write_text_atomically(output, text, force=args.force)
+        write_text_file(output, text, force=args.force)
         _say(args, f"JointTrajectory of {plan.n} points written to {output}")
         return 0
-    from .rapid import rapid_module
+    from .rapid import rapid_program
 
-    text = rapid_module(plan, tolerance=args.tolerance, module=args.module)
-    write_text_atomically(output, text, force=args.force)
-    targets = text.count("CONST jointtarget")
+    program = rapid_program(plan, tolerance=args.tolerance, module=args.module)
+    write_text_file(output, program.text, force=args.force)
+    targets = len(program.kept)
     _say(args, f"RAPID module: {targets} targets for {plan.n} samples written to {output}")
     return 0
 
@@ -122,7 +141,7 @@ def _view(args: argparse.Namespace) -> int:
 
     plan = read_plan(Path(args.plan))
     text = view_html(plan)
-    write_text_atomically(Path(args.output), text, force=args.force)
+    write_text_file(Path(args.output), text, force=args.force)
     _say(args, f"view ({len(text.encode()) // 1024} KiB) written to {args.output}")
     return 0
 

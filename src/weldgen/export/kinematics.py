@@ -3,15 +3,17 @@
 Frames and formulas (CONTRACT.md, docs/conventions.md):
 ``O_T_tool = O_T_B(d) * prod(arm DH)(q) * 6_T_tool`` and
 ``O_T_Part = O_T_Torg * prod(table DH)(tbl_q) * Tbl_T_Part``; mm and rad. The weld point
-lies on the tool z axis at ``stickout`` beyond the tip.
+lies on the tool z axis at ``stickout`` beyond the tip. Both DH products are the runtime's
+:func:`weldgen.dh.dh_chain`; the table's is taken from ``O_T_Torg`` as
+:func:`weldgen.table.table_fk` takes it, so ``part_pose`` is the plan's ``O_T_Part``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..dh import dh_chain
 from .cell_geometry import CellGeometry
-from .transforms import dh_chain
 
 __all__ = ["part_pose", "tool_pose", "torch_points_in_part"]
 
@@ -23,7 +25,7 @@ def tool_pose(g: CellGeometry, track_d: np.ndarray, q: np.ndarray) -> np.ndarray
 
 def part_pose(g: CellGeometry, table_q: np.ndarray) -> np.ndarray:
     """``O_T_Part`` for every table joint ``(N, K)`` rad (fixed ones included): (N, 4, 4)."""
-    return g.table_base @ dh_chain(table_q, g.table_dh) @ g.table_part
+    return dh_chain(table_q, g.table_dh, base=g.table_base) @ g.table_part
 
 
 def torch_points_in_part(

@@ -93,7 +93,8 @@ class PlanData:
         return self.table_q[:, [j - 1 for j in self.geometry.table_free]]
 
 
-def _read_columns(path: Path, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
+    """The header row and the sample rows (text) of a CSV file."""
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))
@@ -102,7 +103,13 @@ def _read_columns(path: Path, names: tuple[str, ...]) -> dict[str, np.ndarray]:
         raise ExportError(f"cannot read {path} ({reason})") from None
     if not rows:
         raise ExportError(f"{path}: empty file; expected a header row and samples")
-    header, body = rows[0], rows[1:]
+    return rows[0], rows[1:]
+
+
+def _columns(
+    path: Path, header: list[str], body: list[list[str]], names: tuple[str, ...]
+) -> dict[str, np.ndarray]:
+    """The columns ``names`` of the rows read from ``path`` as finite floats (N,) each."""
     missing = [n for n in names if n not in header]
     if missing:
         raise ExportError(f"{path}: missing column(s) {', '.join(missing)}")
@@ -139,13 +146,12 @@ def read_plan(folder: Path) -> PlanData:
     folder = Path(folder)
     if not folder.is_dir():
         raise ExportError(f"{folder}: not a plan folder (give the -o folder of weldgen plan)")
-    geometry, _ = read_cell_json(folder / "cell.json")
+    geometry = read_cell_json(folder / "cell.json")
     K = geometry.n_table
     table_names = tuple(f"tbl_q{k + 1}" for k in range(K))
     csv_path = folder / "trajectory.csv"
-    cols = _read_columns(csv_path, _NEEDED + table_names)
-    with open(csv_path, newline="", encoding="utf-8") as fh:
-        header = next(csv.reader(fh))
+    header, body = _read_csv(csv_path)
+    cols = _columns(csv_path, header, body, _NEEDED + table_names)
     extra_tbl = [h for h in header if h.startswith("tbl_q") and h not in table_names]
     if extra_tbl:
         raise ExportError(
@@ -153,7 +159,7 @@ def read_plan(folder: Path) -> PlanData:
         )
     reachable = np.ones(len(cols["t"]), dtype=bool)
     if "reachable" in header:
-        reachable = _read_columns(csv_path, ("reachable",))["reachable"] != 0
+        reachable = _columns(csv_path, header, body, ("reachable",))["reachable"] != 0
     t = cols["t"]
     if len(t) > 1 and not (np.diff(t) > 0).all():
         raise ExportError(f"{csv_path}: column t must increase from row to row")

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -29,11 +30,23 @@ from .plan_data import PlanData
 from .text import comment_text
 from .transforms import quaternion
 
-__all__ = ["DECIMALS", "UNUSED_AXIS", "decimate", "interpolation_error", "rapid_module"]
+__all__ = [
+    "DECIMALS",
+    "PROCEDURE",
+    "UNUSED_AXIS",
+    "RapidModule",
+    "decimate",
+    "interpolation_error",
+    "rapid_module",
+    "rapid_program",
+    "torch_points",
+]
 
 UNUSED_AXIS = "9E9"
 DECIMALS = 6
 """Decimals of every number in the module (deg, mm, s)."""
+PROCEDURE = "weldgen_seam"
+"""The name of the module's one procedure (docs/export-rapid.md)."""
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
 
 
@@ -42,11 +55,23 @@ def _axes(plan: PlanData) -> np.ndarray:
     return np.column_stack([plan.track_d, plan.q, plan.table_q])
 
 
+def torch_points(plan: PlanData) -> np.ndarray:
+    """Torch tip and weld point of every sample in the part frame, mm: (N, 2, 3).
+
+    What the decimation keeps within its tolerance; compute it once and pass it to
+    :func:`decimate` and :func:`interpolation_error`.
+    """
+    return _points(plan, _axes(plan))
+
+
 def interpolation_error(
     plan: PlanData, kept: Sequence[int], points: np.ndarray | None = None
 ) -> np.ndarray:
     """Per sample: distance (mm) of torch tip / weld point, the larger, between the
-    sample and the joint-linear interpolation of the ``kept`` samples at its time."""
+    sample and the joint-linear interpolation of the ``kept`` samples at its time.
+
+    ``points`` is :func:`torch_points` of the plan, computed here when not given.
+    """
     axes = _axes(plan)
     kept = np.asarray(kept)
     interp = np.column_stack(
@@ -58,16 +83,23 @@ def interpolation_error(
 
 
 def _points(plan: PlanData, axes: np.ndarray) -> np.ndarray:
+    """Torch tip and weld point in the part frame (M, 2, 3), mm, of the axis values
+    ``axes`` (M, 1 + 6 + K): track mm, arm rad, every table joint rad (:func:`_axes`)."""
     return torch_points_in_part(plan.geometry, axes[:, 0], axes[:, 1:7], axes[:, 7:])
 
 
-def decimate(plan: PlanData, tolerance: float) -> list[int]:
-    """Indices of the samples kept for ``tolerance`` mm (first and last always kept)."""
+def decimate(plan: PlanData, tolerance: float, *, points: np.ndarray | None = None) -> list[int]:
+    """Indices of the samples kept for ``tolerance`` mm (first and last always kept).
+
+    ``points`` is :func:`torch_points` of the plan, computed here when needed and not
+    given.
+    """
     n = plan.n
     if tolerance <= 0 or n <= 2:
         return list(range(n))
     axes = _axes(plan)
-    points = _points(plan, axes)
+    if points is None:
+        points = _points(plan, axes)
     t = plan.t
 
     def fits(a: int, b: int) -> bool:
@@ -103,14 +135,35 @@ def _rate(values: np.ndarray, t: np.ndarray) -> float:
     return float(np.abs(np.diff(values, axis=0) / np.diff(t)[:, None]).max(initial=0.0))
 
 
-def rapid_module(
-    plan: PlanData,
-    *,
-    tolerance: float = 0.0,
-    module: str = "WeldgenSeam",
-    proc: str = "weldgen_seam",
-) -> str:
-    """The RAPID module text of a plan.
+@dataclass(frozen=True, eq=False)
+class RapidModule:
+    """A plan as RAPID: the module text and the decimation behind it.
+
+    Attributes
+    ----------
+    text : str
+        The module, ``MODULE ... ENDMODULE`` and a final newline.
+    kept : tuple[int, ...]
+        The samples that are targets (indices ``i`` of trajectory.csv), ascending.
+    worst : float
+        Largest deviation of the torch tip or weld point (part frame) of any sample from
+        the joint-linear moves through the targets, mm.
+    """
+
+    text: str
+    kept: tuple[int, ...]
+    worst: float
+
+
+def rapid_module(plan: PlanData, *, tolerance: float = 0.0, module: str = "WeldgenSeam") -> str:
+    """The RAPID module text of a plan (:attr:`RapidModule.text` of :func:`rapid_program`)."""
+    return rapid_program(plan, tolerance=tolerance, module=module).text
+
+
+def rapid_program(
+    plan: PlanData, *, tolerance: float = 0.0, module: str = "WeldgenSeam"
+) -> RapidModule:
+    """The RAPID module of a plan, with the samples it keeps as targets.
 
     Parameters
     ----------
@@ -118,21 +171,20 @@ def rapid_module(
         The plan folder read back.
     tolerance : float
         Decimation tolerance, mm (see the module docstring); 0 keeps every sample.
-    module, proc : str
-        RAPID identifiers of the module and of its procedure.
+    module : str
+        RAPID identifier of the module; its procedure is :data:`PROCEDURE`.
 
     Raises
     ------
     ExportError
-        A name is not a RAPID identifier, or the table has more than 5 moving joints
-        (the track takes one of the 6 external axes).
+        The module name is not a RAPID identifier, or the table has more than 5 moving
+        joints (the track takes one of the 6 external axes).
     """
-    for what, name in (("module", module), ("procedure", proc)):
-        if not _IDENTIFIER.fullmatch(name):
-            raise ExportError(
-                f"the RAPID {what} name {name!r} is not an identifier "
-                "(a letter, then letters, digits or _, at most 32)"
-            )
+    if not _IDENTIFIER.fullmatch(module):
+        raise ExportError(
+            f"the RAPID module name {module!r} is not an identifier "
+            "(a letter, then letters, digits or _, at most 32)"
+        )
     g = plan.geometry
     free = g.table_free
     if len(free) > 5:
@@ -140,10 +192,11 @@ def rapid_module(
             f"{plan.source}: the table has {len(free)} moving joints; RAPID has "
             "room for 5 beside the track"
         )
-    kept = decimate(plan, tolerance)
+    points = torch_points(plan)
+    kept = decimate(plan, tolerance, points=points)
     arm_deg = np.degrees(plan.q)
     tbl_deg = np.degrees(plan.table_free_q)
-    worst = float(interpolation_error(plan, kept).max(initial=0.0))
+    worst = float(interpolation_error(plan, kept, points=points).max(initial=0.0))
     w, x, y, z = quaternion(g.tool[:3, :3])
     tool = (
         f"[TRUE,[[{','.join(_fmt(v) for v in g.tool[:3, 3])}],"
@@ -176,7 +229,7 @@ def rapid_module(
         ext = [_fmt(plan.track_d[i]), *(_fmt(v) for v in tbl_deg[i])]
         ext += [UNUSED_AXIS] * (6 - len(ext))
         lines.append(f"  CONST jointtarget {name} := {_jointtarget(arm_deg[i], ext)};")
-    lines += ["", f"  PROC {proc}()"]
+    lines += ["", f"  PROC {PROCEDURE}()"]
     for k, (name, i) in enumerate(zip(names, kept, strict=True)):
         last = k == len(kept) - 1
         zone = "fine" if k == 0 or last else "z0"
@@ -186,4 +239,4 @@ def rapid_module(
             dt = plan.t[i] - plan.t[kept[k - 1]]
             lines.append(f"    MoveAbsJ {name}, vWeldgen\\T:={_fmt(dt)}, {zone}, tWeldgenTorch;")
     lines += ["  ENDPROC", "ENDMODULE"]
-    return "\n".join(lines) + "\n"
+    return RapidModule(text="\n".join(lines) + "\n", kept=tuple(kept), worst=worst)

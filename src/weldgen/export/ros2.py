@@ -26,7 +26,10 @@ from .names import moving_joint_names
 from .plan_data import PlanData
 from .text import comment_text
 
-__all__ = ["joint_positions", "joint_trajectory_yaml", "split_time"]
+__all__ = ["FRAME_ID", "joint_positions", "joint_trajectory_yaml", "split_time"]
+
+FRAME_ID = "world"
+"""``header.frame_id`` of the message: the root link of the URDF (docs/export-ros2.md)."""
 
 
 def joint_positions(plan: PlanData) -> np.ndarray:
@@ -50,24 +53,19 @@ def _list(values: np.ndarray, indent: str) -> list[str]:
     return [f"{indent}- {float(v) + 0.0!r}" for v in values]
 
 
-def joint_trajectory_yaml(
-    plan: PlanData, *, frame_id: str = "world", velocities: bool = True
-) -> str:
+def joint_trajectory_yaml(plan: PlanData) -> str:
     """The YAML text of the plan's ``JointTrajectory`` (one point per sample).
+
+    ``header.frame_id`` is :data:`FRAME_ID`, the URDF's root link; ``velocities`` are
+    finite differences of the positions in ``t`` (m/s for the track, rad/s otherwise).
 
     Parameters
     ----------
     plan : PlanData
         The plan folder read back.
-    frame_id : str
-        ``header.frame_id``; the URDF's root link is ``world``.
-    velocities : bool
-        Write ``velocities`` (finite differences); else an empty list.
     """
-    if not all(c.isalnum() or c in "_/" for c in frame_id):
-        raise ValueError(f"frame_id must be letters, digits, _ and /, got {frame_id!r}")
     pos = joint_positions(plan)
-    vel = _velocities(pos, plan.t) if velocities else None
+    vel = _velocities(pos, plan.t)
     lines = [
         f"# trajectory_msgs/msg/JointTrajectory written by weldgen {__version__} from "
         f"{comment_text(plan.source)}",
@@ -77,7 +75,7 @@ def joint_trajectory_yaml(
         "  stamp:",
         "    sec: 0",
         "    nanosec: 0",
-        f"  frame_id: {frame_id}",
+        f"  frame_id: {FRAME_ID}",
         "joint_names:",
         *(f"- {name}" for name in moving_joint_names(plan.geometry)),
         "points:",
@@ -88,11 +86,8 @@ def joint_trajectory_yaml(
         sec, nanosec = split_time(float(plan.t[k]))
         lines.append("- positions:")
         lines.extend(_list(pos[k], "  "))
-        if vel is None:
-            lines.append("  velocities: []")
-        else:
-            lines.append("  velocities:")
-            lines.extend(_list(vel[k], "  "))
+        lines.append("  velocities:")
+        lines.extend(_list(vel[k], "  "))
         lines += [
             "  accelerations: []",
             "  effort: []",

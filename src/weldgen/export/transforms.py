@@ -2,8 +2,10 @@
 
 Conventions (docs/conventions.md): 4x4 homogeneous matrices ``X_T_Y`` map coordinates in
 ``Y`` to ``X``; standard DH ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``
-with rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad); roll-pitch-yaw means
-``R = Rz(yaw) Ry(pitch) Rx(roll)``, the cell file's and URDF's convention alike.
+with rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad), whose whole chain is
+:func:`weldgen.dh.dh_chain` (the URDF splits each row into its ``Rz`` and the constant
+:func:`dh_fixed`); roll-pitch-yaw means ``R = Rz(yaw) Ry(pitch) Rx(roll)``, the cell
+file's and URDF's convention alike.
 Lengths are whatever the caller passes (mm inside weldgen); angles are radians.
 """
 
@@ -14,7 +16,6 @@ import math
 import numpy as np
 
 __all__ = [
-    "dh_chain",
     "dh_fixed",
     "frame_with_z",
     "quaternion",
@@ -45,15 +46,6 @@ def dh_fixed(alpha: float, a: float, d: float) -> np.ndarray:
     """The constant part ``Tz(d) Tx(a) Rx(alpha)`` of a standard DH row (4x4)."""
     c, s = math.cos(alpha), math.sin(alpha)
     return np.array([[1.0, 0.0, 0.0, a], [0.0, c, -s, 0.0], [0.0, s, c, d], [0.0, 0.0, 0.0, 1.0]])
-
-
-def dh_chain(q: np.ndarray, dh: np.ndarray) -> np.ndarray:
-    """``A_1 A_2 ... A_n`` at joint values ``q`` of shape ``(..., n)``: ``(..., 4, 4)``."""
-    q = np.asarray(q, dtype=float)
-    T = np.broadcast_to(np.eye(4), (*q.shape[:-1], 4, 4))
-    for i, (alpha, a, d, offset) in enumerate(np.asarray(dh, dtype=float)):
-        T = T @ rot_z(q[..., i] + offset) @ dh_fixed(alpha, a, d)
-    return T
 
 
 def rpy(R: np.ndarray) -> tuple[float, float, float]:

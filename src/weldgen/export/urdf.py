@@ -23,7 +23,6 @@ significant digits), so forward kinematics of the URDF equals weldgen's to round
 from __future__ import annotations
 
 import itertools
-import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
@@ -32,6 +31,7 @@ import numpy as np
 from .. import __version__
 from .cell_geometry import CellGeometry
 from .names import ARM_JOINTS, TRACK_JOINT, table_joint_name
+from .sampling import frame_indices
 from .text import comment_text
 from .transforms import dh_fixed, frame_with_z, rot_z, rpy, translation
 
@@ -239,10 +239,7 @@ def _add_table_and_part(b: _Builder, g: CellGeometry, seam: np.ndarray | None) -
     b.joint("part_mount", "fixed", "table_top", "part", g.table_part)
     if seam is not None and len(seam) > 1:
         b.comment("the seam, part frame: a line strip of thin cylinders")
-        step = max(1, math.ceil((len(seam) - 1) / SEAM_SEGMENTS_MAX))
-        keep = list(range(0, len(seam), step))
-        if keep[-1] != len(seam) - 1:
-            keep.append(len(seam) - 1)
+        keep = frame_indices(len(seam), SEAM_SEGMENTS_MAX + 1)
         for k0, k1 in itertools.pairwise(keep):
             b.segment("part", seam[k0], seam[k1], 0.08 * r, "seam")
 

@@ -312,18 +312,25 @@
     document.body.dataset.s = current.toFixed(3);
   }
   slider.addEventListener("input", () => { current = parseFloat(slider.value); render(); });
-  function tick(now) {
+  // Played on a timer with the page clock (not on animation frames, which a headless or
+  // hidden page may deliver rarely or with repeated timestamps): the whole seam in 15 s.
+  function tick() {
     if (!playing) { return; }
-    if (last !== null) { current += (now - last) / 1000 * (sEnd - sStart) / 15; }  // whole seam in 15 s
+    const now = performance.now();
+    current += (now - last) / 1000 * (sEnd - sStart) / 15;
     last = now;
     if (current >= sEnd) { current = sEnd; playing = false; playButton.textContent = "Play"; }
     render();
-    if (playing) { requestAnimationFrame(tick); }
+    if (playing) { setTimeout(tick, 16); }
   }
   playButton.addEventListener("click", () => {
     playing = !playing;
     playButton.textContent = playing ? "Pause" : "Play";
-    if (playing) { if (current >= sEnd) { current = sStart; } last = null; requestAnimationFrame(tick); }
+    if (playing) {
+      if (current >= sEnd) { current = sStart; }
+      last = performance.now();
+      setTimeout(tick, 16);
+    }
   });
   let drag = null;
   canvas.addEventListener("mousedown", (e) => { drag = [e.clientX, e.clientY]; });

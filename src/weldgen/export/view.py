@@ -15,7 +15,6 @@ interpolates the joints linearly in ``s`` between them. Lengths mm, angles rad.
 from __future__ import annotations
 
 import json
-import math
 import re
 from importlib import resources
 from typing import Any
@@ -26,22 +25,13 @@ from .. import __version__
 from .kinematics import tool_pose
 from .names import moving_joint_names
 from .plan_data import PlanData
+from .sampling import frame_indices
 
 __all__ = ["MAX_FRAMES", "frame_indices", "view_data", "view_html"]
 
 MAX_FRAMES = 400
+"""At most this many samples are embedded (:func:`frame_indices`)."""
 _DIGITS = 6  # decimals of embedded numbers: 1e-6 mm, 1e-6 rad (drawing only)
-
-
-def frame_indices(n: int, max_frames: int = MAX_FRAMES) -> list[int]:
-    """The samples embedded as animation frames (see the module docstring)."""
-    if n <= max_frames:
-        return list(range(n))
-    step = math.ceil((n - 1) / (max_frames - 1))
-    keep = list(range(0, n, step))
-    if keep[-1] != n - 1:
-        keep.append(n - 1)
-    return keep
 
 
 def _r(values: Any) -> Any:
@@ -52,7 +42,7 @@ def _r(values: Any) -> Any:
 def view_data(plan: PlanData) -> dict[str, Any]:
     """The JSON document embedded in the page."""
     g = plan.geometry
-    keep = frame_indices(plan.n)
+    keep = frame_indices(plan.n, MAX_FRAMES)
     tip = tool_pose(g, plan.track_d[keep], plan.q[keep])
     names = moving_joint_names(g)
     series = [

@@ -1,0 +1,71 @@
+"""Standard Denavit-Hartenberg transforms at run time (NumPy): one chain for every user.
+
+Convention (docs/conventions.md): a DH row is ``[alpha, a, d, offset]`` (rad, mm, mm, rad)
+and joint ``i`` at value ``q_i`` (rad) contributes
+
+    ``A_i(q_i) = Rz(q_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``,
+
+the 4x4 homogeneous transform from DH frame ``i`` to DH frame ``i - 1`` (lengths in mm).
+A chain ``base A_1 A_2 ... A_n`` maps DH frame ``n`` into the frame of ``base``. Used by
+the table's forward kinematics (:func:`weldgen.table.table_fk`) and the exports
+(:mod:`weldgen.export.kinematics`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["dh_chain", "dh_link"]
+
+FloatArray = NDArray[np.float64]
+
+
+def dh_link(theta: ArrayLike, alpha: float, a: float, d: float, offset: float) -> FloatArray:
+    """``Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)`` in closed form, shape ``(..., 4, 4)``.
+
+    Parameters
+    ----------
+    theta : (...,)
+        Joint values, rad.
+    alpha, offset : float
+        Twist and joint offset, rad.
+    a, d : float
+        Link length and link offset, mm (the translation column is in these units).
+    """
+    th = np.asarray(theta, dtype=float) + offset
+    ct, st, ca, sa = np.cos(th), np.sin(th), math.cos(alpha), math.sin(alpha)
+    A = np.zeros((*th.shape, 4, 4))
+    A[..., 0, 0], A[..., 0, 1], A[..., 0, 2], A[..., 0, 3] = ct, -st * ca, st * sa, a * ct
+    A[..., 1, 0], A[..., 1, 1], A[..., 1, 2], A[..., 1, 3] = st, ct * ca, -ct * sa, a * st
+    A[..., 2, 1], A[..., 2, 2], A[..., 2, 3] = sa, ca, d
+    A[..., 3, 3] = 1.0
+    return A
+
+
+def dh_chain(q: ArrayLike, dh: ArrayLike, *, base: ArrayLike | None = None) -> FloatArray:
+    """``base A_1(q_1) A_2(q_2) ... A_n(q_n)``, multiplied left to right: ``(..., 4, 4)``.
+
+    Parameters
+    ----------
+    q : (..., n)
+        Joint values, rad, one per DH row.
+    dh : (n, 4)
+        DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad).
+    base : (4, 4), optional
+        The pose the chain starts from (mm), e.g. ``O_T_Torg`` for the table; the identity
+        when omitted, so the result is then DH frame ``n`` in DH frame ``0``.
+
+    Returns
+    -------
+    (..., 4, 4)
+        Homogeneous transforms, mm. With no rows, ``base`` broadcast (read-only view).
+    """
+    q = np.asarray(q, dtype=float)
+    start = np.eye(4) if base is None else np.asarray(base, dtype=float)
+    T = np.broadcast_to(start, (*q.shape[:-1], 4, 4))
+    for i, (alpha, a, d, offset) in enumerate(np.asarray(dh, dtype=float)):
+        T = T @ dh_link(q[..., i], alpha, a, d, offset)
+    return T
