@@ -239,6 +239,7 @@ def test_user_robot_dh_replaces_the_model() -> None:
     assert cell.robot.model is None
     assert cell.robot.dh[0].tolist() == [math.pi / 2, 0.0, 500.0, math.radians(10)]
     assert cell.robot.dh[1].tolist() == [0.0, 800.0, 0.0, 0.0]
+    assert cell.robot.reach == 800.0 + 700.0  # a2 + d4 of these rows, mm
     assert cell.to_json_dict(version="1", backend="c")["robot"]["model"] is None
 
 

@@ -329,6 +329,25 @@ def test_invalid_variable_names_are_a_programming_error() -> None:
             parse_expression("1", variables, "seam.r")
 
 
+def test_parses_are_memoised_per_text_and_variables_and_errors_are_not() -> None:
+    text = "(lam - 1000)**2/100**2 + 100 + 0*7.25"
+    first = parse_expression(text, SEAM, "seam.r")
+    assert parse_expression(text, ["lam"], "seam.z") is first  # the key names errors only
+    other = parse_expression("r + 7.25", SURFACE, "part.surface")
+    assert other == r + sympy.Rational(29, 4)
+    with pytest.raises(ExpressionError, match="unknown name `r`"):
+        parse_expression("r + 7.25", SEAM, "seam.r")  # another variable set, its own result
+    # A refused text is refused every time, each error naming its own key and text.
+    bad = "lam + sinn(lam) + 7.25"
+    for key in ("seam.r", "seam.alpha", "part.surface", "seam.r"):
+        with pytest.raises(ExpressionError) as info:
+            parse_expression(bad, SEAM, key)
+        assert info.value.key == key and info.value.expression == bad
+        assert info.value.code == "expr-unknown-function"
+        assert str(info.value).startswith(f"[{key.split('.')[0]}] {key.split('.')[1]}: ")
+        assert info.value.__cause__ is None and info.value.__suppress_context__
+
+
 # -- properties -----------------------------------------------------------------------
 
 _TOKENS = [

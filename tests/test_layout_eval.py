@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from dh_reference import chain
+from dh_reference import WV15_DH, chain
 
 from weldgen.coordinator import plan
 from weldgen.layout import LayoutProblem, Weights, parse_vary
@@ -58,11 +58,8 @@ def test_shared_step1_is_the_coordinators_step1_bit_for_bit(vary: slice) -> None
 
 def _independent(p) -> dict[str, float]:
     """min rho, max |cos q5|, max H from the joints with the tests' own DH chain."""
-    dh = np.array([[np.radians(a), aa, d, np.radians(o)] for a, aa, d, o in
-                   [(90, 0, 1000, 0), (0, 1000, 0, 0), (-90, 0, 0, 0), (90, 0, 1000, 0),
-                    (-90, 0, 0, 0), (0, 0, 0, 0)]])  # fmt: skip
-    shoulder = chain(p.q[:, :1], dh[:1])[:, :3, 3]
-    wrist = chain(p.q[:, :5], dh[:5])[:, :3, 3]
+    shoulder = chain(p.q[:, :1], WV15_DH[:1])[:, :3, 3]
+    wrist = chain(p.q[:, :5], WV15_DH[:5])[:, :3, 3]
     return {
         "min_rho_mm": float(np.hypot(wrist[:, 0], wrist[:, 1]).min()),
         "max_H_mm": float(np.linalg.norm(wrist - shoulder, axis=-1).max()),
@@ -78,7 +75,7 @@ def test_metrics_match_an_independent_recomputation_and_the_screen_counts_activa
     x0 = [300.0, -400.0, 1200.0]  # the poor start: wrist active, track limit hit
     good = [1000.0, 0.0, 900.0]
     for x in (x0, good):
-        _cell, p, screened = problem.plan(x)
+        cell, p, screened = problem.plan(x)
         ev = problem.evaluate(x)
         m = ev.metrics
         assert m is not None
@@ -91,7 +88,10 @@ def test_metrics_match_an_independent_recomputation_and_the_screen_counts_activa
         assert m.wrist_active_samples == int((np.asarray(p_on.track.case) == 3).sum())
         assert m.wrist_active_samples == on.wrist_active_samples
         assert m.track_limit_samples == on.track_limit_samples
-        assert screened == (m.wrist_active_samples > 0)
+        # The screen's decision and count, from the plan's joint column q5 (not cos_q5).
+        violating = np.abs(np.cos(p.q[:, 4])) > cell.constraints.delta5
+        assert screened == bool(violating.any())
+        assert m.wrist_active_samples == int(violating.sum())
         if not screened:  # then the plan is the constrained one: same numbers
             assert ev.objective == exact.evaluate(x).objective
     start, best = problem.evaluate(x0), problem.evaluate(good)
@@ -131,3 +131,14 @@ def test_the_evaluation_is_the_full_coordinator_on_the_candidate_cell() -> None:
     ref = plan(cell, allow_unreachable=True)
     for name in ("track_d", "q", "H", "rho", "cos_q5"):
         assert np.array_equal(getattr(p, name), getattr(ref, name)), name
+
+
+def test_the_shared_step1_depends_on_the_cell_only_not_on_weights_keys_or_wrist() -> None:
+    problem = LayoutProblem(_doc(spacing=20.0), "poor", ALL_KEYS[:3])
+    shared = problem.prepare()
+    exact = dataclasses.replace(problem, exact_wrist=True, weights=Weights(wrist=3.0))
+    assert exact.prepare() is shared  # the search's exact re-evaluations sample no seam
+    assert dataclasses.replace(problem, keys=ALL_KEYS[6:9]).prepare() is shared
+    finer = LayoutProblem(_doc(spacing=10.0), "poor", ALL_KEYS[:3])
+    assert finer.prepare() is not shared
+    assert finer.prepare().n_samples > shared.n_samples

@@ -4,6 +4,7 @@ reproducibility across executors, and the command line's errors."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import sys
 import tomllib
@@ -11,13 +12,22 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from dh_reference import WV15_DH, chain
 from plan_check import check_plan
 from plan_check import load as load_plan
 
 from weldgen.cell import load_cell
 from weldgen.cli import main
 from weldgen.coordinator import plan
-from weldgen.layout import LayoutProblem, SearchSettings, dumps_cell, parse_vary, search_layout
+from weldgen.layout import (
+    LayoutProblem,
+    SearchSettings,
+    Weights,
+    dumps_cell,
+    parse_vary,
+    search_layout,
+)
+from weldgen.track import CASES
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 POOR = EXAMPLES / "skewed_pipe_poor_layout.toml"
@@ -116,13 +126,80 @@ def test_one_process_and_a_process_pool_give_the_same_search() -> None:
     assert not np.array_equal(other.history_x, a.history_x)  # the seed matters
 
 
-def test_the_start_layout_is_in_the_first_generation_so_the_best_is_never_worse() -> None:
+def _documented_objective(cell, p, w: Weights) -> float:
+    """``J`` by the formula of docs/layout.md, for the plan ``p`` of ``cell`` made with the
+    wrist constraint off, as the search screens it (``n_wrist`` counts ``|cos q5| >
+    delta5``). ``rho``, ``H`` and ``cos q5`` come from the plan's joints through the tests'
+    own kinematics (tests/dh_reference.py); the case counts from the plan's track columns.
+    """
+
+    def s(x: float) -> float:
+        return x / (1 + x)
+
+    def act(count: int) -> float:
+        return 0.0 if count == 0 else (1 + count / n) / 2
+
+    c = cell.constraints
+    lo, hi = (float(v) for v in cell.track.limits)
+    reach = WV15_DH[1, 1] + WV15_DH[3, 2]  # a2 + d4, mm
+    q, d = np.asarray(p.q), np.asarray(p.track_d)
+    n = len(q)
+    shoulder = chain(q[:, :1], WV15_DH[:1])[:, :3, 3]
+    wrist = chain(q[:, :5], WV15_DH[:5])[:, :3, 3]
+    rho = np.hypot(wrist[:, 0], wrist[:, 1])
+    H = np.linalg.norm(wrist - shoulder, axis=-1)
+    cos5 = np.abs(np.cos(q[:, 4]))
+    case = np.array(CASES)[np.asarray(p.track.case)]
+    d1 = np.asarray(p.track.d_stage1)
+    u = int((~np.asarray(p.reachable)).sum())
+    n_wrist = int((cos5 > c.delta5).sum())
+    n_shoulder = int(((case == "t1") | np.asarray(p.track.shoulder_infeasible)).sum())
+    n_limit = int(((case == "limit") | (d1 < lo) | (d1 > hi)).sum())
+    dt = np.diff(p.weld.s) / cell.process.speed
+    m_shoulder = rho.min() / (c.delta1 if c.delta1 > 0 else 100.0)
+    m_wrist = (1 - cos5.max()) / (1 - c.delta5)
+    m_reach = (reach - H.max()) / (reach / 2)
+    m_track = np.minimum(d - lo, hi - d).min() / ((hi - lo) / 2)
+    deficit = max(0.0, H.max() - reach)
+    return float(
+        (w.unreachable * (1 + u / n + s(deficit / reach)) if u else 0.0)
+        + w.activations / 3 * (act(n_wrist) + act(n_shoulder) + act(n_limit))
+        + w.shoulder / (1 + m_shoulder)
+        + w.wrist / (1 + m_wrist)
+        + w.reach / (1 + m_reach)
+        + w.track / (1 + m_track)
+        + w.joint_range * s(np.ptp(q, axis=0).sum() / np.pi)
+        + w.track_range * np.ptp(d) / (hi - lo)
+        + w.joint_speed * s((np.abs(np.diff(q, axis=0)) / dt[:, None]).max(axis=0).sum() / 1.0)
+        + w.track_speed * s((np.abs(np.diff(d)) / dt).max() / (10 * cell.process.speed))
+    )
+
+
+def test_the_start_layout_is_in_the_first_generation_so_the_best_is_never_worse(
+    tmp_path: Path,
+) -> None:
     problem = _coarse_problem()
+    x0 = [300.0, -400.0, 1200.0]
     r = search_layout(problem, SearchSettings(seed=0, maxiter=1, popsize=5, workers=1))
     # (scaled to the unit cube and back by scipy: equal to round-off)
-    np.testing.assert_allclose(r.history_x[0], [300.0, -400.0, 1200.0], rtol=1e-14, atol=1e-12)
-    assert r.history_j[0] == pytest.approx(problem([300.0, -400.0, 1200.0]), rel=1e-9)
-    assert r.objective <= r.extra["start_objective_in_search"] == problem([300.0, -400, 1200])
+    np.testing.assert_allclose(r.history_x[0], x0, rtol=1e-14, atol=1e-12)
+    assert r.history_j[0] == pytest.approx(problem(x0), rel=1e-9)
+    assert r.objective <= r.start_objective_in_search == r.history_j[0]  # what it compared
+    # The search's value of the start, recomputed independently: the start cell file
+    # loaded and planned as the search screens it (wrist constraint off), J by the
+    # documented formula ...
+    path = tmp_path / "coarse.toml"
+    path.write_text(dumps_cell(problem.doc), encoding="utf-8")
+    cell = load_cell(path)
+    free = dataclasses.replace(
+        cell, constraints=dataclasses.replace(cell.constraints, theta5=False)
+    )
+    documented = _documented_objective(cell, plan(free, allow_unreachable=True), Weights())
+    assert r.start_objective_in_search == pytest.approx(documented, rel=1e-9)
+    # ... and by a fresh problem built from that file.
+    fresh = LayoutProblem(tomllib.loads(path.read_text(encoding="utf-8")), str(path),
+                          parse_vary(VARY))  # fmt: skip
+    assert r.start_objective_in_search == pytest.approx(fresh(x0), rel=1e-9)
     # The start is reported as weldgen plan plans it: the wrist constraint acts.
     assert r.start.metrics.wrist_active_samples > 0
     assert r.start.metrics.max_abs_cos_q5 == pytest.approx(0.98, abs=1e-9)

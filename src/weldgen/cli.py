@@ -74,14 +74,7 @@ def _builtin_example() -> Path:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    from . import kernels
-    from .cell import load_cell
-    from .coordinator import plan
-    from .figures import write_figures
-    from .plan_files import report, trajectory_columns
-    from .plan_output import csv_text, write_plan_dir
+    from .plan_command import plan_cell_to_dir
 
     def say(msg: str) -> None:
         if not args.quiet:
@@ -90,31 +83,15 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     cell_path = Path(args.cell) if args.cell else _builtin_example()
     if not args.cell:
         say(f"no cell given: planning the built-in example {cell_path.name}")
-    t0 = time.perf_counter()
-    cell = load_cell(cell_path)
-    timings = {"load_cell": time.perf_counter() - t0}
-    result = plan(cell, allow_unreachable=args.allow_unreachable, progress=say)
-    timings.update(result.timings)
-    other = None
-    if not args.no_figures and cell.constraints.theta5:
-        say("wrist constraint off, for the comparison figure")
-        free = dataclasses.replace(
-            cell, constraints=dataclasses.replace(cell.constraints, theta5=False)
-        )
-        other = plan(free, allow_unreachable=True, weld=result.weld)
-    t = time.perf_counter()
-    files = {
-        "trajectory.csv": csv_text(trajectory_columns(result)),
-        "cell.json": cell.to_json_dict(version=__version__, backend=kernels.backend),
-    }
-    timings["write_trajectory"] = time.perf_counter() - t
-    files["report.json"] = report(cell, result, timings)
-    extra = None if args.no_figures else (lambda d: write_figures(result, d, unconstrained=other))
-    say(f"writing {args.output}")
-    write_plan_dir(Path(args.output), files, force=args.force, extra=extra)
-    counts = files["report.json"]["cases"]
-    summary = ", ".join(f"{k} {v}" for k, v in counts.items() if v)
-    print(f"{result.weld.n_samples} samples ({summary}) -> {args.output}")
+    summary = plan_cell_to_dir(
+        cell_path,
+        args.output,
+        force=args.force,
+        allow_unreachable=args.allow_unreachable,
+        figures=not args.no_figures,
+        progress=say,
+    )
+    print(summary)
     return 0
 
 

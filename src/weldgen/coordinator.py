@@ -112,8 +112,7 @@ def _wrist_continuity(q_pair: FloatArray) -> NDArray[np.int64]:
 
 
 def _diagnose_reach(cell: Cell, weld: WeldTrajectory, res: TrackResolution, H: FloatArray) -> None:
-    a2, d4 = float(cell.robot.dh[1, 1]), float(cell.robot.dh[3, 2])
-    reach = a2 + d4
+    reach = cell.robot.reach
     never = res.H_min > reach + _REACH_TOL
     limited = (~never) & (reach + _REACH_TOL < H)
     parts = []

@@ -105,7 +105,7 @@ def report(cell: Cell, p: Plan, timings: dict[str, float]) -> dict[str, Any]:
             "max_abs_cos_q5": float(np.abs(p.cos_q5).max()),
             "delta5": cell.constraints.delta5,
             "max_H_mm": float(p.H.max()),
-            "reach_mm": float(cell.robot.dh[1, 1] + cell.robot.dh[3, 2]),
+            "reach_mm": cell.robot.reach,
             "track_range_used_mm": [float(p.track_d.min()), float(p.track_d.max())],
             "track_limits_mm": [float(v) for v in cell.track.limits],
         },

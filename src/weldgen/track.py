@@ -98,8 +98,7 @@ class _Params:
 
 
 def _params(cell: Cell, pair: int) -> _Params:
-    dh = np.asarray(cell.robot.dh, dtype=float)
-    a2, d4 = float(dh[1, 1]), float(dh[3, 2])
+    reach = cell.robot.reach
     origin = np.asarray(cell.track.origin, dtype=float)
     lo, hi = (float(v) for v in cell.track.limits)
     return _Params(
@@ -108,8 +107,8 @@ def _params(cell: Cell, pair: int) -> _Params:
         u=np.asarray(cell.track.axis, dtype=float),
         lo=lo,
         hi=hi,
-        C=(a2 + d4) / 2,
-        reach=a2 + d4,
+        C=reach / 2,
+        reach=reach,
         delta1=float(cell.constraints.delta1),
         delta5=float(cell.constraints.delta5),
         pair=pair,

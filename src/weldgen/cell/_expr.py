@@ -10,12 +10,19 @@ Every constant sub-expression is checked, as it is built, to be a finite real
 number of bounded size: the check uses plain floating point on the SymPy tree
 (memoised, so each sub-tree is visited once) and never SymPy's own numeric
 evaluation, which can be made to run for ever (``exp(exp(exp(100)))``).
+
+A parsed expression depends only on its text and the variable names (the limits are
+constants), and SymPy expressions are immutable, so successful parses are memoised
+(:data:`CACHE_SIZE` entries): the layout search validates every candidate cell, whose
+expressions never change, without parsing them again. Refused text is never cached: it
+is parsed again each time and the error names the key it was given.
 """
 
 from __future__ import annotations
 
 import ast
 import difflib
+import functools
 import math
 import operator
 import warnings
@@ -29,6 +36,7 @@ from ..errors import ExpressionError
 from ._messages import describe, expression_error, show
 
 __all__ = [
+    "CACHE_SIZE",
     "CONSTANTS",
     "FUNCTIONS",
     "MAX_CONSTANT_BITS",
@@ -40,6 +48,8 @@ __all__ = [
     "parse_expression",
 ]
 
+CACHE_SIZE: Final = 256
+"""Successfully parsed expressions kept, per process (least recently used dropped)."""
 MAX_LENGTH: Final = 1000
 """Longest accepted expression, characters."""
 MAX_NESTING: Final = 60
@@ -201,12 +211,32 @@ def parse_expression(text: object, variables: Sequence[str], key: str) -> sympy.
     >>> parse_expression("0.5*r", ("r", "alpha", "z"), "part.surface")
     r/2
     """
-    _check_variables(variables)
+    names = tuple(variables)
+    _check_variables(names)
     if not isinstance(text, str):
         raise expression_error(key, text, "expr-type", got=describe(text))
-    _prescan(text, key)
-    tree = _parse_python(text, key)
-    return _Builder(text, variables, key).build(tree.body, depth=1)
+    try:
+        return _parse_memoised(text, names)
+    except ExpressionError as exc:
+        raise ExpressionError(key, exc.problem, code=exc.code, expression=exc.expression) from None
+
+
+@functools.lru_cache(maxsize=CACHE_SIZE)
+def _parse_memoised(text: str, variables: tuple[str, ...]) -> sympy.Expr:
+    """The expression of ``text`` over ``variables``: everything the result depends on.
+
+    Errors name no key (the caller, :func:`parse_expression`, puts its own in); an
+    exception is not a result, so :func:`functools.lru_cache` does not keep it.
+    """
+    _prescan(text)
+    tree = _parse_python(text)
+    return _Builder(text, variables).build(tree.body, depth=1)
+
+
+def _unkeyed(text: str, code: str, **fields: object) -> ExpressionError:
+    """The error of catalogue entry ``code`` for ``text``, without a key (see
+    :func:`_parse_memoised`)."""
+    return expression_error("", text, code, **fields)
 
 
 def _check_variables(variables: Sequence[str]) -> None:
@@ -223,15 +253,14 @@ def _where(text: str, index: int) -> str:
     return f"column {column}" if line == 1 else f"line {line}, column {column}"
 
 
-def _prescan(text: str, key: str) -> None:
+def _prescan(text: str) -> None:
     """Refuse, without parsing, text that is too long, not ASCII, empty or too nested."""
     if len(text) > MAX_LENGTH:
-        raise expression_error(key, text, "expr-too-long", length=len(text), limit=MAX_LENGTH)
+        raise _unkeyed(text, "expr-too-long", length=len(text), limit=MAX_LENGTH)
     for index, char in enumerate(text):
         code = ord(char)
         if code > 127:
-            raise expression_error(
-                key,
+            raise _unkeyed(
                 text,
                 "expr-non-ascii",
                 char=repr(char),
@@ -239,33 +268,32 @@ def _prescan(text: str, key: str) -> None:
                 where=_where(text, index),
             )
         if (code < 32 and char not in "\t\n\r") or code == 127:
-            raise expression_error(
-                key,
+            raise _unkeyed(
                 text,
                 "expr-control-char",
                 codepoint=f"{code:04X}",
                 where=_where(text, index),
             )
     if not text.strip():
-        raise expression_error(key, text, "expr-empty")
-    _check_nesting(text, key)
+        raise _unkeyed(text, "expr-empty")
+    _check_nesting(text)
 
 
-def _check_nesting(text: str, key: str) -> None:
+def _check_nesting(text: str) -> None:
     """Refuse bracket nesting deeper than :data:`MAX_NESTING` by scanning the string."""
     depth = 0
     for index, char in enumerate(text):
         if char in "([{":
             depth += 1
             if depth > MAX_NESTING:
-                raise expression_error(
-                    key, text, "expr-too-nested", limit=MAX_NESTING, where=_where(text, index)
+                raise _unkeyed(
+                    text, "expr-too-nested", limit=MAX_NESTING, where=_where(text, index)
                 )
         elif char in ")]}":
             depth -= 1
 
 
-def _parse_python(text: str, key: str) -> ast.Expression:
+def _parse_python(text: str) -> ast.Expression:
     """Parse ``text`` as one Python expression, turning every failure into an error.
 
     Leading and trailing white space is dropped first (Python would call a
@@ -277,14 +305,10 @@ def _parse_python(text: str, key: str) -> ast.Expression:
             return ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
         index = _source_index(text, exc.lineno or 1, (exc.offset or 1) - 1)
-        raise expression_error(
-            key, text, "expr-syntax", where=_where(text, index), message=exc.msg
-        ) from None
+        raise _unkeyed(text, "expr-syntax", where=_where(text, index), message=exc.msg) from None
     except (ValueError, RecursionError, MemoryError) as exc:
         message = str(exc) or type(exc).__name__
-        raise expression_error(
-            key, text, "expr-syntax", where="column 1", message=message
-        ) from None
+        raise _unkeyed(text, "expr-syntax", where="column 1", message=message) from None
 
 
 def _source_index(text: str, line: int, column: int) -> int:
@@ -309,10 +333,9 @@ class _NotRealError(Exception):
 class _Builder:
     """Walks a whitelisted Python AST and builds the SymPy expression."""
 
-    def __init__(self, text: str, variables: Sequence[str], key: str) -> None:
+    def __init__(self, text: str, variables: Sequence[str]) -> None:
         self.text = text.strip()
         self.raw = text
-        self.key = key
         self.variables = tuple(variables)
         self.symbols = {name: sympy.Symbol(name, real=True) for name in variables}
         self.values: dict[sympy.Basic, float | None] = {}
@@ -330,7 +353,7 @@ class _Builder:
         return segment if len(segment) <= 40 else segment[:37] + "..."
 
     def error(self, node: ast.AST, code: str, **fields: object) -> ExpressionError:
-        return expression_error(self.key, self.raw, code, where=self.where(node), **fields)
+        return _unkeyed(self.raw, code, where=self.where(node), **fields)
 
     # -- walking ----------------------------------------------------------------
 

@@ -70,6 +70,12 @@ class Robot:
     tool: np.ndarray
     joint_limits: np.ndarray
 
+    @property
+    def reach(self) -> float:
+        """The arm's reach ``a2 + d4`` (eq. 18), mm: the largest shoulder-to-wrist-centre
+        distance ``H`` (``dh[1, 1] + dh[3, 2]``)."""
+        return float(self.dh[1, 1] + self.dh[3, 2])
+
     def to_json_dict(self) -> dict[str, Any]:
         return {
             "model": self.model,

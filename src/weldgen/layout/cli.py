@@ -10,10 +10,11 @@ import argparse
 import os
 import sys
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
 
 from ..cell import load_cell
-from ..plan_output import OutputError
+from ..plan_output import check_output_dir
 from .errors import LayoutError
 from .evaluate import LayoutProblem
 from .keys import LAYOUT_KEYS, parse_vary
@@ -24,24 +25,25 @@ from .search import SearchSettings, search_layout
 __all__ = ["register"]
 
 
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
+def _whole_number(minimum: int, rule: str | None = None) -> Callable[[str], int]:
+    """An argparse ``type``: a whole number ``>= minimum``; ``rule`` words the bound in
+    the message (default ``at least {minimum}``)."""
+    bound = rule or f"at least {minimum}"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {value}")
+        return value
+
+    return parse
 
 
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
+_positive = _whole_number(1)
+_seed = _whole_number(0, ">= 0")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -97,11 +99,7 @@ def run(args: argparse.Namespace) -> int:
     doc = tomllib.loads(path.read_text(encoding="utf-8"))
     if args.workers is not None and args.dask:
         raise LayoutError("give either --workers or --dask, not both")
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise OutputError(f"output {out} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not args.force:  # before a long search
-        raise OutputError(f"output folder {out} is not empty; use --force to replace it")
+    check_output_dir(Path(args.output), force=args.force)  # before a long search
     settings = SearchSettings(
         seed=args.seed, maxiter=args.maxiter, popsize=args.popsize,
         workers=args.workers or os.cpu_count() or 1, dask=args.dask, top=args.top,

@@ -10,12 +10,16 @@ coordinator (:func:`weldgen.coordinator.plan`), and reduces the plan to the obje
 ``x`` gives the same ``J`` bit for bit in every process.
 
 Each process keeps the shared Step 1 of the problems it has seen (at most a few), keyed
-by a digest of the problem, so a worker samples the seam once per search.
+by a digest of what Step 1 depends on (:attr:`LayoutProblem.step1_key`: the document,
+the file name and the backend, not the weights or the wrist setting), so a worker
+samples the seam once per search, and the search's exact re-evaluations
+(``exact_wrist=True``) share it too.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 from collections import OrderedDict
@@ -92,14 +96,16 @@ class LayoutProblem:
     exact_wrist: bool = False
     backend: str | None = None
 
-    @property
-    def token(self) -> str:
-        """A digest of everything the evaluation depends on (per-process cache key)."""
-        data = json.dumps(
-            [self.doc, self.source, [dataclasses.astuple(k) for k in self.keys],
-             dataclasses.astuple(self.weights), self.exact_wrist, self.backend],
-            sort_keys=True, default=str,
-        )  # fmt: skip
+    @functools.cached_property
+    def step1_key(self) -> str:
+        """A digest of what the shared Step 1 depends on (the per-process cache key).
+
+        The start document (its seam, part and process: no layout key changes them; the
+        table's motion is keyed inside :class:`SharedStep1` by the rotations and joints),
+        the file name (in Step 1's messages) and the backend; not the varied keys, the
+        weights or ``exact_wrist``. Computed once per instance (and pickled with it).
+        """
+        data = json.dumps([self.doc, self.source, self.backend], sort_keys=True, default=str)
         return hashlib.sha256(data.encode()).hexdigest()
 
     def cell(self, x: Sequence[float]) -> Cell:
@@ -118,11 +124,11 @@ class LayoutProblem:
         return self._shared(parse_cell(self.doc, source=self.source))
 
     def _shared(self, cell: Cell) -> SharedStep1:
-        token = self.token
-        shared = _CONTEXTS.get(token)
+        key = self.step1_key
+        shared = _CONTEXTS.get(key)
         if shared is None:
             shared = SharedStep1(cell, backend=self.backend)
-            _CONTEXTS[token] = shared
+            _CONTEXTS[key] = shared
             while len(_CONTEXTS) > _MAX_CONTEXTS:
                 _CONTEXTS.popitem(last=False)
         return shared
@@ -137,16 +143,13 @@ class LayoutProblem:
         """
         cell = self.cell(x)
         weld = self._shared(cell).weld(cell)
-        screen = cell.constraints.theta5 and not self.exact_wrist
-        if screen:
+        if cell.constraints.theta5 and not self.exact_wrist:
             free = dataclasses.replace(
                 cell, constraints=dataclasses.replace(cell.constraints, theta5=False)
             )
             p = plan(free, allow_unreachable=True, weld=weld, backend=self.backend)
-            if not (np.abs(p.cos_q5) > cell.constraints.delta5).any():
-                # The constraint would not act: the constrained plan is this one.
-                return cell, p, False
-            return cell, p, True
+            # Where the constraint would not act, the constrained plan is this one.
+            return cell, p, bool((np.abs(p.cos_q5) > cell.constraints.delta5).any())
         return cell, plan(cell, allow_unreachable=True, weld=weld, backend=self.backend), False
 
     def evaluate(self, x: Sequence[float]) -> Evaluation:
@@ -166,7 +169,7 @@ class LayoutProblem:
         return Evaluation(xs, j, terms, metrics)
 
     def _n_samples(self) -> int:
-        shared = _CONTEXTS.get(self.token)
+        shared = _CONTEXTS.get(self.step1_key)
         return shared.n_samples if shared is not None else 1
 
     def __call__(self, x: Sequence[float]) -> float:

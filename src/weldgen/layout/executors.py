@@ -4,7 +4,7 @@ Each is a context manager whose instance is called as ``ex(func, iterable)`` (th
 :func:`scipy.optimize.differential_evolution` calls ``workers`` with) and returns the
 results in the order of ``iterable``, so every executor gives the optimiser the same
 numbers and the search is the same run whichever is used. Each counts the evaluations
-and the time spent in them (``evaluations``, ``busy_s``) for the progress line.
+(``evaluations``) for the progress line's candidates and candidates per second.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 import multiprocessing
 import signal
-import time
 from collections.abc import Callable, Iterable
 from types import TracebackType
 from typing import Any
@@ -20,6 +19,11 @@ from typing import Any
 from .errors import LayoutError
 
 __all__ = ["DaskMap", "PoolMap", "SerialMap", "make_executor"]
+
+
+def _run_batch(func: Callable[[Any], Any], items: list[Any]) -> list[Any]:
+    """Evaluate one batch, in order (in this process, or on a Dask worker)."""
+    return [func(item) for item in items]
 
 
 class SerialMap:
@@ -30,7 +34,6 @@ class SerialMap:
 
     def __init__(self) -> None:
         self.evaluations = 0
-        self.busy_s = 0.0
 
     def __enter__(self) -> SerialMap:
         return self
@@ -44,13 +47,11 @@ class SerialMap:
         """Release the workers (terminate them if ``failed``)."""
 
     def _run(self, func: Callable[[Any], Any], items: list[Any]) -> list[Any]:
-        return [func(item) for item in items]
+        return _run_batch(func, items)
 
     def __call__(self, func: Callable[[Any], Any], iterable: Iterable[Any]) -> list[Any]:
         items = list(iterable)
-        t0 = time.perf_counter()
         out = self._run(func, items)
-        self.busy_s += time.perf_counter() - t0
         self.evaluations += len(items)
         return out
 
@@ -85,11 +86,6 @@ class PoolMap(SerialMap):
     def _run(self, func: Callable[[Any], Any], items: list[Any]) -> list[Any]:
         chunk = max(1, math.ceil(len(items) / (4 * self.workers)))
         return self._pool.map(func, items, chunksize=chunk)
-
-
-def _run_batch(func: Callable[[Any], Any], items: list[Any]) -> list[Any]:
-    """Evaluate one batch on a Dask worker."""
-    return [func(item) for item in items]
 
 
 def _check_address(address: str) -> None:

@@ -142,8 +142,7 @@ def measure(cell: Cell, p: Plan, *, wrist_screened: bool = False) -> Metrics:
         where ``|cos q5| > delta5``, which are counted, and the wrist margin shows how far
         the motion goes past the bound (below 1).
     """
-    dh = np.asarray(cell.robot.dh, dtype=float)
-    reach = float(dh[1, 1] + dh[3, 2])
+    reach = cell.robot.reach
     lo, hi = (float(v) for v in cell.track.limits)
     c = cell.constraints
     n = p.weld.n_samples
@@ -209,7 +208,7 @@ def objective(m: Metrics, w: Weights, cell: Cell) -> tuple[float, dict[str, floa
     speed = float(cell.process.speed)
     limits = np.asarray(cell.track.limits, dtype=float)
     span = float(limits[1] - limits[0])
-    reach = float(cell.robot.dh[1, 1] + cell.robot.dh[3, 2])
+    reach = cell.robot.reach
     terms = {
         "unreachable": (
             w.unreachable * (1 + m.unreachable_samples / n + _saturate(m.reach_deficit_mm / reach))

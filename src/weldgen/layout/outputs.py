@@ -12,26 +12,26 @@
 
 from __future__ import annotations
 
-import argparse
-import contextlib
 import dataclasses
-import io
 import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from ..plan_command import plan_cell_to_dir
 from ..plan_output import csv_text, write_plan_dir
 from .evaluate import Evaluation, LayoutProblem
 from .keys import LayoutKey, apply_values
-from .objective import Metrics
+from .objective import Metrics, Weights
 from .search import SearchResult, SearchSettings
 from .toml_writer import dumps_cell
 
 __all__ = ["best_cell_text", "layout_json", "ranking_csv", "write_layout_dir"]
 
 _METRIC_NAMES = [f.name for f in dataclasses.fields(Metrics)]
+_TERM_NAMES = [f.name for f in dataclasses.fields(Weights)]
+"""The objective's terms, one per weight (:func:`weldgen.layout.objective.objective`)."""
 
 
 def best_cell_text(problem: LayoutProblem, result: SearchResult) -> str:
@@ -52,8 +52,7 @@ def best_cell_text(problem: LayoutProblem, result: SearchResult) -> str:
 def _row(rank: int | str, ev: Evaluation, keys: Sequence[LayoutKey]) -> dict[str, Any]:
     row: dict[str, Any] = {"rank": rank, "objective": ev.objective}
     row.update({k.key: v for k, v in zip(keys, ev.x, strict=True)})
-    for name in ("unreachable", "activations", "shoulder", "wrist", "reach", "track",
-                 "joint_range", "track_range", "joint_speed", "track_speed"):  # fmt: skip
+    for name in _TERM_NAMES:
         row[f"J_{name}"] = ev.terms.get(name, "")
     metrics = ev.metrics.as_dict() if ev.metrics is not None else {}
     row.update({name: metrics.get(name, "") for name in _METRIC_NAMES})
@@ -113,7 +112,7 @@ def layout_json(
         "best": _evaluation_json(result.best, problem.keys),
         "start": {
             **_evaluation_json(result.start, problem.keys),
-            "objective_in_search": _finite(result.extra.get("start_objective_in_search")),
+            "objective_in_search": _finite(result.start_objective_in_search),
         },
         "time_s": {
             "search": round(result.time_s, 6),
@@ -153,17 +152,6 @@ def write_plots(problem: LayoutProblem, result: SearchResult, out: Path) -> list
     return names
 
 
-def _plan_best(cell_file: Path, out: Path, allow_unreachable: bool, figures: bool) -> None:
-    """``weldgen plan cell_file -o out`` through the command line's own function."""
-    from ..cli import _cmd_plan
-
-    args = argparse.Namespace(cell=str(cell_file), output=str(out), force=False,
-                              allow_unreachable=allow_unreachable, no_figures=not figures,
-                              quiet=True)  # fmt: skip
-    with contextlib.redirect_stdout(io.StringIO()):
-        _cmd_plan(args)
-
-
 def write_layout_dir(
     out_dir: Path,
     problem: LayoutProblem,
@@ -191,7 +179,9 @@ def write_layout_dir(
 
     def extra(folder: Path) -> None:
         if not result.best.failure:  # else no layout in the bounds can be planned at all
-            _plan_best(folder / "best_cell.toml", folder / "plan", best_unreachable, plots)
+            # What `weldgen plan best_cell.toml -o plan` writes (the same function).
+            plan_cell_to_dir(folder / "best_cell.toml", folder / "plan",
+                             allow_unreachable=best_unreachable, figures=plots)  # fmt: skip
         if plots:
             write_plots(problem, result, folder)
 

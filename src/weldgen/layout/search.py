@@ -18,7 +18,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -69,6 +69,11 @@ class SearchResult:
         wrist constraint planned exactly (as ``weldgen plan`` plans them) even where the
         search screened it (``LayoutProblem.exact_wrist``); ``objective`` is the search's
         value of the best, equal to ``best.objective`` unless the best is screened.
+    start_objective_in_search : float
+        The search's value of the start layout (screened like every candidate): the
+        ``J`` recorded for it in the first generation when it lies within the bounds
+        (scipy scales it to the unit cube and back, so its values agree to round-off),
+        else evaluated once for the report.
     ranking : list of Evaluation
         The best ``top`` distinct candidates, best first.
     history_x : (E, P) array, history_j : (E,) array
@@ -86,14 +91,13 @@ class SearchResult:
     message: str
     start: Evaluation
     best: Evaluation
+    start_objective_in_search: float
     ranking: list[Evaluation]
     history_x: np.ndarray
     history_j: np.ndarray
     time_s: float
     executor: str
     workers: int
-    busy_s: float = 0.0
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def candidates_per_s(self) -> float:
@@ -158,7 +162,6 @@ def search_layout(
     exact = dataclasses.replace(problem, exact_wrist=True)
     with make_executor(settings.workers, settings.dask) as executor:
         start = exact.evaluate(x0)
-        start_in_search = problem(x0)
         say(f"start layout: objective {start.objective:.6g}")
         t0 = time.perf_counter()
         recorder = _Recorder(executor)
@@ -188,10 +191,11 @@ def search_layout(
             callback=report,
         )
         elapsed = time.perf_counter() - t0
-        busy = executor.busy_s
         label, workers = executor.label, executor.workers
     xs = np.array(recorder.xs).reshape(-1, len(problem.keys))
     js = np.array(recorder.js)
+    # scipy puts x0 first in the first generation: its J is the first one recorded.
+    start_in_search = float(js[0]) if inside else problem(x0)
     best = exact.evaluate(res.x)
     return SearchResult(
         x=tuple(float(v) for v in res.x),
@@ -201,12 +205,11 @@ def search_layout(
         message=str(res.message),
         start=start,
         best=best,
+        start_objective_in_search=start_in_search,
         ranking=_ranking(problem, xs, js, settings.top),
         history_x=xs,
         history_j=js,
         time_s=elapsed,
         executor=label,
         workers=workers,
-        busy_s=busy,
-        extra={"start_objective_in_search": start_in_search},
     )

@@ -1,0 +1,93 @@
+"""Plan a cell file into an output folder: the work of ``weldgen plan``.
+
+:func:`plan_cell_to_dir` loads the cell, plans every axis's motion
+(:func:`weldgen.coordinator.plan`) and writes ``trajectory.csv``, ``cell.json``,
+``report.json`` and (unless ``figures`` is false) the figures atomically
+(:func:`weldgen.plan_output.write_plan_dir`). The command line (``weldgen plan``) and the
+layout search (the best layout's ``plan/`` folder) both call it, so the two write the
+same files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+__all__ = ["plan_cell_to_dir"]
+
+
+def plan_cell_to_dir(
+    cell_path: str | os.PathLike[str],
+    output: str | os.PathLike[str],
+    *,
+    force: bool = False,
+    allow_unreachable: bool = False,
+    figures: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> str:
+    """Plan the cell file ``cell_path`` and write the plan as the folder ``output``.
+
+    Parameters
+    ----------
+    cell_path
+        The cell file (TOML).
+    output
+        The output folder; named as given in the progress messages and the summary.
+    force
+        Replace a non-empty ``output``.
+    allow_unreachable
+        Plan even where weld points are out of reach (counted in ``report.json``).
+    figures
+        Write the PNG figures (with the wrist constraint on, also plan the cell with it
+        off for the comparison figure).
+    progress
+        Called with each progress message (``"writing out"``, the coordinator's steps).
+
+    Returns
+    -------
+    str
+        The one-line summary ``weldgen plan`` prints: ``"<samples> samples (<case>
+        <count>, ...) -> <output>"``.
+
+    Raises
+    ------
+    CellError, GeometryError, UnreachableError, OutputError
+        As :func:`weldgen.cell.load_cell`, :func:`weldgen.coordinator.plan` and
+        :func:`weldgen.plan_output.write_plan_dir` raise them.
+    """
+    from . import __version__, kernels
+    from .cell import load_cell
+    from .coordinator import plan
+    from .figures import write_figures
+    from .plan_files import report, trajectory_columns
+    from .plan_output import csv_text, write_plan_dir
+
+    say = progress or (lambda _msg: None)
+    t0 = time.perf_counter()
+    cell = load_cell(Path(cell_path))
+    timings = {"load_cell": time.perf_counter() - t0}
+    result = plan(cell, allow_unreachable=allow_unreachable, progress=say)
+    timings.update(result.timings)
+    other = None
+    if figures and cell.constraints.theta5:
+        say("wrist constraint off, for the comparison figure")
+        free = dataclasses.replace(
+            cell, constraints=dataclasses.replace(cell.constraints, theta5=False)
+        )
+        other = plan(free, allow_unreachable=True, weld=result.weld)
+    t = time.perf_counter()
+    files = {
+        "trajectory.csv": csv_text(trajectory_columns(result)),
+        "cell.json": cell.to_json_dict(version=__version__, backend=kernels.backend),
+    }
+    timings["write_trajectory"] = time.perf_counter() - t
+    files["report.json"] = report(cell, result, timings)
+    extra = (lambda d: write_figures(result, d, unconstrained=other)) if figures else None
+    say(f"writing {output}")
+    write_plan_dir(Path(output), files, force=force, extra=extra)
+    counts = files["report.json"]["cases"]
+    summary = ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+    return f"{result.weld.n_samples} samples ({summary}) -> {output}"
