@@ -54,6 +54,7 @@ import numpy as np  # noqa: E402
 import peers  # noqa: E402
 import rmrc  # noqa: E402
 from chain import Chain, FloatArray, pose_error  # noqa: E402
+from timing import repeat_ns  # noqa: E402
 
 import weldgen  # noqa: E402
 import weldgen.arm as arm  # noqa: E402
@@ -130,13 +131,7 @@ def time_each(fn: Callable, items: list, warm: int = 3) -> FloatArray:
 
 def time_repeated(fn: Callable[[], object], repeats: int) -> FloatArray:
     """``fn()`` timed ``repeats`` times (ns) after one warm-up call."""
-    fn()
-    out = np.empty(repeats)
-    for k in range(repeats):
-        t0 = time.perf_counter_ns()
-        fn()
-        out[k] = time.perf_counter_ns() - t0
-    return out
+    return repeat_ns(fn, repeats)
 
 
 # --------------------------------------------------------------------------- the problem
@@ -392,8 +387,9 @@ def bench_peers(pb: Problem, installed: dict) -> tuple[list[dict], list[dict]]:
 # --------------------------------------------------------------------------- rmrc
 
 
-def bench_rmrc(pb: Problem, st: Settings) -> list[dict]:
-    """The pseudoinverse baseline along the seam, forward and back, and ours the same way."""
+def bench_rmrc(pb: Problem, st: Settings, plan_c_us: float) -> list[dict]:
+    """The pseudoinverse baseline along the seam, forward and back, and ours the same way
+    (``plan_c_us``: our time per sample, measured once by :func:`bench_coordinator`)."""
     rows = []
     for substeps, gain, feedback in st.rmrc:
         fwd = rmrc.run_rmrc(pb.chain, pb.seam, pb.q7[0], substeps=substeps, gain=gain,
@@ -404,8 +400,7 @@ def bench_rmrc(pb: Problem, st: Settings) -> list[dict]:
             "who": "rmrc", "method": "pinv" + (" + Yoshikawa" if gain else ""),
             "substeps": substeps, "gain": gain, "feedback": feedback, "n": len(pb.seam),
             "us_per_sample": fwd.seconds / (len(pb.seam) - 1) * 1e6,
-            "outside_track_limits": int(((fwd.q[:, 0] < pb.chain.limits[0])
-                                         | (fwd.q[:, 0] > pb.chain.limits[1])).sum()),
+            "outside_track_limits": rmrc.outside_limits(pb.chain, fwd.q),
             **rmrc.summarise(pb.chain, fwd.q, pb.seam, back.q[-1]),
         })  # fmt: skip
     n = len(pb.seam)
@@ -415,18 +410,16 @@ def bench_rmrc(pb: Problem, st: Settings) -> list[dict]:
     q_fwd = np.column_stack([fwd_plan.track_d, fwd_plan.q])
     q_rev = np.column_stack([rev_plan.track_d, rev_plan.q])[::-1]
     dq = q_rev - q_fwd
-    t = time_repeated(lambda: plan(pb.cell, backend="c"), st.plan_repeats)
     summary = rmrc.summarise(pb.chain, q_fwd, pb.seam, None)
     rows.append({
         "who": "weldgen", "method": "analytic (plan c)", "substeps": 1, "gain": None,
         "feedback": False, "n": n,
-        "us_per_sample": stats_us(t, len(pb.plan.track_d))["median_us"],
-        "outside_track_limits": int(((q_fwd[:, 0] < pb.chain.limits[0])
-                                     | (q_fwd[:, 0] > pb.chain.limits[1])).sum()),
+        "us_per_sample": plan_c_us,
+        "outside_track_limits": rmrc.outside_limits(pb.chain, q_fwd),
         **summary,
         # repeatability: the reversed seam planned from its own start, every sample compared
         "repeat_track_mm": float(np.abs(dq[:, 0]).max()),
-        "repeat_joint_deg": float(np.degrees(np.abs(np.angle(np.exp(1j * dq[:, 1:]))).max())),
+        "repeat_joint_deg": float(np.degrees(np.abs(rmrc.wrapped(dq[:, 1:])).max())),
     })  # fmt: skip
     return rows
 
@@ -640,7 +633,8 @@ def main(argv: list[str] | None = None) -> dict:
     ours_ik = bench_ours_ik(pb, st)
     coord = bench_coordinator(pb, st)
     print("rmrc baseline ...", file=sys.stderr)
-    rmrc_rows = bench_rmrc(pb, st)
+    plan_c = _find(coord, method="plan c", mode="batch seam", what="seam + table + track + arm")
+    rmrc_rows = bench_rmrc(pb, st, plan_c["median_us"])
     peer_rows, checks = bench_peers(pb, installed) if not args.no_peers else ([], [])
     ratios, goals = verdicts(ours_ik, coord, peer_rows)
     res = {

@@ -8,7 +8,8 @@ Run with ``make bench``; writes ``benchmarks/report_timing.json`` (checked in), 
   kernels, after one warm-up run (which derives or loads the per-cell seam kernels and
   builds the C library: Step 1's one-time work, excluded); median over repeated runs of
   the total and of each stage of ``Plan.timings``, per sample.
-* ``arm_ik``: the batch IK kernel (all eight branches), per pose.
+* ``arm_ik``: the batch IK kernel (all eight branches), per pose, as ``bench_arm.py``
+  measured it in the same run (``benchmarks/results_arm.json``; not timed again).
 * ``wrist``: ``track_eval`` evaluations per sample where the wrist constraint is active
   (``examples/wrist_singularity.toml``), the ``k`` of the paper's Step 6; a count, not a
   timing.
@@ -19,16 +20,16 @@ CPU count.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import platform
 import statistics
-import time
 from pathlib import Path
 
 import numpy as np
 
-from weldgen.cell import load_cell, loads_cell
+from weldgen.cell import load_cell
 from weldgen.coordinator import plan
 from weldgen.kernels import library
 from weldgen.track import CASES, resolve_track
@@ -36,9 +37,8 @@ from weldgen.weld_trajectory import weld_trajectory
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = Path(__file__).with_name("report_timing.json")
+ARM_RESULTS = Path(__file__).with_name("results_arm.json")  # written by bench_arm.py
 PLAN_REPEATS = 21
-IK_POSES = 100_000
-IK_REPEATS = 15
 
 
 def _sig(x: float) -> float:
@@ -65,21 +65,16 @@ def time_plan(cell_path: Path) -> dict:
     }
 
 
-def time_arm_ik() -> dict:
-    lib = library("c")
-    q = np.random.default_rng(0).uniform(-np.pi, np.pi, (IK_POSES, 6))
-    (T,) = lib.arm_fk(q)
-    lib.arm_ik(T, 1e-9, 1e-12)
-    times = []
-    for _ in range(IK_REPEATS):
-        t0 = time.perf_counter()
-        lib.arm_ik(T, 1e-9, 1e-12)
-        times.append(time.perf_counter() - t0)
+def arm_ik_timing() -> dict:
+    """The batch IK figure ``bench_arm.py`` measured in the same ``make bench`` run."""
+    if not ARM_RESULTS.exists():
+        raise SystemExit(f"{ARM_RESULTS} is missing: run benchmarks/bench_arm.py first")
+    arm = json.loads(ARM_RESULTS.read_text())
     return {
-        "poses": IK_POSES,
-        "repeats": IK_REPEATS,
+        "poses": arm["n"],
+        "repeats": arm["repeats"],
         "branches": 8,
-        "us_per_pose": _sig(statistics.median(times) / IK_POSES * 1e6),
+        "us_per_pose": _sig(arm["kernels"]["arm_ik"]["c_us_per_pose"]),
     }
 
 
@@ -108,9 +103,10 @@ def _track_points(cell) -> tuple[int, int, np.ndarray]:
 
 
 def count_wrist_iterations(cell_path: Path) -> dict:
-    text = cell_path.read_text()
-    on, n, case = _track_points(loads_cell(text, str(cell_path)))
-    off, _, _ = _track_points(loads_cell(text.replace("theta5 = true", "theta5 = false")))
+    cell = load_cell(cell_path)
+    on, n, case = _track_points(cell)
+    free = dataclasses.replace(cell.constraints, theta5=False)
+    off, _, _ = _track_points(dataclasses.replace(cell, constraints=free))
     active = int((case == CASES.index("q5")).sum())
     # with the constraint: one check per sample (n points) plus the iteration
     per_active = (on - off - n) / active if active else 0.0
@@ -126,7 +122,7 @@ def main() -> None:
     out = {
         "machine": {"arch": platform.machine(), "cpus": os.cpu_count()},
         "plan": time_plan(ROOT / "examples" / "skewed_pipe.toml"),
-        "arm_ik": time_arm_ik(),
+        "arm_ik": arm_ik_timing(),
         "wrist": count_wrist_iterations(ROOT / "examples" / "wrist_singularity.toml"),
     }
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
