@@ -13,6 +13,8 @@ from scipy import integrate
 
 from derive import seam
 from weldgen.seam_sampling import (
+    ArcLength,
+    SeamSpeedError,
     arc_length,
     project_along_normal,
     sample_equal_arc_length,
@@ -167,3 +169,138 @@ def test_projection_rejects_a_tangent_direction():
 
     with pytest.raises(ValueError, match="tangent"):
         project_along_normal(F, gradF, np.array([[0.0, 0.0, 1.0]]), np.array([[1.0, 0.0, 0.0]]))
+
+
+# --- The chained inversion of long, finely sampled seams (ArcLength.lam) ----------------
+
+
+def _count_newton(monkeypatch) -> list[int]:
+    """Record how many targets each call of the plain Newton inversion gets."""
+    sizes: list[int] = []
+    newton = ArcLength._lam_newton
+
+    def counting(self, target, tol, max_iter):
+        sizes.append(target.size)
+        return newton(self, target, tol, max_iter)
+
+    monkeypatch.setattr(ArcLength, "_lam_newton", counting)
+    return sizes
+
+
+def _quad_s(speed, lam0: float, lam: np.ndarray) -> np.ndarray:
+    """s at ascending ``lam`` by scipy's quad, from piece to piece (independent of the
+    Gauss-Legendre panels of arc_length); its own error is about 1e-14 mm a piece."""
+    edges = np.concatenate([[lam0], lam])
+    return np.cumsum(_segment_lengths(speed, edges))
+
+
+def bump_speed(lam: np.ndarray) -> np.ndarray:
+    """A narrow fast stretch (6x the speed over ~0.01 of [0, 1]): the panels refine there."""
+    return 1.0 + 5.0 * np.exp(-(((lam - 0.63) / 0.004) ** 2)) + 0.0 * lam
+
+
+@pytest.mark.parametrize(
+    ("speed", "lam1", "spacing"),
+    [(spiral_speed, 2000.0, 0.05), (circle_speed, 2 * np.pi, 0.01), (bump_speed, 1.0, 1e-5)],
+)
+def test_dense_samples_are_spacing_apart_by_quad(speed, lam1, spacing, monkeypatch):
+    newton = _count_newton(monkeypatch)
+    al = arc_length(speed, 0.0, lam1)
+    lam, s = al.sample(spacing)
+    assert s.size > 30_000 and np.all(np.diff(lam) > 0)
+    # every sample, against the GL-20 s of the panels ...
+    assert np.abs(al.s(lam) - s).max() <= 1e-10
+    # ... and a subset (every anchor-group boundary and random samples) against quad
+    rng = np.random.default_rng(5)
+    idx = np.unique(np.concatenate([np.arange(0, s.size, 64), rng.integers(1, s.size, 300)]))
+    idx = idx[idx > 0]
+    err = np.abs(_quad_s(speed, 0.0, lam[idx]) - s[idx])
+    assert err.max() <= 1e-10 + idx.size * 1e-14
+    # the chained inversion took them: Newton had the anchors and a few others only
+    assert sum(newton) <= s.size / 20
+
+
+def test_bump_falls_back_to_newton_where_the_sums_are_poor(monkeypatch):
+    newton = _count_newton(monkeypatch)
+    al = arc_length(bump_speed, 0.0, 1.0)
+    lam, s = al.sample(1e-4)  # intervals too long for the error bound in the bump
+    assert np.abs(al.s(lam) - s).max() <= 1e-10
+    assert s.size / 64 + 2 < sum(newton) < s.size / 2
+    assert np.abs(_segment_lengths(bump_speed, lam) - 1e-4).max() <= 2e-10
+
+
+@pytest.mark.parametrize("spacing", [0.3, 2.0, 7.3])
+def test_coarser_spacings_agree_with_plain_newton(spacing):
+    """Whichever path a sample takes (chain, its Newton step, plain Newton), s(lam) is
+    the target within tol, and lam the plain Newton's to the Newton residual."""
+    al = arc_length(spiral_speed, 0.0, 2000.0)
+    s = np.minimum(spacing * np.arange(int(al.total // spacing) + 1), al.total)
+    lam = al.lam(s)
+    plain = al._lam_newton(s, 1e-10, 200)[0]
+    assert np.abs(al.s(lam) - s).max() <= 1e-10
+    assert np.abs(lam - plain).max() <= 2e-10 / spiral_speed(lam).min()
+
+
+def test_unsorted_targets_are_inverted_by_newton(monkeypatch):
+    al = arc_length(circle_speed, 0.0, 2 * np.pi)
+    s = np.linspace(0.0, al.total, 5000)
+    perm = np.random.default_rng(1).permutation(s.size)
+    newton = _count_newton(monkeypatch)
+    lam = al.lam(s[perm])
+    assert newton == [s.size]
+    assert np.abs(al.s(lam) - s[perm]).max() <= 1e-10
+    assert np.abs(lam - al.lam(s)[perm]).max() <= 2e-10 / 50
+
+
+def test_speed_bad_only_at_chain_nodes_falls_back_to_newton(monkeypatch):
+    """The chain's node array is the only 3-D one: a speed NaN there (never where the
+    plain Newton evaluates) sends every sample to Newton, which does not raise."""
+
+    def picky(lam):
+        return np.full(lam.shape, np.nan) if lam.ndim == 3 else circle_speed(lam)
+
+    al = arc_length(picky, 0.0, 2 * np.pi)
+    newton = _count_newton(monkeypatch)
+    lam, s = al.sample(0.01)
+    assert newton[-1] == s.size
+    assert np.abs(arc_length(circle_speed, 0.0, 2 * np.pi).s(lam) - s).max() <= 1e-10
+
+
+def test_speed_error_in_the_chain_names_the_lam_newton_names():
+    """A speed that is not finite where Newton evaluates it raises the same error from
+    the chained path as from the plain Newton inversion of every target."""
+    good = arc_length(circle_speed, 0.0, 2 * np.pi)
+
+    def broken(lam):
+        return np.where((lam > 3.0) & (lam < 3.1), np.nan, circle_speed(lam))
+
+    al = ArcLength(speed=broken, edges=good.edges, cum=good.cum)  # panels of the good one
+    s = np.linspace(0.0, al.total, 10_000)
+    with pytest.raises(SeamSpeedError) as chained:
+        al.lam(s)
+    with pytest.raises(SeamSpeedError) as plain:
+        al._lam_newton(s, 1e-10, 200)
+    assert str(chained.value) == str(plain.value) and "not finite" in str(plain.value)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    r=st.floats(10.0, 500.0),
+    ecc=st.floats(0.0, 0.9),
+    lam1=st.floats(0.5, 12.0),
+    count=st.integers(200, 20_000),
+)
+def test_random_speeds_finely_sampled(r, ecc, lam1, count):
+    """The chained inversion (ascending targets, more than 128) against the exact s."""
+
+    def speed(lam: np.ndarray) -> np.ndarray:
+        return r * (1 + ecc * np.cos(3 * lam)) + 0.0 * lam
+
+    exact = r * (lam1 + ecc * np.sin(3 * lam1) / 3)
+    al = arc_length(speed, 0.0, lam1)
+    lam, s = al.sample(exact / count)
+    scale = max(1.0, exact / 1e3)
+    assert np.abs(al.s(lam) - s).max() <= 1e-10 * scale
+    exact_s = r * (lam + ecc * np.sin(3 * lam) / 3)
+    assert np.abs(exact_s - s).max() <= 2e-9 * scale
+    assert np.all(np.diff(lam) > 0)

@@ -63,6 +63,7 @@ SCREEN_POINTS: Final = 4097
 #: by construction, so a larger one means the kernels lost a constant's value).
 FRAME_TOL: Final = 1e-9
 _PROJECTION_TOL: Final = 1e-10  # mm, weave points back onto the surface
+_FRAME_BLOCK: Final = 8192  # samples per seam_frame call in sample_seam
 
 
 def _frozen(a: FloatArray) -> FloatArray:
@@ -121,6 +122,61 @@ def _worst_of_first_run(mask: NDArray[np.bool_], value: FloatArray) -> int:
     return int(run[np.argmin(value[run])])
 
 
+# R.reshape(-1, 9) @ this: the squared lengths of R's columns o and a (entries 1 + 3i, 2 + 3i)
+_UNIT_COLUMNS = np.zeros((9, 2))
+_UNIT_COLUMNS[[1, 4, 7], 0] = _UNIT_COLUMNS[[2, 5, 8], 1] = 1.0
+
+
+class _FrameScreen:
+    """Running reductions of ``seam_frame`` outputs, block by block, that tell cheaply
+    when :func:`check_seam_frames` on all of them raises nothing.
+
+    :meth:`passes` is True only if every output is finite and the gradient, distance,
+    stop and unit-length tests hold: the same tests as :func:`check_seam_frames` on
+    minima and maxima (``sqrt`` is monotone, so ``min sqrt(g2) = sqrt(min g2)``), the
+    unit lengths with a margin of 1% of :data:`FRAME_TOL` for a different rounding of
+    the sum of squares.  When it is False, the full check names the error.
+    """
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.total = 0.0  # sum of cyl, P, R and speed: finite only if all of them are
+        self.grad2 = (np.inf, -np.inf)
+        self.tan2 = (np.inf, -np.inf)
+        self.unit2 = (np.inf, -np.inf)  # min and max of |o_sur|^2 and |a_sur|^2
+        self.dist = 0.0
+
+    def add(self, frame: tuple[FloatArray, ...]) -> None:
+        cyl, P, R, speed, surf, grad2, tan2 = frame
+        if not surf.size:
+            return
+        with np.errstate(all="ignore"):
+            # surf, grad2 and tan2 need no sum: a NaN or inf in them fails a test below
+            self.total += cyl.sum() + P.sum() + R.sum() + speed.sum()
+            unit2 = np.square(R.reshape(-1, 9)) @ _UNIT_COLUMNS  # |o_sur|^2, |a_sur|^2
+            lo, hi = np.minimum, np.maximum  # NaN-propagating
+            self.unit2 = (lo(self.unit2[0], unit2.min()), hi(self.unit2[1], unit2.max()))
+            self.grad2 = (lo(self.grad2[0], grad2.min()), hi(self.grad2[1], grad2.max()))
+            self.tan2 = (lo(self.tan2[0], tan2.min()), hi(self.tan2[1], tan2.max()))
+            self.dist = hi(self.dist, (np.abs(surf) / np.sqrt(grad2)).max())
+        self.count += surf.size
+
+    def passes(self) -> bool:
+        if not (self.count and np.isfinite(self.total)):
+            return False
+        grad = np.sqrt(self.grad2)
+        ds = np.sqrt(self.tan2)
+        unit = np.sqrt(self.unit2)
+        margin = 0.99 * FRAME_TOL
+        return bool(
+            grad[0] > GRADIENT_RTOL * grad[1]
+            and self.dist <= SURFACE_TOL
+            and ds[0] > STOP_RTOL * ds[1]
+            and 1.0 - unit[0] <= margin
+            and unit[1] - 1.0 <= margin
+        )
+
+
 def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
     """Raise if the ``seam_frame`` outputs at ``lam`` show a faulty seam or surface.
 
@@ -146,6 +202,10 @@ def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
         ``a_sur`` or ``o_sur`` is not a unit vector: a constant of the expressions was
         lost to the range of double precision.
     """
+    screen = _FrameScreen()
+    screen.add(frame)
+    if screen.passes():
+        return
     cyl, P, R, speed, surf, grad2, tan2 = frame
     finite = np.isfinite(surf) & np.isfinite(grad2) & np.isfinite(tan2) & np.isfinite(speed)
     finite &= np.isfinite(cyl).all(-1) & np.isfinite(P).all(-1)
@@ -257,6 +317,35 @@ def _weave(
     return point, np.stack([np.cross(o, a), o, a], axis=-1)
 
 
+def _checked_frames(
+    lib: KernelLibrary, lam: FloatArray, with_alpha: bool
+) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+    """``P``, ``R_sur`` (and ``alpha`` if asked) of ``seam_frame`` at ``lam``, checked as by
+    :func:`check_seam_frames`.
+
+    The kernel writes :data:`_FRAME_BLOCK` samples at a time into the result arrays and
+    small reused buffers for the outputs only checked, which :class:`_FrameScreen`
+    reduces; if that does not pass, :func:`check_seam_frames` on the whole frame raises.
+    """
+    n = lam.size
+    P, R = np.empty((n, 3)), np.empty((n, 3, 3))
+    alpha = np.empty(n) if with_alpha else None
+    m = min(n, _FRAME_BLOCK)
+    cyl, scalars = np.empty((m, 3)), np.empty((4, m))  # speed, surf, grad_norm2, tangent_norm2
+    screen = _FrameScreen()
+    for i0 in range(0, n, _FRAME_BLOCK):
+        rows = slice(i0, min(i0 + _FRAME_BLOCK, n))
+        b = rows.stop - i0
+        out = (cyl[:b], P[rows], R[rows], *(x[:b] for x in scalars))
+        lib.seam_frame(lam[rows], out=out)
+        screen.add(out)
+        if alpha is not None:
+            alpha[rows] = cyl[:b, 1]
+    if not screen.passes():
+        check_seam_frames(lam, lib.seam_frame(lam))
+    return P, R, alpha
+
+
 def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
     """Sample the seam of ``cell`` at constant weld speed, with weave and sur frames.
 
@@ -291,13 +380,11 @@ def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
             f"[seam]: the seam cannot be sampled at equal arc length ({exc}); make it "
             "smoother over [seam] lam (fewer or slower oscillations, no kinks)"
         ) from None
-    frame = lib.seam_frame(lam)
-    check_seam_frames(lam, frame)
-    cyl, P, R = frame[0], frame[1], frame[2]
     weave = cell.process.weave
+    P, R, alpha = _checked_frames(lib, lam, weave.amplitude > 0)
     if weave.amplitude > 0:
         x_w = weave_offset(s, weave.amplitude, weave.wavelength)
-        point, R = _weave(lib, lam, cyl[:, 1], P, R, x_w)
+        point, R = _weave(lib, lam, alpha, P, R, x_w)
     else:
         x_w, point = np.zeros_like(s), P
     return SeamSamples(

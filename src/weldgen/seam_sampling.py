@@ -5,7 +5,11 @@ constant weld speed.  Given the arc-length integrand ``speed(lam) = ds/dlam`` (t
 derived ``|dP/dlam| = sqrt(r'^2 + r^2 alpha'^2 + z'^2)``; the print of eq. 54 omits the
 ``r^2``), this module builds ``s(lam) = int_{lam0}^{lam} speed`` by composite
 Gauss-Legendre quadrature on adaptively refined panels and inverts it at
-``s_i = i * spacing``.  NumPy and SciPy only; lengths in mm.
+``s_i = i * spacing``: Newton with the GL-20 ``s`` at every 64th sample, and in between
+a cubic Hermite start whose ``s`` is summed from sample to sample by 5-point
+Gauss-Lobatto with an error bound (:meth:`ArcLength.lam`), so that a long, finely
+sampled seam costs about 5 evaluations of the speed a sample.  NumPy and SciPy only;
+lengths in mm.
 
 Also here: :func:`project_along_normal`, the scalar Newton iteration that puts a weaved
 point (eq. 13, tangent-plane form) back onto the surface ``F = 0`` along ``a_sur``.
@@ -34,6 +38,17 @@ _ORDER = 20
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(_ORDER)
 _EPS = np.finfo(float).eps
 _INITIAL_PANELS = 16
+#: Intervals per call of ``speed`` in :func:`_gl`, and samples per block of
+#: :func:`_chain_block` (small blocks: fresh memory costs page faults, cache misses).
+_BLOCK = 8192
+#: Samples per group of :meth:`ArcLength.lam`'s chained inversion: the first of each is
+#: an anchor, inverted by Newton with GL-20 (the last group ends at an anchor, too).
+_ANCHOR = 64
+# 5-point Gauss-Lobatto on [-1, 1]: the end points (weight 1/10) and the inner nodes
+# -c, 0, c (c^2 = 3/7; weights 49/90, 32/45, 49/90).  Exact to degree 7.
+_LOBATTO_NODES = np.array([-np.sqrt(3.0 / 7.0), 0.0, np.sqrt(3.0 / 7.0)])
+_RUNNING_SUM = np.triu(np.ones((_ANCHOR, _ANCHOR)))  # x @ it: the running sums of x's rows
+_ONES = np.ones(_ANCHOR)
 
 
 class SeamSpeedError(ValueError):
@@ -44,9 +59,8 @@ class SeamSpeedError(ValueError):
         self.lam = lam
 
 
-def _eval_speed(speed: SpeedFn, lam: FloatArray) -> FloatArray:
-    """``speed(lam)`` broadcast to ``lam``'s shape; raises if the seam stops."""
-    v = np.broadcast_to(np.asarray(speed(lam), dtype=float), lam.shape)
+def _raise_bad_speed(lam: FloatArray, v: FloatArray) -> None:
+    """Raise :class:`SeamSpeedError` at the first non-finite ``v``, else the first ``<= 0``."""
     bad = ~np.isfinite(v)
     if bad.any():
         where = float(lam[bad].flat[0])
@@ -56,14 +70,160 @@ def _eval_speed(speed: SpeedFn, lam: FloatArray) -> FloatArray:
         raise SeamSpeedError(
             f"seam speed ds/dlam is not positive at lam = {where!r} (the seam stops)", where
         )
+
+
+def _call_speed(speed: SpeedFn, lam: FloatArray) -> FloatArray:
+    return np.broadcast_to(np.asarray(speed(lam), dtype=float), lam.shape)
+
+
+def _eval_speed(speed: SpeedFn, lam: FloatArray) -> FloatArray:
+    """``speed(lam)`` broadcast to ``lam``'s shape; raises if the seam stops."""
+    v = _call_speed(speed, lam)
+    # One pass for "all positive" (NaN compares False), one for "no +inf".
+    if v.size and not (v.min() > 0.0 and np.isfinite(v.max())):
+        _raise_bad_speed(lam, v)
     return v
 
 
 def _gl(speed: SpeedFn, a: FloatArray, b: FloatArray) -> FloatArray:
-    """Gauss-Legendre integral of ``speed`` over ``[a, b]`` (element-wise, any shapes)."""
-    half = 0.5 * (b - a)
-    x = (a + half)[..., None] + half[..., None] * _NODES
-    return half * (_eval_speed(speed, x) @ _WEIGHTS)
+    """Gauss-Legendre integral of ``speed`` over ``[a, b]`` (element-wise, any shapes).
+
+    ``half * sum_j w_j speed(x_j)`` at the nodes ``x_j = (a + half) + half * t_j``,
+    ``half = (b - a) / 2``, evaluated :data:`_BLOCK` intervals at a time (node-major, so
+    the inner loops are long; a node array of every interval at once costs the page
+    faults of its fresh memory).  A speed that is not positive and finite at a node
+    raises :class:`SeamSpeedError` naming the first such node of the whole ``(..., 20)``
+    node array (C order), a non-finite one before a non-positive one.
+    """
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    flat_a, flat_b = a.ravel(), b.ravel()
+    out = np.empty(flat_a.size)
+    for i0 in range(0, out.size, _BLOCK):
+        lo, hi = flat_a[i0 : i0 + _BLOCK], flat_b[i0 : i0 + _BLOCK]
+        half = 0.5 * (hi - lo)
+        x = np.multiply.outer(_NODES, half)
+        x += lo + half
+        v = _call_speed(speed, x)
+        r = _WEIGHTS @ v
+        # min catches NaN, -inf and <= 0; the weights are positive, so +inf makes r inf.
+        if not (v.min() > 0.0 and np.isfinite(r).all()):
+            whole = 0.5 * (b - a)
+            nodes = (a + whole)[..., None] + whole[..., None] * _NODES
+            _raise_bad_speed(nodes, _call_speed(speed, nodes))
+        np.multiply(half, r, out=out[i0 : i0 + half.size])
+    return out.reshape(a.shape)
+
+
+def _chain_block(
+    speed: SpeedFn,
+    target: FloatArray,
+    anchor_lam: FloatArray,
+    anchor_s: FloatArray,
+    anchor_speed: FloatArray,
+    tol: float,
+    out: FloatArray,
+) -> NDArray[np.intp] | None:
+    """Invert ``s`` at the samples between anchors, checked by integrating from the anchor.
+
+    Parameters
+    ----------
+    target : (G, A)
+        Row ``g``: the anchor ``g``'s target, then the ``A - 1`` targets up to the next
+        anchor's (ascending).
+    anchor_lam, anchor_s, anchor_speed : (G + 1,)
+        The anchors' ``lam``, ``s`` there (GL-20 from the panel edge, as
+        :meth:`ArcLength.s`) and ``speed`` there.
+    tol
+        Accuracy of ``s(lam) - target`` (mm).
+    out : (G, A)
+        Receives the ``lam`` of every non-anchor sample (columns ``1:``).
+
+    Returns
+    -------
+    numpy.ndarray or None
+        Flat indices into ``target`` of the samples not accepted (for Newton), or None
+        if ``speed`` is not positive at a node (the caller inverts every sample by
+        Newton, which raises where it evaluates such a speed).
+
+    Notes
+    -----
+    ``lam`` is the cubic Hermite interpolant of ``lam(s)`` between the anchors (values
+    and slopes ``1 / speed``), and ``s`` there is the anchor's plus the running sum of
+    the integrals between consecutive samples by 5-point Gauss-Lobatto (the samples
+    are its end nodes, so 3 new speeds an interval).  With ``h`` an interval and ``v``
+    the speed, its error ``h^9 v^(8) / 1422489600`` is bounded by its difference from
+    Simpson's rule on the same end points and midpoint (error ``h^5 v'''' / 2880``,
+    larger by ``~ (w / h)^4`` on an interval much shorter than the length ``w`` over
+    which ``v`` changes).  The bound of a sample is the sum of those differences over
+    its group, plus ``A * eps * sum |integral|`` for the rounding of the running sum:
+    it is accepted if ``|s - target|`` plus that is at most ``tol`` and the running sum
+    reaches the next anchor's ``s`` within the bound plus ``tol / 4``.  Its ``lam`` is
+    then one Newton step on: ``|s - target|`` there is ``|residual|`` times
+    ``|1 - (mean speed over the step) / (speed at the start)|``, at most ``|residual|``
+    unless the speed more than doubles within the step (``<= tol / speed``), so
+    practically 0.  The other samples of a sound group take a Newton step checked by
+    Simpson's rule; what is left is returned.
+    """
+    groups, size = target.shape
+    ds = np.diff(anchor_s)
+    dl = np.diff(anchor_lam)
+    inv_ds = np.divide(1.0, ds, out=np.zeros_like(ds), where=ds > 0)
+    m0, m1 = ds / anchor_speed[:-1], ds / anchor_speed[1:]
+    frac = (target - anchor_s[:-1, None]) * inv_ds[:, None]
+    # The samples with the next anchor appended: (G, A + 1); x = Horner's cubic.
+    chain = np.empty((groups, size + 1))
+    x = chain[:, :size]
+    np.multiply(frac, (m0 + m1 - 2.0 * dl)[:, None], out=x)
+    x += (3.0 * dl - 2.0 * m0 - m1)[:, None]
+    x *= frac
+    x += m0[:, None]
+    x *= frac
+    x += anchor_lam[:-1, None]
+    x[:, 0] = anchor_lam[:-1]
+    chain[:, size] = anchor_lam[1:]
+    half = 0.5 * (chain[:, 1:] - chain[:, :-1])
+    nodes = np.empty((4, groups, size))  # the samples, then the inner Lobatto nodes
+    nodes[0] = x
+    np.multiply.outer(_LOBATTO_NODES, half, out=nodes[1:])
+    nodes[1:] += chain[:, :-1] + half
+    v = _call_speed(speed, nodes)
+    if not v.min() > 0.0:  # NaN compares False; +inf makes the bound NaN below
+        return None
+    ends = np.empty((groups, size + 1))
+    ends[:, :size] = v[0]
+    ends[:, size] = anchor_speed[1:]
+    ends = ends[:, :-1] + ends[:, 1:]
+    lobatto = half * (0.1 * ends + (49.0 / 90.0) * (v[1] + v[3]) + (32.0 / 45.0) * v[2])
+    simpson = half * (ends + 4.0 * v[2]) * (1.0 / 3.0)
+    bound = np.abs(lobatto - simpson) @ _ONES + (size * _EPS) * (np.abs(lobatto) @ _ONES)
+    running = lobatto @ _RUNNING_SUM  # running[:, j]: sum of the intervals 0 .. j
+    start = anchor_s[:-1, None]
+    reaches = np.abs(start[:, 0] + running[:, -1] - anchor_s[1:]) <= bound + 0.25 * tol
+    residual = (running[:, :-1] + start) - target[:, 1:]
+    ok = np.abs(residual) + bound[:, None] <= tol
+    ok &= reaches[:, None]
+    # The Newton step from an accepted start: |s - target| there is
+    # |residual * (1 - mean speed over the step / speed at the start)| <= |residual|.
+    out[:, 1:] = x[:, 1:] - residual / v[0][:, 1:]
+    flat_ok = ok.reshape(-1)
+    # A Newton step for the other samples of the groups whose sums are sound.
+    j = np.flatnonzero(~ok & (reaches & (bound <= 0.25 * tol))[:, None])
+    if j.size:
+        r, jj = residual.reshape(-1)[j], j + j // (size - 1) + 1  # (G, A - 1) -> (G, A)
+        x0, v0 = x.reshape(-1)[jj], v[0].reshape(-1)[jj]
+        d = r / v0
+        pts = np.stack([x0 - 0.5 * d, x0 - d])
+        vm, v1 = _call_speed(speed, pts)
+        # s(x0 - d) - s(x0) by Simpson's rule, bounded by its difference from the
+        # trapezoid rule (error h^3 v''/12, against Simpson's h^5 v''''/2880).
+        simpson = (-d / 6.0) * (v0 + 4.0 * vm + v1)
+        error = np.abs((d / 3.0) * (2.0 * vm - v0 - v1))
+        good = np.abs(r + simpson) + error + bound[j // (size - 1)] <= tol
+        good &= np.minimum(vm, v1) > 0.0  # else Newton, which raises if the seam stops
+        out.reshape(-1)[jj[good]] = pts[1, good]
+        flat_ok[j[good]] = True
+    bad = np.flatnonzero(~flat_ok)
+    return bad + bad // (size - 1) + 1  # (G, A - 1) -> (G, A) indices
 
 
 @dataclass(frozen=True)
@@ -102,6 +262,13 @@ class ArcLength:
     def lam(self, s: FloatArray, tol: float = 1e-10, max_iter: int = 200) -> FloatArray:
         """Invert ``s(lam) = s`` by safeguarded Newton with bisection fallback.
 
+        Ascending targets (at least ``2 * _ANCHOR + 1``) are inverted in groups of
+        :data:`_ANCHOR`: Newton inverts the first of each group (and the last target),
+        and the rest start from the cubic Hermite interpolant between these anchors,
+        which their ``s``, integrated from sample to sample (:func:`_chain_block`, with
+        an error bound), accepts when within ``tol``; any other target, and every
+        target of a shorter or unsorted ``s``, is inverted by Newton.
+
         Parameters
         ----------
         s
@@ -118,6 +285,54 @@ class ArcLength:
             ``lam`` with ``|s(lam) - s| <= tol`` (or a bracket of a few ulps).
         """
         target = np.asarray(s, dtype=float)
+        groups = (target.size - 1) // _ANCHOR
+        if target.ndim == 1 and groups >= 2 and bool(np.all(target[1:] >= target[:-1])):
+            try:
+                lam = self._lam_chained(target, groups, tol, max_iter)
+            except SeamSpeedError:
+                lam = None  # Newton on every target raises it, naming the lam it names
+            if lam is not None:
+                return lam
+        return self._lam_newton(target, tol, max_iter)[0]
+
+    def _lam_chained(
+        self, target: FloatArray, groups: int, tol: float, max_iter: int
+    ) -> FloatArray | None:
+        """:meth:`lam` of ascending 1-D ``target`` in ``groups`` groups (and a tail), or
+        None if the speed is not positive at a node of :func:`_chain_block`."""
+        n, size = target.size, _ANCHOR
+        covered = groups * size + 1  # the groups end at target[covered - 1], an anchor
+        lam = np.empty(n)
+        anchor_lam, anchor_s = self._lam_newton(target[:covered:size], tol, max_iter)
+        anchor_speed = _eval_speed(self.speed, anchor_lam)
+        lam[:covered:size] = anchor_lam
+        redo = [np.arange(covered, n)]
+        per_block = max(1, _BLOCK // size)
+        for g0 in range(0, groups, per_block):
+            g1 = min(g0 + per_block, groups)
+            rows = slice(g0 * size, g1 * size)
+            anchors = slice(g0, g1 + 1)
+            bad = _chain_block(
+                self.speed,
+                target[rows].reshape(-1, size),
+                anchor_lam[anchors],
+                anchor_s[anchors],
+                anchor_speed[anchors],
+                tol,
+                out=lam[rows].reshape(-1, size),
+            )
+            if bad is None:
+                return None
+            redo.append(bad + g0 * size)
+        idx = np.concatenate(redo)
+        if idx.size:
+            lam[idx] = self._lam_newton(target[idx], tol, max_iter)[0]
+        return lam
+
+    def _lam_newton(
+        self, target: FloatArray, tol: float, max_iter: int
+    ) -> tuple[FloatArray, FloatArray]:
+        """Newton for every target from the panel's Hermite start: ``lam`` and ``s(lam)``."""
         k = np.searchsorted(self.cum, target, side="right") - 1
         k = np.clip(k, 0, self.edges.size - 2)
         lo, hi = self.edges[k].copy(), self.edges[k + 1].copy()
@@ -131,13 +346,15 @@ class ArcLength:
         h01, h11 = frac**2 * (3 - 2 * frac), frac**2 * (frac - 1)
         lam = h00 * lo + h01 * hi + width * (h10 / v[k] + h11 / v[k + 1])
         lam = np.clip(lam, lo, hi)
+        s_lam = np.empty_like(lam)
         active = np.ones(target.shape, dtype=bool)
         for _ in range(max_iter):
             idx = np.flatnonzero(active)
             if idx.size == 0:
-                return lam
+                return lam, s_lam
             x = lam[idx]
-            f = self.cum[k[idx]] + _gl(self.speed, base[idx], x) - target[idx]
+            s_x = self.cum[k[idx]] + _gl(self.speed, base[idx], x)
+            f = s_x - target[idx]
             done = (np.abs(f) <= tol) | (hi[idx] - lo[idx] <= 4 * _EPS * np.maximum(np.abs(x), 1))
             above = f > 0
             hi[idx] = np.where(above, x, hi[idx])
@@ -146,6 +363,7 @@ class ArcLength:
             inside = (step > lo[idx]) & (step < hi[idx])
             new = np.where(inside, step, 0.5 * (lo[idx] + hi[idx]))
             lam[idx] = np.where(done, x, new)
+            s_lam[idx[done]] = s_x[done]
             active[idx[done]] = False
         raise ValueError("arc-length inversion did not converge")  # pragma: no cover
 
