@@ -9,14 +9,25 @@ sample.
   the flags ``A, B, D`` (eq. 15's ``A cos q_b + B sin q_b + D = 0``), ``A^2 + B^2``
   (zero: ``q_b`` free), ``D^2 - A^2 - B^2`` (positive: unreachable) and
   ``v_x^2 + v_y^2`` per branch (zero: ``q_a`` free).
+* ``table_branches``: the part of ``table_downhand`` the run-time continuity rule reads
+  (both branches of the joints, ``A, B, D``, ``v_x^2 + v_y^2``): the same expressions,
+  without ``psi`` (two ``atan2`` and a chain of products per branch) and the reach flags.
 * ``table_free_qb``: the free-angle variant, ``q_a`` and ``psi`` for a given ``q_b``
   (the previous sample's, kept through the table singularity) and the eq. 15
   residual of that ``q_b``.
 * ``table_psi``: ``psi`` for given ``(q_a, q_b)`` (both kept when ``q_a`` is free too).
+* ``table_pose``: everything after the joints are known, in one pass
+  (:func:`derive.table.derive_pose`): the table top ``O_T_Tbl = O_T0 Rz(q_a) T1 Rz(q_b) T2``
+  (``O_T0 = O_T_Torg T0``, :func:`derive.table.table_transforms`), the part frame, the world
+  weld point and sur frame, ``psi``, the down-hand error, ``|R_F - Rz(psi)|_F``, the torch
+  tip and the flange.
 
 :func:`check` recomputes the table from the textbook 4x4 DH links at seeded random
 tables (2-5 rows, random fixed joints and offsets), bases, mountings and normals,
-independently of ``C0, C1, C2`` and of every derived formula.
+independently of ``C0, C1, C2`` and of every derived formula; ``table_pose`` against the
+textbook 4x4 DH product and plain 4x4 products at random 2-4-row tables (fixed joints,
+offsets, link lengths), bases, mountings, torches, tools, joints, sur frames and weld
+points, and at ``table_downhand``'s joints (down-hand, ``R_F = Rz(psi)``, the same ``psi``).
 """
 
 from __future__ import annotations
@@ -29,7 +40,7 @@ import sympy as sp
 
 from . import table as tb
 from .codegen import Arg, Kernel, KernelGroup, Output
-from .verify import wrap_angle
+from .verify import random_rotation, wrap_angle
 
 #: Emission order of the discovered groups (lower first).
 ORDER = 20
@@ -89,6 +100,15 @@ def group() -> KernelGroup:
             ),
         ),
     )
+    branches = Kernel(
+        name="table_branches",
+        doc="what the run-time continuity rule reads of table_downhand: both branches of "
+        "the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags)",
+        source=_SOURCE,
+        equations=_EQS,
+        inputs=args,
+        outputs=tuple(o for o in downhand.outputs if o.name in ("qa", "qb", "abd", "axis_a_norm2")),
+    )
     qb_arg = Arg("qb", doc="joint b (rad), e.g. kept from the previous sample")
     qb_sub = {f.qb_sym: qb_arg.symbols()[0]}
     free_qb = Kernel(
@@ -127,9 +147,71 @@ def group() -> KernelGroup:
     )
     return KernelGroup(
         "table",
-        "Down-hand positioner table: IK (both branches), free-angle variants, psi",
-        (downhand, free_qb, psi),
+        "Down-hand positioner table: IK (both branches), free-angle variants, psi, "
+        "and the forward chain from the joints to the torch and flange",
+        (downhand, branches, free_qb, psi, _pose_kernel()),
     )
+
+
+_RIGID = "rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)"
+
+
+def _pose_kernel() -> Kernel:
+    """``table_pose``: the forward chain of :func:`derive.table.derive_pose` in one pass."""
+    docs = {
+        "O_T0": "O_T_Torg T0: the table base in the world with the constant DH factor before "
+        "joint a (derive/table.py:table_transforms)",
+        "T1": "constant DH factor between joints a and b",
+        "T2": "constant DH factor after joint b",
+        "Tbl_T_Part": "part frame in the table-top frame Tbl",
+        "sur_T_tool": "torch tip in the sur frame, Sph(beta1, beta2, r_stk)",
+        "tool_T_flange": "the flange in the tool frame (the inverse of the robot's tool)",
+    }
+    shared = tuple(
+        Arg(name, (4, 4), batched=False, doc=f"{doc}; {_RIGID}") for name, doc in docs.items()
+    )
+    per_sample = (
+        Arg("qa", doc="joint a (rad, offset excluded)"),
+        Arg("qb", doc="joint b (rad, offset excluded)"),
+        Arg("Part_R_sur", (3, 3), doc=_SUR_DOC),
+        Arg("p", (3,), doc="weld point in the part frame, mm"),
+    )
+    top = [sp.ImmutableMatrix(a.matrix()[:3, :]) for a in shared]
+    qa, qb, R, p = per_sample
+    f = tb.derive_pose(
+        tb.PoseInputs(*top, qa.symbols()[0], qb.symbols()[0],
+                      sp.ImmutableMatrix(R.matrix()), sp.ImmutableMatrix(p.matrix()))
+    )  # fmt: skip
+
+    def out(name: str, M: sp.Matrix, doc: str) -> Output:
+        return Output(name, M.shape if M.shape[1] > 1 else (M.shape[0],), tuple(M), doc=doc)
+
+    return Kernel(
+        name="table_pose",
+        doc="table top, part, world weld point, world sur frame, psi, down-hand error, torch "
+        "tip and flange poses for given table joints, in one pass",
+        source="derive/table.py:derive_pose, table_transforms",
+        equations="eqs. 14-15",
+        inputs=(*shared, *per_sample),
+        bindings=f.bindings,
+        outputs=(
+            out("O_T_Tbl", f.O_T_Tbl, "table top in the world, O_T0 Rz(qa) T1 Rz(qb) T2, mm"),
+            out("O_T_part", f.O_T_part, "part frame in the world, O_T_Tbl Tbl_T_Part, mm"),
+            out("world_point", f.world_point, "weld point in the world O, mm"),
+            out("O_R_sur", f.O_R_sur, "sur frame in the world, O_R_part Part_R_sur (eq. 14's R_F)"),
+            Output("psi", (), (f.psi,), doc="atan2(O_R_sur[1, 0], O_R_sur[0, 0]) (eq. 14), rad"),
+            Output(
+                "downhand_error", (), (f.downhand_error,),
+                doc="angle between the world normal O_R_sur e_z and world +z, rad",
+            ),
+            out("O_T_tool", f.O_T_tool, "torch tip in the world, O_T_sur sur_T_tool, mm"),
+            out("O_T_flange", f.O_T_flange, "flange in the world, O_T_tool tool_T_flange, mm"),
+            Output(
+                "rz_error", (), (f.rz_error,),
+                doc="Frobenius norm of O_R_sur - Rz(psi) (0 when down-hand, eq. 14)",
+            ),
+        ),
+    )  # fmt: skip
 
 
 # ------------------------------------------------------------------------- check
@@ -223,21 +305,30 @@ def _flags_reference(c) -> tuple[float, float, float]:
 
 def check(mod: types.ModuleType) -> dict[str, float]:
     """Both branches down-hand (numeric DH product); the generating joints among them;
-    flags from axis angles; free-angle kernels through the singularity; ``table_psi``.
+    flags from axis angles; ``table_branches`` equal to ``table_downhand``; free-angle
+    kernels through the singularity; ``table_psi``;
+    ``table_pose`` against the DH product and at the down-hand joints (``pose_*``).
 
-    Residuals are max-abs over ``N_SAMPLES`` seeded random cases (rad or unitless).
+    Residuals are max-abs over ``N_SAMPLES`` seeded random cases (rad, mm or unitless).
     """
     rng = np.random.default_rng(SEED)
+    rng_pose = np.random.default_rng(SEED + 1)  # own stream: the others stay as they were
     cases = [tb._random_case(rng) for _ in range(N_SAMPLES)]
     consts = [tb.table_constants(c.dh, c.q_fixed) for c in cases]
     inputs = _case_inputs(cases, consts)
     res = dict.fromkeys(
         ("downhand", "R_F_is_Rz_psi", "generating_joints", "ab2", "disc", "axis_a_norm2",
-         "free_qb_matches_branch", "free_qb_residual", "free_qb_singular_downhand", "psi"),
+         "free_qb_matches_branch", "free_qb_residual", "free_qb_singular_downhand", "psi",
+         "branches_vs_downhand", "pose_at_downhand"),
         0.0,
     )  # fmt: skip
     for c, args in zip(cases, inputs, strict=True):
         qa, qb, psi, abd, ab2, disc, axis = mod.table_downhand(*args)
+        lean = mod.table_branches(*args)
+        res["branches_vs_downhand"] = max(
+            res["branches_vs_downhand"],
+            *(float(np.abs(x - y).max()) for x, y in zip(lean, (qa, qb, abd, axis), strict=True)),
+        )
         truth = np.array([c.q_true[i] for i, v in enumerate(c.q_fixed) if v is None])
         dist = []
         for k in range(2):
@@ -286,4 +377,102 @@ def check(mod: types.ModuleType) -> dict[str, float]:
             abs(float(fres)),
             float(s_ab2),
         )
+        # table_pose at both down-hand branches: down-hand, R_F = Rz(psi), table_downhand's psi
+        res["pose_at_downhand"] = max(
+            res["pose_at_downhand"], _pose_at_downhand(mod, c, qa, qb, psi, rng_pose)
+        )
+    res.update(_check_pose(mod, rng_pose))
     return res
+
+
+# ------------------------------------------------------------- check of table_pose
+
+
+def _rigid(rng: np.random.Generator, R: np.ndarray | None = None) -> np.ndarray:
+    """A random rigid transform (4x4, translation within 1500 mm), rotation ``R`` if given."""
+    T = np.eye(4)
+    T[:3, :3] = random_rotation(rng) if R is None else R
+    T[:3, 3] = rng.uniform(-1500, 1500, 3)
+    return T
+
+
+def _pose_case(rng: np.random.Generator) -> dict:
+    """A random table of 2-4 DH rows (two free joints, the others fixed, offsets, link
+    lengths and offsets up to 500 mm), base, mounting, torch and tool."""
+    k = int(rng.integers(2, 5))
+    free = sorted(int(i) for i in rng.choice(k, 2, replace=False))
+    dh = [(float(rng.uniform(-np.pi, np.pi)), *(float(v) for v in rng.uniform(-500, 500, 2)),
+           float(rng.uniform(-np.pi, np.pi))) for _ in range(k)]  # fmt: skip
+    q_fixed = [None if i in free else float(rng.uniform(-np.pi, np.pi)) for i in range(k)]
+    return {"dh": dh, "q_fixed": q_fixed, "O_T_Torg": _rigid(rng), "Tbl_T_Part": _rigid(rng),
+            "sur_T_tool": _rigid(rng), "tool": _rigid(rng)}  # fmt: skip
+
+
+def _pose_inputs(case: dict) -> list[np.ndarray]:
+    """The shared inputs of table_pose: the table base folded into ``T0`` here."""
+    t = tb.table_transforms(case["dh"], case["q_fixed"])
+    return [case["O_T_Torg"] @ t.T0, t.T1, t.T2, case["Tbl_T_Part"], case["sur_T_tool"],
+            np.linalg.inv(case["tool"])]  # fmt: skip
+
+
+def _pose_reference(case: dict, qa: float, qb: float, R_sur: np.ndarray, p: np.ndarray) -> dict:
+    """Every table_pose output from the textbook 4x4 DH links and full 4x4 products."""
+    q = tb.full_joint_vector(case["q_fixed"], qa, qb)
+    O_T_Tbl = case["O_T_Torg"] @ _frames(case["dh"], q)[-1]
+    O_T_part = O_T_Tbl @ case["Tbl_T_Part"]
+    O_T_sur = np.eye(4)
+    O_T_sur[:3, :3] = O_T_part[:3, :3] @ R_sur
+    O_T_sur[:3, 3] = (O_T_part @ np.append(p, 1.0))[:3]
+    O_T_tool = O_T_sur @ case["sur_T_tool"]
+    R = O_T_sur[:3, :3]
+    psi = float(np.arctan2(R[1, 0], R[0, 0]))
+    n = R[:, 2]
+    return {
+        "O_T_Tbl": O_T_Tbl, "O_T_part": O_T_part, "world_point": O_T_sur[:3, 3], "O_R_sur": R,
+        "psi": psi, "downhand_error": float(np.arccos(np.clip(n[2], -1.0, 1.0))),
+        "O_T_tool": O_T_tool, "O_T_flange": O_T_tool @ np.linalg.inv(case["tool"]),
+        "rz_error": float(np.linalg.norm(R - _rz(psi))),  # Frobenius
+    }  # fmt: skip
+
+
+_POSE_OUTPUTS = ("O_T_Tbl", "O_T_part", "world_point", "O_R_sur", "psi", "downhand_error",
+                 "O_T_tool", "O_T_flange", "rz_error")  # fmt: skip
+
+
+def _check_pose(mod: types.ModuleType, rng: np.random.Generator) -> dict[str, float]:
+    """``table_pose`` at random joints (up to two turns either way), sur frames and weld
+    points of random tables against :func:`_pose_reference`: max-abs per output (mm for
+    the translations and the weld point, unitless for rotations, rad for the angles;
+    ``psi`` wrapped, ``downhand_error`` from ``arccos`` away from its ends)."""
+    worst = {f"pose_{name}": 0.0 for name in _POSE_OUTPUTS}
+    n = 8
+    for _ in range(N_SAMPLES):
+        case = _pose_case(rng)
+        qa, qb = rng.uniform(-4 * np.pi, 4 * np.pi, (2, n))
+        R_sur = np.array([random_rotation(rng) for _ in range(n)])
+        p = rng.uniform(-500, 500, (n, 3))
+        got = dict(zip(_POSE_OUTPUTS, mod.table_pose(*_pose_inputs(case), qa, qb, R_sur, p),
+                       strict=True))  # fmt: skip
+        for i in range(n):
+            ref = _pose_reference(case, qa[i], qb[i], R_sur[i], p[i])
+            for name in _POSE_OUTPUTS:
+                d = np.abs(np.asarray(got[name][i]) - ref[name])
+                if name == "psi":
+                    d = np.abs(wrap_angle(d))
+                if name == "downhand_error" and min(ref[name], np.pi - ref[name]) < 1e-4:
+                    continue  # arccos is ill-conditioned there; the kernel's atan2 is not
+                worst[f"pose_{name}"] = max(worst[f"pose_{name}"], float(d.max()))
+    return worst
+
+
+def _pose_at_downhand(mod, c, qa: np.ndarray, qb: np.ndarray, psi: np.ndarray, rng) -> float:
+    """table_pose at table_downhand's joints of case ``c`` (random translations and torch):
+    down-hand error, ``rz_error`` and the difference to table_downhand's ``psi`` (rad)."""
+    dh, q_fixed = c.dh, c.q_fixed
+    t = tb.table_transforms(dh, q_fixed)
+    base, part = _rigid(rng, c.O_R_Torg), _rigid(rng, c.Tbl_R_Part)
+    R_sur = np.broadcast_to(c.Part_R_sur, (2, 3, 3))
+    p = rng.uniform(-500, 500, (2, 3))
+    out = mod.table_pose(base @ t.T0, t.T1, t.T2, part, _rigid(rng), _rigid(rng), qa, qb, R_sur, p)
+    psi_p, down, rz = out[4], out[5], out[8]
+    return float(max(np.abs(down).max(), np.abs(rz).max(), np.abs(wrap_angle(psi_p - psi)).max()))

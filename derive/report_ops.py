@@ -9,8 +9,8 @@ sources:
 * report-only kernels, emitted here with the same CSE and counter but never written to
   ``generated/``: the work a step does on the paper's own cell (the track of Section V
   item 9 under the adopted reading of eq. 28, one (shoulder, elbow) branch), the one-branch
-  IK, and the matrix products the runtime does in NumPy (Step 1's composition, Step 7's
-  ``B_T_6``).
+  IK, and the matrix product the runtime does in NumPy (Step 7's ``B_T_6``; Step 1's
+  composition is the shipped kernel ``table_pose``).
 
 A row is *same work* when it computes what the paper's step computes on the paper's cell;
 only those rows carry the claim "ours <= paper" (every counted category). Rows doing more
@@ -27,7 +27,6 @@ from . import arm, seam
 from . import track as tr
 from .cell_kernels import seam_group
 from .codegen import Arg, Kernel, KernelGroup, Output, emit_group
-from .dh import homogeneous, rot_z
 
 __all__ = [
     "CATEGORIES",
@@ -143,27 +142,6 @@ def _rigid(name: str) -> tuple[Arg, sp.Matrix]:
     """A constant rigid transform (3x4 input, last row 0 0 0 1)."""
     a = Arg(name, (3, 4), batched=False)
     return a, sp.Matrix.vstack(a.matrix(), sp.Matrix([[0, 0, 0, 1]]))
-
-
-def _step1_compose() -> Kernel:
-    """Step 1's composition (NumPy at run time): the flange pose
-    ``O_T_6 = K0 Rz(q_a) K1 Rz(q_b) K2 [R_sur P] T_c`` with the cell constants folded
-    (``K0 = O_T_Torg . DH before q_a``, ``K1`` between, ``K2`` after ``. Tbl_T_Part``,
-    ``T_c = sur_T_tool . tool^-1``)."""
-    qa, qb = Arg("qa"), Arg("qb")
-    (k0, K0), (k1, K1), (k2, K2), (tc, Tc) = (_rigid(n) for n in ("K0", "K1", "K2", "Tc"))
-    P, R_sur = Arg("P", (3,)), Arg("R_sur", (3, 3))
-    z3 = sp.zeros(3, 1)
-    Rz_a = homogeneous(rot_z(qa.symbols()[0]), z3)
-    Rz_b = homogeneous(rot_z(qb.symbols()[0]), z3)
-    sur = homogeneous(R_sur.matrix(), P.matrix())
-    M = K0 * Rz_a * K1 * Rz_b * K2 * sur * Tc
-    return _kernel(
-        "step1_compose",
-        [qa, qb, k0, k1, k2, tc, P, R_sur],
-        [_out("O_T_6", list(M[:3, :]), (3, 4))],
-        "world flange pose from the table joints and the sur frame",
-    )
 
 
 @dataclass(frozen=True)
@@ -307,7 +285,7 @@ def _ik_one_branch() -> Kernel:
 
 def report_kernel_ops() -> dict[str, dict[str, int]]:
     """Op counts (all categories) of every report-only kernel and of the paper's spiral."""
-    kernels = [_step1_compose(), *_paper_track_kernels(), _base_pose(), _ik_one_branch()]
+    kernels = [*_paper_track_kernels(), _base_pose(), _ik_one_branch()]
     counts = _count(kernels)
     spiral = emit_group(seam_group(*seam.paper_seam()[:4]))
     counts |= {f"{k['name']}[spiral]": k["ops"] for k in spiral.manifest["kernels"]}
@@ -347,15 +325,17 @@ def op_rows(shipped: dict[str, dict[str, int]], k_ours: float | None = None) -> 
     row(
         "1",
         "weld pose O_T_w from the trajectory",
-        ["seam_frame[spiral]", "table_downhand", "step1_compose"],
+        ["seam_frame[spiral]", "table_branches", "table_pose"],
         P["1"],
         False,
         "Different work: the sur frame of a general surface (a per-cell kernel, here the "
         "paper's spiral), with fault measures; the down-hand IK of a general two-joint table, "
-        "both branches with reach and singularity flags; the full chain O_T_Torg, table, "
-        "part, torch and tool (step1_compose: the NumPy products of the runtime, counted as a "
-        "kernel; its 4 f are the cos/sin of the two table joints). The paper does not say "
-        "what its 73m + 38a + 4f cover.",
+        "both branches with the singularity flags the continuity rule reads (table_branches, "
+        "table_downhand without psi and the reach flags); the full chain O_T_Torg, table, "
+        "part, torch and tool (table_pose: table top, part, world weld point and sur frame, "
+        "psi, down-hand error, the check |R_F - Rz(psi)|, torch tip and flange; its 6 f are "
+        "the cos/sin of the two table joints and two atan2). The paper does not say what "
+        "its 73m + 38a + 4f cover.",
     )
     row(
         "2",

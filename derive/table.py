@@ -2,8 +2,9 @@
 
 Paper: Ahmad & Luo, Section II "Kinematic Coordination of the Table" and "Inverse
 Kinematics Of The Welding Table" (eqs. 14-15), Section V item 1 (the pitch-roll table).
-Angles in rad; only rotations matter here (translations of the table do not change
-which way the normal points).
+Angles in rad, lengths in mm; only rotations matter to the joints (translations of the
+table do not change which way the normal points), the forward chain (:func:`derive_pose`)
+carries the translations too.
 
 The table is a chain of standard DH rows ``(alpha, a, d, offset)``,
 ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, of which exactly two
@@ -45,6 +46,18 @@ Faults and the free angle
   attitude instead of NaN; the runtime must flag ``disc > tol`` as an error.
 * ``v_x^2 + v_y^2 = 0``: the ``q_a`` axis is vertical and ``q_a`` is free (same rule).
 
+Forward chain (``table_pose``)
+------------------------------
+With the joints known, the whole table is
+``O_T_Tbl = O_T_Torg prod_i A_i(q) = O_T0 Rz(q_a) T1 Rz(q_b) T2`` with the constant rigid
+factors of :func:`table_transforms` (fixed joints and DH offsets folded in; the
+rotation blocks of ``T0, T1, T2`` are ``C0, C1, C2``) and ``O_T0 = O_T_Torg T0`` folded
+at run time (a moved table base changes only ``O_T0``).  :func:`derive_pose` continues
+the chain to the part ``O_T_part = O_T_Tbl Tbl_T_Part``, the world weld point, eq. 14's
+``R_F = O_R_part Part_R_sur`` (the world sur frame), ``psi``, the down-hand error
+``atan2(sqrt(n_x^2 + n_y^2), n_z)`` of ``n = R_F e_z``, ``|R_F - Rz(psi)|_F``, the torch
+tip ``O_T_tool = O_T_sur sur_T_tool`` and the flange ``O_T_flange = O_T_tool tool_T_flange``.
+
 Section V table
 ---------------
 Rows ``alpha = (-pi/2, +pi/2, 0)``, ``a = d = offset = 0``, joint 1 fixed at 0:
@@ -82,18 +95,25 @@ from .verify import random_rotation
 
 __all__ = [
     "DownhandForms",
+    "PoseForms",
+    "PoseInputs",
     "TableConstants",
     "TableInputs",
+    "TableTransforms",
     "check_downhand",
     "check_downhand_branches",
     "derive_downhand",
+    "derive_pose",
     "full_joint_vector",
     "matrix_symbols",
     "normal_in_tbl",
+    "rigid",
+    "rot_z_rigid",
     "solve_psi",
     "solve_qa",
     "solve_qb",
     "table_constants",
+    "table_transforms",
     "triangular_coefficients",
     "world_up_in_torg",
 ]
@@ -310,6 +330,154 @@ def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
     )
 
 
+# ------------------------------------------- the forward chain: table top to flange
+
+
+def rigid(top: Mat) -> Mat:
+    """The 4x4 rigid transform whose rows 0-2 are ``top`` (3x4) and last row ``0 0 0 1``."""
+    return Mat.vstack(Mat(top), Mat([[0, 0, 0, 1]]))
+
+
+def rot_z_rigid(angle: sp.Expr) -> Mat:
+    """4x4 rotation about z by ``angle`` (rad), no translation."""
+    return rigid(Mat.hstack(Mat(rot_z(angle)), sp.zeros(3, 1)))
+
+
+@dataclass(frozen=True)
+class PoseInputs:
+    """Symbolic inputs of the forward chain of Step 1 (rigid transforms: rows 0-2, mm).
+
+    Per cell: ``O_T0 = O_T_Torg T0`` (the table base with the constant DH factor before
+    joint ``a`` folded in), ``T1``, ``T2`` (:func:`table_transforms`), ``Tbl_T_Part``,
+    ``sur_T_tool`` (``Sph(beta1, beta2, r_stk)``, :mod:`.torch`) and ``tool_T_flange``
+    (the inverse of the robot's flange-to-tool transform). Per sample: the joints
+    ``q_a, q_b`` (rad), the sur frame ``Part_R_sur`` (3x3) and the weld point ``p``
+    (3x1, part frame, mm).
+    """
+
+    O_T0: Mat
+    T1: Mat
+    T2: Mat
+    Tbl_T_Part: Mat
+    sur_T_tool: Mat
+    tool_T_flange: Mat
+    qa: sp.Symbol
+    qb: sp.Symbol
+    Part_R_sur: Mat
+    p: Mat
+
+
+@dataclass(frozen=True)
+class PoseForms:
+    """The forward chain of Step 1 as named intermediates (see :func:`derive_pose`).
+
+    ``bindings`` ``(symbol, expr)`` in order, each expr reading the inputs and earlier
+    bindings; the other attributes are expressions in the inputs and the bindings.
+    4x4 results have the constant last row ``0 0 0 1``.
+    """
+
+    bindings: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    O_T_Tbl: Mat
+    O_T_part: Mat
+    world_point: Mat
+    O_R_sur: Mat
+    psi: sp.Expr
+    downhand_error: sp.Expr
+    O_T_tool: Mat
+    O_T_flange: Mat
+    rz_error: sp.Expr
+
+
+class _Binder:
+    """Names every non-atomic entry of a matrix product, so that each product of the
+    chain is computed once and the next reads its entries (no expression blow-up)."""
+
+    def __init__(self) -> None:
+        self.bindings: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def scalar(self, name: str, expr: sp.Expr) -> sp.Expr:
+        expr = sp.sympify(expr)
+        if expr.is_Atom:
+            return expr
+        sym = sp.Symbol(name, real=True)
+        self.bindings.append((sym, expr))
+        return sym
+
+    def matrix(self, name: str, M: Mat) -> Mat:
+        rows, cols = M.shape
+        if cols == 1:
+            return Mat(rows, 1, [self.scalar(f"{name}_{i}", M[i, 0]) for i in range(rows)])
+        return Mat(rows, cols, lambda i, j: self.scalar(f"{name}_{i}_{j}", M[i, j]))
+
+
+def derive_pose(inp: PoseInputs) -> PoseForms:
+    """Everything Step 1 needs once the table joints are known (eqs. 14-15 forward).
+
+    * ``O_T_Tbl = O_T_Torg prod_i A_i(q) = O_T0 Rz(q_a) T1 Rz(q_b) T2`` (the table top
+      in the world; :func:`table_transforms` folds the fixed joints and DH offsets);
+    * ``O_T_part = O_T_Tbl Tbl_T_Part``, the world weld point ``O_T_part p``;
+    * ``O_R_sur = O_R_part Part_R_sur``, the left side ``R_F`` of eq. 14;
+    * ``psi = atan2(R_F[1, 0], R_F[0, 0])`` (eq. 14, as :func:`solve_psi`), in
+      ``(-pi, pi]`` (``-pi`` is given as ``pi``);
+    * the down-hand error ``atan2(sqrt(n_x^2 + n_y^2), n_z)`` of the world normal
+      ``n = R_F e_z`` (rad; 0 when eq. 14 holds);
+    * ``rz_error = |R_F - Rz(psi)|_F`` (Frobenius norm, at least the largest entry's
+      magnitude; 0 when eq. 14 holds; a sum of squares: NaN in, NaN out), with
+      ``cos psi = R_F[0, 0] / h``, ``sin psi = R_F[1, 0] / h``, ``h = hypot(R_F[0, 0],
+      R_F[1, 0])`` (``cos(atan2(y, x)) = x / hypot(x, y)``: no further trigonometry);
+    * the torch tip ``O_T_tool = O_T_sur sur_T_tool`` (``O_T_sur = [R_F, weld point]``)
+      and the flange ``O_T_flange = O_T_tool tool_T_flange`` (mm).
+
+    Rotations about z only turn the first two columns: ``M Rz(q)`` costs 12
+    multiplications. Every product is bound (:class:`_Binder`), left to right; the
+    joints' cos and sin are bound first, so the emitted C calls the library before
+    anything else is live (a call spills every live value).
+    """
+    b = _Binder()
+    # the joints' cos and sin first: no other value is live across these library calls
+    trig = {q: (b.scalar(f"cos_{q}", sp.cos(q)), b.scalar(f"sin_{q}", sp.sin(q)))
+            for q in (inp.qa, inp.qb)}  # fmt: skip
+
+    def rz(q: sp.Symbol) -> Mat:
+        c, s = trig[q]
+        return rigid(Mat([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0]]))
+
+    after_qa = b.matrix("after_qa", (rigid(inp.O_T0) * rz(inp.qa))[:3, :])
+    after_T1 = b.matrix("after_T1", (rigid(after_qa) * rigid(inp.T1))[:3, :])
+    after_qb = b.matrix("after_qb", (rigid(after_T1) * rz(inp.qb))[:3, :])
+    tbl = b.matrix("tbl", (rigid(after_qb) * rigid(inp.T2))[:3, :])
+    part = b.matrix("part", (rigid(tbl) * rigid(inp.Tbl_T_Part))[:3, :])
+    R_part, o_part = part[:, :3], part[:, 3]
+    weld = b.matrix("weld", Mat(R_part * inp.p + o_part))
+    sur = b.matrix("sur", Mat(R_part * inp.Part_R_sur))
+    angle = sp.atan2(sur[1, 0], sur[0, 0])
+    psi_raw = b.scalar("psi_w", angle)  # in [-pi, pi]; -pi (y = -0, x < 0) reported as pi
+    psi = sp.Piecewise((sp.pi, sp.Eq(psi_raw, -sp.pi)), (psi_raw, True))
+    n = sur[:, 2]
+    downhand = b.scalar("downhand_w", sp.atan2(sp.sqrt(n[0] ** 2 + n[1] ** 2), n[2]))
+    # cos(atan2(y, x)) = x / sqrt(x^2 + y^2) (SymPy's own evaluation): Rz(psi) without a
+    # library call
+    c, s = sp.cos(angle), sp.sin(angle)
+    rz_psi = Mat([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    rz_error = b.scalar(
+        "rz_w", sp.sqrt(sum((sur[i, j] - rz_psi[i, j]) ** 2 for i in range(3) for j in range(3)))
+    )
+    tool = b.matrix("tool", (rigid(Mat.hstack(sur, weld)) * rigid(inp.sur_T_tool))[:3, :])
+    flange = Mat(rigid(tool) * rigid(inp.tool_T_flange))
+    return PoseForms(
+        bindings=tuple(b.bindings),
+        O_T_Tbl=rigid(tbl),
+        O_T_part=rigid(part),
+        world_point=weld,
+        O_R_sur=sur,
+        psi=psi,
+        downhand_error=downhand,
+        O_T_tool=rigid(tool),
+        O_T_flange=flange,
+        rz_error=rz_error,
+    )
+
+
 # ------------------------------------------------------------ numeric (run time too)
 
 
@@ -380,6 +548,68 @@ def table_constants(
         else:
             mats[seg] = mats[seg] @ _rz(float(q) + offset) @ _rx(alpha)
     return TableConstants(mats[0], mats[1], mats[2], a, b)
+
+
+def _rz4(t: float) -> FloatArray:
+    T = np.eye(4)
+    T[:3, :3] = _rz(t)
+    return T
+
+
+def _link4(theta: float, alpha: float, a: float, d: float) -> FloatArray:
+    """``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (4x4, mm) in closed form."""
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    return np.array(
+        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
+         [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TableTransforms:
+    """Constant factors of ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (NumPy 4x4 each, mm).
+
+    ``a``, ``b`` are the 0-based indices of the two variable joints (``a < b``); the
+    rotation blocks of ``T0, T1, T2`` are ``C0, C1, C2`` of :func:`table_constants`.
+    """
+
+    T0: FloatArray
+    T1: FloatArray
+    T2: FloatArray
+    a: int
+    b: int
+
+
+def table_transforms(
+    dh_rows: Sequence[Sequence[float]], q_fixed: Sequence[float | None]
+) -> TableTransforms:
+    """Constant rigid factors ``T0, T1, T2`` of the whole table chain (eqs. 14-15 forward).
+
+    NumPy only (usable at run time). With ``A_i = Rz(theta_i + off_i) Tz(d_i) Tx(a_i)
+    Rx(alpha_i)`` and ``Rz(q + off) = Rz(q) Rz(off)`` (rotations about z commute):
+
+    * ``T0 = prod_{i<a} A_i(theta_i) . Rz(off_a)``,
+    * ``T1 = Tz(d_a) Tx(a_a) Rx(alpha_a) . prod_{a<i<b} A_i(theta_i) . Rz(off_b)``,
+    * ``T2 = Tz(d_b) Tx(a_b) Rx(alpha_b) . prod_{i>b} A_i(theta_i)``,
+
+    so ``prod_i A_i = T0 Rz(q_a) T1 Rz(q_b) T2`` with ``q_a, q_b`` the joint values
+    (offsets excluded). Arguments and errors as :func:`table_constants`.
+    """
+    if len(dh_rows) != len(q_fixed):
+        raise ValueError(f"{len(dh_rows)} DH rows but {len(q_fixed)} joint entries")
+    free = [i for i, q in enumerate(q_fixed) if q is None]
+    if len(free) != 2:
+        raise ValueError(f"the down-hand table needs exactly two variable joints, got {len(free)}")
+    mats = [np.eye(4), np.eye(4), np.eye(4)]
+    seg = 0
+    for (alpha, a, d, offset), q in zip(dh_rows, q_fixed, strict=True):
+        if q is None:  # a variable joint closes one factor and opens the next
+            mats[seg] = mats[seg] @ _rz4(offset)
+            seg += 1
+            mats[seg] = mats[seg] @ _link4(0.0, alpha, a, d)
+        else:
+            mats[seg] = mats[seg] @ _link4(float(q) + offset, alpha, a, d)
+    return TableTransforms(mats[0], mats[1], mats[2], free[0], free[1])
 
 
 def full_joint_vector(

@@ -114,7 +114,9 @@ def test_backends_agree():
     assert np.abs(c.table_psi(*args, qb, -qb)[0] - py.table_psi(*args, qb, -qb)[0]).max() <= 1e-12
 
 
-@pytest.mark.parametrize("name", ["table_downhand", "table_free_qb", "table_psi"])
+@pytest.mark.parametrize(
+    "name", ["table_downhand", "table_branches", "table_free_qb", "table_psi", "table_pose"]
+)
 def test_manifest_records_op_counts(kernels, name):
     spec = kernels.manifest.kernels[name]
     assert spec.ops["mul"] > 0 and spec.ops["call"] > 0

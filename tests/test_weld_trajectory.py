@@ -173,6 +173,49 @@ def test_torch_tip_pose(traj, spiral_cell):
     assert (T[:, 3] == [0, 0, 0, 1]).all()
 
 
+def test_flange_pose_is_the_tool_pose_less_the_robot_tool(traj, spiral_cell):
+    """O_T_flange = O_T_tool inv(robot.tool): the pose the arm is solved for."""
+    tool = np.asarray(spiral_cell.robot.tool, dtype=float)
+    F = traj.O_T_flange
+    assert F.shape == (traj.n_samples, 4, 4) and not F.flags.writeable
+    assert np.abs(F @ tool - traj.O_T_tool).max() <= 1e-9
+    assert np.abs(F - traj.O_T_tool @ np.linalg.inv(tool)).max() <= 1e-9
+    # and from the table joints alone, with the tests' own DH chain
+    T = O_T_part(spiral_cell, traj.table_q)
+    O_T_sur = np.broadcast_to(np.eye(4), T.shape).copy()
+    O_T_sur[:, :3, :3] = T[:, :3, :3] @ traj.part_R_sur
+    O_T_sur[:, :3, 3] = np.einsum("nij,nj->ni", T[:, :3, :3], traj.part_point) + T[:, :3, 3]
+    tip_in_sur = np.linalg.inv(O_T_sur) @ traj.O_T_tool
+    assert np.abs(tip_in_sur - tip_in_sur[0]).max() <= 1e-9  # one constant Sph transform
+    assert np.abs(O_T_sur @ tip_in_sur[0] @ np.linalg.inv(tool) - F).max() <= 1e-9
+    R = F[:, :3, :3]
+    assert np.abs(np.einsum("nki,nkj->nij", R, R) - np.eye(3)).max() <= 1e-13
+    assert (F[:, 3] == [0, 0, 0, 1]).all()
+
+
+def test_the_output_check_catches_non_finite_and_non_downhand_frames(spiral_cell):
+    """_check_outputs stays a real check: a NaN anywhere, or a world sur frame off
+    Rz(psi), is an internal error."""
+    import dataclasses
+
+    from weldgen.weld_trajectory import _check_outputs
+
+    traj = weld_trajectory(spiral_cell)
+    rz = np.zeros(traj.n_samples)
+    _check_outputs(traj, rz)
+    for name in ("O_T_flange", "world_point", "lam", "table_q"):
+        bad = np.array(getattr(traj, name))
+        bad.reshape(-1)[bad.size // 2] = np.nan
+        with pytest.raises(RuntimeError, match=f"non-finite Step 1 outputs \\['{name}'\\]"):
+            _check_outputs(dataclasses.replace(traj, **{name: bad}), rz)
+    rz[7] = 2e-9
+    with pytest.raises(RuntimeError, match="differs from Rz\\(psi\\) by 2e-09"):
+        _check_outputs(traj, rz)
+    rz[7] = np.nan
+    with pytest.raises(RuntimeError, match="differs from Rz"):
+        _check_outputs(traj, rz)
+
+
 # ----------------------------------------------------------------------- backends
 
 
@@ -181,7 +224,7 @@ def test_backends_agree(spiral):
     assert (c.backend, n.backend) == ("c", "numpy")
     for name in ("lam", "s", "t", "part_point", "part_normal", "part_R_sur", "table_q",
                  "table_q_unwrapped", "psi", "O_T_part", "world_point", "O_R_sur",
-                 "O_T_tool"):  # fmt: skip
+                 "O_T_tool", "O_T_flange", "downhand_error"):  # fmt: skip
         assert np.abs(getattr(c, name) - getattr(n, name)).max() <= 1e-12, name
     assert np.array_equal(c.table_branch, n.table_branch)
 

@@ -3,8 +3,9 @@
 For every sample the table turns the part so that the outward surface normal at the
 weld point points up (world ``+z``, down-hand welding).  The closed forms are the
 generated kernels of group ``table`` (``derive/table.py``): ``table_downhand`` gives
-both branches, ``table_free_qb`` the free-angle variant, ``table_psi`` the remaining
-rotation ``psi`` of the sur frame about world z.
+both branches (``table_branches``: the part the continuity rule reads), ``table_free_qb``
+the free-angle variant, ``table_psi`` the remaining rotation ``psi`` of the sur frame
+about world z, ``table_pose`` the forward chain of the chosen joints.
 
 Branch and continuity rule (docs/conventions.md, "Table branch and continuity")
 ------------------------------------------------------------------------------
@@ -21,11 +22,15 @@ sample, in order:
 3. where ``v_x^2 + v_y^2 <= AXIS_TOL`` (the ``q_a`` axis carries the normal) ``q_a`` is
    free as well and keeps the reference value.
 
-Outputs are given wrapped to ``(-pi, pi]`` and unwrapped (continuous).  The table
-forward kinematics is then recomputed numerically from the DH rows; a sample whose
-normal misses world ``+z`` by more than ``DOWNHAND_TOL`` (the normal cannot be made
-vertical) is an error naming the samples and the angle.  NumPy only (the table
-constants come from the NumPy helpers of ``weldgen_derive.table``).
+Outputs are given wrapped to ``(-pi, pi]`` and unwrapped (continuous).  The forward
+chain is then recomputed from the joints by the generated kernel ``table_pose``
+(:func:`table_pose`): the table top ``O_T_Tbl = O_T_Torg prod A_i(q) = O_T0 Rz(q_a) T1
+Rz(q_b) T2`` (constant rigid factors from :func:`table_transforms`, ``O_T0 = O_T_Torg
+T0``), the part, the world weld point and sur frame ``R_F`` of eq. 14, ``psi``, the
+down-hand error, and the torch tip and flange poses, in one pass per sample. A sample
+whose normal misses world ``+z`` by more than ``DOWNHAND_TOL`` (the normal cannot be
+made vertical) is an error naming the samples and the angle.  NumPy around the
+kernels (the table constants come from the NumPy helpers of ``weldgen_derive.table``).
 """
 
 from __future__ import annotations
@@ -36,11 +41,12 @@ from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
-from weldgen_derive.table import TableConstants
+from weldgen_derive.table import TableConstants, TableTransforms
 from weldgen_derive.table import full_joint_vector as _full_joint_vector
 from weldgen_derive.table import table_constants as _derived_constants
+from weldgen_derive.table import table_transforms as _derived_transforms
 
-from .angles import unwrap, wrap_angle, wrapped_step
+from .angles import wrap_angle
 from .cell import Table
 from .dh import dh_chain
 from .geometry_errors import TableError, TableUnreachableError
@@ -52,11 +58,16 @@ __all__ = [
     "FREE_TOL",
     "TableConstants",
     "TableMotion",
+    "TablePose",
+    "TableTransforms",
     "downhand_error",
     "q_fixed_of",
     "solve_table",
+    "solve_table_pose",
     "table_constants",
     "table_fk",
+    "table_pose",
+    "table_transforms",
     "wrap_angle",
 ]
 
@@ -79,6 +90,19 @@ def q_fixed_of(table: Table) -> tuple[float | None, ...]:
     return tuple(table.fixed.get(j) for j in range(1, table.n_joints + 1))
 
 
+def _two_free(table: Table) -> tuple[float | None, ...]:
+    """:func:`q_fixed_of`, after checking that exactly two joints are free (TableError)."""
+    q_fixed = q_fixed_of(table)
+    free = [i + 1 for i, q in enumerate(q_fixed) if q is None]
+    if len(free) != 2:
+        raise TableError(
+            f"[table] dh, fixed: the down-hand table needs exactly two free joints, this one "
+            f"has {len(free)} (joints {free} of {table.n_joints} are free); hold the others "
+            "fixed with [table] fixed"
+        )
+    return q_fixed
+
+
 def table_constants(table: Table) -> TableConstants:
     """``C0, C1, C2`` of ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (3x3 each).
 
@@ -90,15 +114,21 @@ def table_constants(table: Table) -> TableConstants:
     TableError
         The table does not have exactly two free joints.
     """
-    q_fixed = q_fixed_of(table)
-    free = [i + 1 for i, q in enumerate(q_fixed) if q is None]
-    if len(free) != 2:
-        raise TableError(
-            f"[table] dh, fixed: the down-hand table needs exactly two free joints, this one "
-            f"has {len(free)} (joints {free} of {table.n_joints} are free); hold the others "
-            "fixed with [table] fixed"
-        )
-    return _derived_constants(table.dh.tolist(), q_fixed)
+    return _derived_constants(table.dh.tolist(), _two_free(table))
+
+
+def table_transforms(table: Table) -> TableTransforms:
+    """``T0, T1, T2`` of ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (rigid 4x4 each, mm).
+
+    NumPy, from :func:`weldgen_derive.table.table_transforms`: the fixed joints and the
+    DH offsets folded in, ``q_a, q_b`` the values of the two free joints (eqs. 14-15).
+
+    Raises
+    ------
+    TableError
+        The table does not have exactly two free joints.
+    """
+    return _derived_transforms(table.dh.tolist(), _two_free(table))
 
 
 def table_fk(table: Table, q: FloatArray) -> FloatArray:
@@ -139,6 +169,114 @@ class TableMotion:
     O_T_Tbl: FloatArray
 
 
+@dataclass(frozen=True, eq=False)
+class TablePose:
+    """The forward chain of the table along a seam (kernel ``table_pose``; arrays read-only,
+    N samples; frames in the world O, mm, rad).
+
+    Attributes
+    ----------
+    O_T_Tbl : (N, 4, 4)
+        Table top, ``O_T_Torg prod A_i(q_i)``.
+    O_T_part : (N, 4, 4)
+        Part frame, ``O_T_Tbl Tbl_T_Part``.
+    world_point : (N, 3)
+        Weld point.
+    O_R_sur : (N, 3, 3)
+        Sur frame, ``O_R_part Part_R_sur`` (``R_F`` of eq. 14).
+    psi : (N,)
+        ``atan2(O_R_sur[1, 0], O_R_sur[0, 0])`` (eq. 14), rad, wrapped to ``(-pi, pi]``.
+    downhand_error : (N,)
+        Angle between the world normal ``O_R_sur e_z`` and world +z, rad.
+    O_T_tool : (N, 4, 4)
+        Torch tip, ``O_T_sur sur_T_tool`` (``O_T_sur = [O_R_sur, world_point]``).
+    O_T_flange : (N, 4, 4)
+        Flange, ``O_T_tool tool_T_flange``.
+    rz_error : (N,)
+        Frobenius norm of ``O_R_sur - Rz(psi)`` (0 when down-hand, eq. 14).
+    """
+
+    O_T_Tbl: FloatArray
+    O_T_part: FloatArray
+    world_point: FloatArray
+    O_R_sur: FloatArray
+    psi: FloatArray
+    downhand_error: FloatArray
+    O_T_tool: FloatArray
+    O_T_flange: FloatArray
+    rz_error: FloatArray
+
+
+def table_pose(
+    table: Table,
+    lib: KernelLibrary,
+    q: FloatArray,
+    R_part_sur: FloatArray,
+    point: FloatArray | None = None,
+    sur_T_tool: FloatArray | None = None,
+    tool_T_flange: FloatArray | None = None,
+) -> TablePose:
+    """The forward chain for given table joints, one kernel call (eqs. 14-15 forward).
+
+    Parameters
+    ----------
+    table
+        The cell's table: base ``O_T_Torg``, DH rows, fixed joints, ``Tbl_T_Part``.
+    lib
+        The built-in kernels (kernel ``table_pose`` of group ``table``).
+    q : (N, K)
+        Every table joint (fixed ones included), rad; only the two free ones are read.
+    R_part_sur : (N, 3, 3)
+        Sur frames in the part frame.
+    point : (N, 3), optional
+        Weld points in the part frame, mm (default: the part origin).
+    sur_T_tool, tool_T_flange : (4, 4), optional
+        Torch tip in the sur frame and flange in the tool frame, rigid, mm (default:
+        the identity).
+
+    Raises
+    ------
+    TableError
+        Not exactly two free joints.
+    """
+    t = table_transforms(table)
+    eye = np.eye(4)
+    n = R_part_sur.shape[0]
+    outs = lib.table_pose(
+        np.asarray(table.base, dtype=float) @ t.T0, t.T1, t.T2,
+        np.asarray(table.part, dtype=float),
+        eye if sur_T_tool is None else sur_T_tool,
+        eye if tool_T_flange is None else tool_T_flange,
+        q[:, t.a], q[:, t.b], R_part_sur,
+        np.zeros((n, 3)) if point is None else point,
+        out=_one_block(lib, "table_pose", n),
+    )  # fmt: skip
+    names = (o.name for o in lib.manifest.kernels["table_pose"].outputs)
+    return TablePose(**{name: _frozen(a) for name, a in zip(names, outs, strict=True)})
+
+
+def _one_block(lib: KernelLibrary, name: str, n: int) -> tuple[FloatArray, ...] | None:
+    """Empty outputs of C kernel ``name`` for ``n`` samples, as views of one allocation.
+
+    The memory of fresh outputs is faulted in (and zeroed by the OS) when the kernel
+    first writes it; one large block (NumPy asks for huge pages above 4 MB) costs a
+    fraction of several arrays of the same total (table_pose, 0.63 kB a sample: about
+    5 ms less for 1e5 samples). None on the NumPy backend (its kernels allocate their
+    own results; ``out=`` would copy them).
+    """
+    if lib.backend != "c":
+        return None
+    specs = lib.manifest.kernels[name].outputs
+    if any(o.dtype != np.float64 for o in specs):
+        return None
+    block = np.empty(n * sum(o.size for o in specs))
+    views, at = [], 0
+    for o in specs:
+        views.append(block[at : at + n * o.size].reshape((n, *o.shape)))
+        at += n * o.size
+    return tuple(views)
+
+
 def _cell_inputs(table: Table, consts: TableConstants) -> list[FloatArray]:
     """The shared kernel inputs ``O_R_Torg, C0, C1, C2, Tbl_R_Part``."""
     return [
@@ -157,8 +295,10 @@ def _continuous_joints(
     rule at every sample); from the first sample where step 1 or 3 applies, or a
     branch is not finite, the rule is followed sample by sample (:func:`_follow`).
     """
-    qa2, qb2, _psi2, abd, _ab2, _disc, axis2 = lib.table_downhand(*shared, R_part_sur)
     n = R_part_sur.shape[0]
+    qa2, qb2, abd, axis2 = lib.table_branches(
+        *shared, R_part_sur, out=_one_block(lib, "table_branches", n)
+    )
     qa, qb = np.zeros(n), np.zeros(n)
     branch = np.full(n, -1, dtype=np.int8)
     if n == 0:
@@ -173,6 +313,96 @@ def _continuous_joints(
         both = (qa2, qb2, abd, axis2)
         i, ref = _follow(lib, shared, R_part_sur, both, qa, qb, branch, stop, ref)
     return qa, qb, branch
+
+
+#: Samples in the first stretch of the vectorised branch scan; each next stretch is twice
+#: as long, up to ``_STRETCH_MAX`` (a kept ``q_b`` or a free ``q_a`` ends the scan early,
+#: so little is computed past it, and long seams are scanned in cache-sized pieces).
+_STRETCH_FIRST: Final = 1024
+_STRETCH_MAX: Final = 1 << 15
+_TURN: Final = 2 * math.pi
+
+
+def _wrapped_square(d: FloatArray, r: FloatArray) -> None:
+    """``d = wrapped_step(d) ** 2`` in place (:func:`weldgen.angles.wrapped_step`: the
+    same operations, so the same bits); ``r`` a scratch array of ``d``'s shape."""
+    np.divide(d, _TURN, out=r)
+    np.rint(r, out=r)
+    r *= _TURN
+    d -= r
+    d *= d
+
+
+def _next_branch(a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
+    """``nxt[i, k_prev]``: is branch 1 nearer than branch 0 at sample ``i + 1``, coming
+    from branch ``k_prev`` at sample ``i``? Nearer: least ``da^2 + db^2`` of the steps
+    wrapped to ``[-pi, pi]``. ``a, b``: (m, 2) joints of both branches; returns (m - 1, 2).
+
+    One step pair at a time on 1-D arrays (a broadcast over the trailing axes of length
+    2 runs NumPy's inner loop two elements at a time), into scratch arrays.
+    """
+    m = a.shape[0] - 1
+    nxt = np.empty((m, 2), dtype=bool)
+    cost = np.empty((2, m))
+    e, r = np.empty(m), np.empty(m)
+    for kp in (0, 1):
+        for k in (0, 1):
+            d = cost[k]
+            np.subtract(a[1:, k], a[:-1, kp], out=d)
+            _wrapped_square(d, r)
+            np.subtract(b[1:, k], b[:-1, kp], out=e)
+            _wrapped_square(e, r)
+            d += e
+        np.less(cost[1], cost[0], out=nxt[:, kp])
+    return nxt
+
+
+def _scan(first: int, nxt: NDArray[np.bool_]) -> NDArray[np.int8]:
+    """Branch per sample: ``k[0] = first``, ``k[i] = nxt[i - 1, k[i - 1]]``, without a loop.
+
+    Each step maps the previous branch by keep (``nxt = (0, 1)``), swap (``(1, 0)``) or a
+    fixed branch (``(0, 0)``, ``(1, 1)``): ``k`` is the last fixed branch flipped by the
+    parity of the swaps since. Fixed steps are rare (the branches near each other), so
+    the last fixed branch is spread over its run by ``np.repeat``.
+    """
+    m = nxt.shape[0] + 1
+    n0, n1 = nxt[:, 0], nxt[:, 1]
+    fixed = np.empty(m, dtype=bool)
+    fixed[0] = True
+    np.equal(n0, n1, out=fixed[1:])
+    swap = np.empty(m, dtype=bool)
+    swap[0] = False
+    np.greater(n0, n1, out=swap[1:])
+    parity = (np.cumsum(swap, dtype=np.int64) & 1).astype(bool)
+    at = np.flatnonzero(fixed)
+    to = np.empty(at.size, dtype=bool)  # the fixed branch, then as if flipped since 0
+    to[0] = bool(first)
+    to[1:] = n0[at[1:] - 1]
+    to ^= parity[at]
+    k = np.repeat(to, np.diff(at, append=m))
+    k ^= parity
+    return k.view(np.int8)
+
+
+def _unwrap_from(x: FloatArray, turns0: float) -> tuple[FloatArray, float]:
+    """:func:`weldgen.angles.unwrap` continued: ``turns0`` whole turns added to ``x[0]``,
+    each next step then within ``[-pi, pi]``; returns the values and the turns of the
+    last (the same integers, hence the same bits, as one unwrap of the whole run)."""
+    turns = np.empty_like(x)
+    turns[0] = turns0
+    np.divide(np.diff(x), _TURN, out=turns[1:])
+    np.rint(turns[1:], out=turns[1:])
+    # No step of half a turn or more (the rule): the first sample's turns throughout,
+    # which is what the cumulative sum gives (but for the sign of a -0.0 start).
+    if np.count_nonzero(turns[1:]) or math.copysign(1.0, turns0) < 0:
+        np.negative(turns[1:], out=turns[1:])
+        np.cumsum(turns, out=turns)
+    else:
+        turns[1:] = turns0
+    last = float(turns[-1])
+    turns *= _TURN
+    turns += x
+    return turns, last
 
 
 def _choose_branches(
@@ -195,35 +425,60 @@ def _choose_branches(
     unwrapped joints before it; fills ``qa, qb, branch`` from ``at`` on and returns the
     number of samples before the first where the plain choice is not the rule (the kept
     ``q_b`` still solves eq. 15, ``q_a`` is free, a branch is not finite).
+
+    The samples are taken in stretches (``_STRETCH_FIRST`` doubling to ``_STRETCH_MAX``),
+    the branch, the raw joints and the whole turns carried from one to the next, so the
+    result is that of one scan of the whole run, bit for bit, and a kept ``q_b`` early
+    on (e.g. at the first sample) costs one short stretch, not a scan of the whole seam.
     """
     n = qa2.shape[0]
-    finite = np.isfinite(qa2) & np.isfinite(qb2)
-    regular = finite.all(axis=1) & (axis2 > AXIS_TOL).all(axis=1)
-    stop = n if regular.all() else int(np.argmin(regular))
-    if stop == 0:
-        return 0
-    a, b = qa2[:stop], qb2[:stop]
-    # cost[i, k_prev, k] from branch k_prev at sample i - 1 to branch k at sample i
-    da = wrapped_step(a[1:, None, :] - a[:-1, :, None])
-    db = wrapped_step(b[1:, None, :] - b[:-1, :, None])
-    nxt = ((da * da + db * db)[..., 1] < (da * da + db * db)[..., 0]).astype(np.int8)
-    c0 = wrap_angle(a[0] - ref[0]) ** 2 + wrap_angle(b[0] - ref[1]) ** 2  # from the reference
-    first = np.int8(1 if c0[1] < c0[0] else 0)
-    fixed = np.concatenate(([True], nxt[:, 0] == nxt[:, 1]))
-    fixed_to = np.concatenate(([first], nxt[:, 0]))
-    swap = np.concatenate(([0], ((nxt[:, 0] == 1) & (nxt[:, 1] == 0)).astype(np.int64)))
-    last = np.maximum.accumulate(np.where(fixed, np.arange(stop), 0))
-    turns = np.cumsum(swap)
-    k = (fixed_to[last] ^ ((turns - turns[last]) & 1)).astype(np.int8)
-    rows = np.arange(stop)
-    ak, bk = a[rows, k], b[rows, k]
-    out = slice(at, at + stop)
-    qa[out], qb[out], branch[out] = unwrap(ak, ref[0]), unwrap(bk, ref[1]), k
-    # Step 1: where the previous q_b (the reference before the first) still solves eq. 15.
-    ref_b = np.concatenate(([ref[1]], qb[at : at + stop - 1]))
-    A, B, D = abd[:stop, 0], abd[:stop, 1], abd[:stop, 2]
-    kept = np.abs(A * np.cos(ref_b) + B * np.sin(ref_b) + D) <= FREE_TOL
-    return int(np.argmax(kept)) if kept.any() else stop
+    s0, size = 0, _STRETCH_FIRST
+    k_prev, turns_a, turns_b = -1, 0.0, 0.0
+    while s0 < n:
+        s1 = min(n, s0 + size)
+        size = min(2 * size, _STRETCH_MAX)
+        # column by column (a reduction over an axis of length 2 is slow)
+        regular = np.isfinite(qa2[s0:s1, 0])
+        for col in (qa2[s0:s1, 1], qb2[s0:s1, 0], qb2[s0:s1, 1]):
+            regular &= np.isfinite(col)
+        for col in (axis2[s0:s1, 0], axis2[s0:s1, 1]):
+            regular &= col > AXIS_TOL
+        irregular = not regular.all()
+        if irregular:
+            s1 = s0 + int(np.argmin(regular))
+            if s1 == s0:
+                return s0
+        a, b = qa2[s0:s1], qb2[s0:s1]
+        if k_prev < 0:  # from the reference
+            c0 = wrap_angle(a[0] - ref[0]) ** 2 + wrap_angle(b[0] - ref[1]) ** 2
+            k = _scan(1 if c0[1] < c0[0] else 0, _next_branch(a, b))
+            ta0 = float(np.rint((ref[0] - a[0, k[0]]) / _TURN))
+            tb0 = float(np.rint((ref[1] - b[0, k[0]]) / _TURN))
+        else:  # the step into s0 from the previous stretch's last sample
+            nxt = _next_branch(qa2[s0 - 1 : s1], qb2[s0 - 1 : s1])
+            k = _scan(int(nxt[0, k_prev]), nxt[1:])
+            ta0 = turns_a - float(np.rint((a[0, k[0]] - qa2[s0 - 1, k_prev]) / _TURN))
+            tb0 = turns_b - float(np.rint((b[0, k[0]] - qb2[s0 - 1, k_prev]) / _TURN))
+        pick = k.view(bool)
+        ua, turns_a = _unwrap_from(np.where(pick, a[:, 1], a[:, 0]), ta0)
+        ub, turns_b = _unwrap_from(np.where(pick, b[:, 1], b[:, 0]), tb0)
+        out = slice(at + s0, at + s1)
+        qa[out], qb[out], branch[out] = ua, ub, k
+        # Step 1: where the previous q_b (the reference before the first) still solves eq. 15.
+        ref_b = np.empty(s1 - s0)
+        ref_b[0] = ref[1] if s0 == 0 else qb[at + s0 - 1]
+        ref_b[1:] = ub[:-1]
+        A, B, D = abd[s0:s1, 0], abd[s0:s1, 1], abd[s0:s1, 2]
+        res = A * np.cos(ref_b)
+        res += B * np.sin(ref_b)
+        res += D
+        kept = np.abs(res, out=res) <= FREE_TOL
+        if kept.any():
+            return s0 + int(np.argmax(kept))
+        if irregular:
+            return s1
+        k_prev, s0 = int(k[-1]), s1
+    return n
 
 
 def _follow(
@@ -311,6 +566,9 @@ def solve_table(
 ) -> TableMotion:
     """Table joints that make every sample down-hand, continuous along the seam.
 
+    :func:`solve_table_pose` without the weld points, torch and tool (its
+    :class:`TablePose` is dropped).
+
     Parameters
     ----------
     table
@@ -333,15 +591,51 @@ def solve_table(
     TableUnreachableError
         At some samples no joint values make the normal vertical (eq. 14).
     """
+    return solve_table_pose(table, R_part_sur, lib, lam=lam)[0]
+
+
+def solve_table_pose(
+    table: Table,
+    R_part_sur: FloatArray,
+    lib: KernelLibrary,
+    *,
+    point: FloatArray | None = None,
+    sur_T_tool: FloatArray | None = None,
+    tool_T_flange: FloatArray | None = None,
+    lam: FloatArray | None = None,
+) -> tuple[TableMotion, TablePose]:
+    """The down-hand table joints (eqs. 14-15) and the forward chain they give.
+
+    The joints by ``table_branches`` (of ``table_downhand``) and the continuity rule of
+    the module docstring; then one ``table_pose`` pass (:func:`table_pose`) gives the
+    table top, the world frames, ``psi`` and the down-hand error, which is checked
+    against ``DOWNHAND_TOL``.
+
+    Parameters
+    ----------
+    table, R_part_sur, lib, lam
+        As for :func:`solve_table`.
+    point, sur_T_tool, tool_T_flange
+        As for :func:`table_pose` (the weld points, mm; the torch and the inverse tool).
+
+    Returns
+    -------
+    (TableMotion, TablePose)
+        ``TableMotion.psi`` and ``O_T_Tbl`` are the pose's.
+
+    Raises
+    ------
+    TableError, TableUnreachableError
+        As :func:`solve_table`.
+    """
     consts = table_constants(table)
     shared = _cell_inputs(table, consts)
     R_part_sur = np.ascontiguousarray(R_part_sur, dtype=float)
     qa, qb, branch = _continuous_joints(lib, shared, R_part_sur)
     n = R_part_sur.shape[0]
     q = _full_joint_vector(q_fixed_of(table), qa, qb)
-    (psi,) = lib.table_psi(*shared, R_part_sur, qa, qb)
-    O_T_Tbl = table_fk(table, q)
-    miss = downhand_error(O_T_Tbl[:, :3, :3] @ table.part[:3, :3], R_part_sur[..., 2])
+    pose = table_pose(table, lib, q, R_part_sur, point, sur_T_tool, tool_T_flange)
+    miss = pose.downhand_error
     bad = np.flatnonzero(~(miss <= DOWNHAND_TOL))
     if bad.size:
         where = "" if lam is None else f", lam {lam[bad[0]]:.6g}..{lam[bad[-1]]:.6g}"
@@ -353,13 +647,31 @@ def solve_table(
             samples=tuple(bad.tolist()),
             miss=float(np.nanmax(miss[bad])),
         )
-    return TableMotion(
-        q=_frozen(wrap_angle(q)),
+    motion = TableMotion(
+        q=_frozen(_wrapped_joints(q, q_fixed_of(table))),
         q_unwrapped=_frozen(q),
-        psi=_frozen(wrap_angle(psi)),
+        psi=pose.psi,
         branch=_frozen_int(branch),
-        O_T_Tbl=_frozen(O_T_Tbl),
+        O_T_Tbl=pose.O_T_Tbl,
     )
+    return motion, pose
+
+
+def _wrapped_joints(q: FloatArray, q_fixed: tuple[float | None, ...]) -> FloatArray:
+    """``wrap_angle(q)`` (N, K), bit for bit: a fixed joint's column wrapped once, and
+    ``y % 2 pi`` (``wrap_angle(x) = -((pi - x) % 2 pi - pi)``, the slow part) taken only
+    where ``y = pi - x`` is outside ``[0, 2 pi)``, where it is ``y`` itself."""
+    out = np.empty_like(q)
+    for i, value in enumerate(q_fixed):
+        if value is not None:
+            out[:, i] = wrap_angle(q[:1, i])
+            continue
+        y = np.subtract(math.pi, q[:, i], out=out[:, i])
+        far = np.flatnonzero((y < 0.0) | (y >= _TURN))
+        y[far] = y[far] % _TURN
+        y -= math.pi
+        np.negative(y, out=y)
+    return out
 
 
 def _frozen(a: FloatArray) -> FloatArray:

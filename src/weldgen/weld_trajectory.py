@@ -7,8 +7,10 @@ rotation ``psi`` of the sur frame about world z, the world weld point and sur fr
 and the world pose of the torch tip ``Sph(beta1, beta2, r_stk)``.
 
 Pipeline: :func:`weldgen.seam_kernels.seam_library` (per-cell kernels, cached),
-:func:`weldgen.seam.sample_seam`, :func:`weldgen.table.solve_table`,
-:func:`weldgen.torch.torch_pose`.  Frames and conventions: docs/conventions.md.
+:func:`weldgen.seam.sample_seam`, :func:`weldgen.table.solve_table_pose` (the joints by
+``table_downhand`` and the continuity rule, then everything after them, the table top
+to the torch tip and flange, in one pass of the generated kernel ``table_pose``; the
+torch is :func:`weldgen.torch.sur_T_tool`).  Frames and conventions: docs/conventions.md.
 """
 
 from __future__ import annotations
@@ -19,13 +21,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .cell import Cell
-from .kernels import library
+from .kernels import KernelLibrary, library
 from .seam import SeamSamples, sample_seam
 from .seam_kernels import seam_library
-from .table import TableMotion, solve_table
-from .torch import torch_pose
+from .table import TableMotion, TablePose, solve_table_pose, table_pose
+from .torch import sur_T_tool
 
-__all__ = ["WeldTrajectory", "assemble_weld_trajectory", "weld_trajectory"]
+__all__ = [
+    "WeldTrajectory",
+    "assemble_weld_trajectory",
+    "step1_table",
+    "step1_table_pose",
+    "weld_trajectory",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -69,6 +77,9 @@ class WeldTrajectory:
     O_T_tool : (N, 4, 4)
         Torch tip pose in the world, ``O_T_sur sur_T_tool``, mm; the weld point is
         ``tip + stickout * z_tool``.
+    O_T_flange : (N, 4, 4)
+        Flange (frame 6 of the arm) in the world, ``O_T_tool inv(robot.tool)``, mm: the
+        pose the arm's IK is solved for (Steps 2-7).
     downhand_error : (N,)
         Angle between the world normal and world +z, rad (recomputed by forward
         kinematics; at most ``weldgen.table.DOWNHAND_TOL``).
@@ -91,6 +102,7 @@ class WeldTrajectory:
     world_point: FloatArray
     O_R_sur: FloatArray
     O_T_tool: FloatArray
+    O_T_flange: FloatArray
     downhand_error: FloatArray
     backend: str
 
@@ -129,36 +141,70 @@ def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory
     builtin = library(backend)
     seam_kernels = seam_library(cell, backend=backend)
     seam = sample_seam(cell, seam_kernels)
-    motion = solve_table(cell.table, seam.R_part_sur, builtin, lam=seam.lam)
+    motion, pose = step1_table(cell, seam, builtin)
     both_c = builtin.backend == seam_kernels.backend == "c"
-    out = assemble_weld_trajectory(cell, seam, motion, motion.O_T_Tbl, both_c=both_c)
-    _check_outputs(out)
+    out = assemble_weld_trajectory(cell, seam, motion, pose, both_c=both_c)
+    _check_outputs(out, pose.rz_error)
     return out
+
+
+def _tool_frames(cell: Cell) -> tuple[FloatArray, FloatArray]:
+    """``sur_T_tool`` (Sph(beta1, beta2, r_stk)) and ``tool_T_flange = inv(robot.tool)``
+    (rigid inverse ``[R^T, -R^T p]``), 4x4, mm."""
+    torch = cell.torch
+    tool = np.asarray(cell.robot.tool, dtype=float)
+    R, p = tool[:3, :3], tool[:3, 3]
+    inv = np.zeros((4, 4))
+    inv[:3, :3] = R.T
+    inv[:3, 3] = -np.einsum("ji,j->i", R, p)
+    inv[3, 3] = 1.0
+    return sur_T_tool(torch.beta1, torch.beta2, torch.stickout), inv
+
+
+def step1_table(cell: Cell, seam: SeamSamples, lib: KernelLibrary) -> tuple[TableMotion, TablePose]:
+    """The down-hand table joints of ``cell`` along ``seam`` (eqs. 14-15) and the forward
+    chain they give (table top, world weld points and sur frames, torch tip, flange).
+
+    Raises
+    ------
+    weldgen.geometry_errors.TableError, weldgen.geometry_errors.TableUnreachableError
+        See :func:`weldgen.table.solve_table_pose`.
+    """
+    sur_T, tool_T_flange = _tool_frames(cell)
+    return solve_table_pose(
+        cell.table, seam.R_part_sur, lib, point=seam.point, sur_T_tool=sur_T,
+        tool_T_flange=tool_T_flange, lam=seam.lam,
+    )  # fmt: skip
+
+
+def step1_table_pose(
+    cell: Cell, seam: SeamSamples, motion: TableMotion, lib: KernelLibrary
+) -> TablePose:
+    """The forward chain of ``cell`` for joints already solved (``motion``, e.g. of a
+    layout candidate with the same table rotations but another base position, part
+    position or torch): one ``table_pose`` pass, no down-hand check."""
+    sur_T, tool_T_flange = _tool_frames(cell)
+    return table_pose(
+        cell.table, lib, motion.q_unwrapped, seam.R_part_sur, seam.point, sur_T, tool_T_flange
+    )
 
 
 def assemble_weld_trajectory(
     cell: Cell,
     seam: SeamSamples,
     motion: TableMotion,
-    O_T_Tbl: FloatArray,
+    pose: TablePose,
     *,
     both_c: bool,
 ) -> WeldTrajectory:
-    """The :class:`WeldTrajectory` of ``cell`` from its seam samples and table motion.
+    """The :class:`WeldTrajectory` of ``cell`` from its seam samples, table joints and the
+    forward chain of those joints (:func:`step1_table` or :func:`step1_table_pose`).
 
     The last part of :func:`weld_trajectory`, shared with the layout search, which
-    samples the seam once and moves the table (``O_T_Tbl``, (N, 4, 4), mm, the table
-    top in the world frame) between candidates: world weld points and sur frames, the
-    torch pose (Sph transform, Fig. 5) and the down-hand error. ``both_c`` says the
-    built-in and the seam kernels ran in C.
+    samples the seam once and reuses the joints between candidates of equal table
+    rotations. ``psi`` is the pose's (eq. 14). ``both_c`` says the built-in and the seam
+    kernels ran in C.
     """
-    O_T_part = O_T_Tbl @ np.asarray(cell.table.part, dtype=float)
-    O_R_part = O_T_part[:, :3, :3]
-    world_point = np.einsum("nij,nj->ni", O_R_part, seam.point) + O_T_part[:, :3, 3]
-    O_R_sur = O_R_part @ seam.R_part_sur
-    O_T_sur = np.zeros((seam.lam.shape[0], 4, 4))
-    O_T_sur[:, :3, :3], O_T_sur[:, :3, 3], O_T_sur[:, 3, 3] = O_R_sur, world_point, 1.0
-    n_world = O_R_sur[..., 2]
     return WeldTrajectory(
         lam=seam.lam,
         s=seam.s,
@@ -170,30 +216,34 @@ def assemble_weld_trajectory(
         table_q=motion.q,
         table_q_unwrapped=motion.q_unwrapped,
         table_branch=motion.branch,
-        psi=motion.psi,
-        O_T_part=_frozen(O_T_part),
-        world_point=_frozen(world_point),
-        O_R_sur=_frozen(O_R_sur),
-        O_T_tool=_frozen(torch_pose(O_T_sur, cell.torch)),
-        downhand_error=_frozen(np.arctan2(np.hypot(n_world[:, 0], n_world[:, 1]), n_world[:, 2])),
+        psi=pose.psi,
+        O_T_part=pose.O_T_part,
+        world_point=pose.world_point,
+        O_R_sur=pose.O_R_sur,
+        O_T_tool=pose.O_T_tool,
+        O_T_flange=pose.O_T_flange,
+        downhand_error=pose.downhand_error,
         backend="c" if both_c else "numpy",
     )
 
 
-def _check_outputs(traj: WeldTrajectory, tol: float = 1e-9) -> None:
+def _check_outputs(traj: WeldTrajectory, rz_error: FloatArray, tol: float = 1e-9) -> None:
     """Internal consistency: every array finite, the world sur frame ``Rz(psi)`` (eq. 14).
 
-    The seam and table checks before this raise a :class:`GeometryError` for every
-    faulty input, so a failure here is a bug.
+    ``rz_error``: the Frobenius norm of ``O_R_sur - Rz(psi)`` per sample (kernel ``table_pose``). An
+    array is finite when its sum of squares is (one BLAS pass, no temporary; it would
+    overflow only for entries beyond 1e150, themselves a fault). The seam and table
+    checks before this raise a :class:`GeometryError` for every faulty input, so a
+    failure here is a bug.
     """
-    bad = [
-        k for k, v in vars(traj).items() if isinstance(v, np.ndarray) and not np.isfinite(v).all()
-    ]
+    bad = []
+    for k, v in vars(traj).items():
+        if isinstance(v, np.ndarray) and v.dtype.kind == "f":
+            flat = v.reshape(-1)
+            if not np.isfinite(np.dot(flat, flat)):
+                bad.append(k)
     if bad:
         raise RuntimeError(f"internal error: non-finite Step 1 outputs {bad}")
-    c, s = np.cos(traj.psi), np.sin(traj.psi)
-    Rz = np.zeros_like(traj.O_R_sur)
-    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
-    err = np.abs(traj.O_R_sur - Rz).max(initial=0.0)
+    err = float(np.max(rz_error, initial=0.0))
     if not err <= tol:
         raise RuntimeError(f"internal error: the world sur frame differs from Rz(psi) by {err:.3g}")

@@ -2,10 +2,12 @@
 
 No layout key changes the seam, the surface or the process, so the seam samples
 (equal arc length, sur frames, eqs. 6-13 and 54) are computed once per cell. The
-table's down-hand solution (eqs. 14-15) depends on the rotations of ``[table] base``
-and ``[table] part`` only (the normal is turned, not moved), so it is reused while they
-stay the same; a moved table base only moves the table-top frame (``table_fk`` of the
-same joint values). The torch pose (Sph transform) is recomputed for every candidate.
+table's down-hand joints (eqs. 14-15) depend on the rotations of ``[table] base`` and
+``[table] part`` only (the normal is turned, not moved), so they are reused while those
+stay the same; a moved table base or part, or another torch, only changes the forward
+chain of the same joints, one pass of the kernel ``table_pose``
+(:func:`weldgen.weld_trajectory.step1_table_pose`: table top, world weld points and
+frames, torch tip, flange), recomputed for every candidate.
 
 :meth:`SharedStep1.weld` assembles the :class:`~weldgen.weld_trajectory.WeldTrajectory`
 of a candidate with :func:`weldgen.weld_trajectory.assemble_weld_trajectory`, the same
@@ -23,8 +25,13 @@ from ..cell import Cell, Table
 from ..kernels import library
 from ..seam import SeamSamples, sample_seam
 from ..seam_kernels import seam_library
-from ..table import TableMotion, solve_table, table_fk
-from ..weld_trajectory import WeldTrajectory, assemble_weld_trajectory
+from ..table import TableMotion, TablePose
+from ..weld_trajectory import (
+    WeldTrajectory,
+    assemble_weld_trajectory,
+    step1_table,
+    step1_table_pose,
+)
 
 __all__ = ["SharedStep1"]
 
@@ -40,7 +47,6 @@ def _rotation_key(table: Table) -> tuple[bytes, ...]:
 @dataclass
 class _TableEntry:
     key: tuple[bytes, ...]
-    base: np.ndarray
     motion: TableMotion | None
     error: Exception | None
 
@@ -66,23 +72,23 @@ class SharedStep1:
     def n_samples(self) -> int:
         return int(self.seam.lam.shape[0])
 
-    def _motion(self, table: Table) -> tuple[TableMotion, np.ndarray]:
-        """The table motion for ``table`` and its ``O_T_Tbl`` (N, 4, 4), mm."""
-        key = _rotation_key(table)
+    def _step1(self, cell: Cell) -> tuple[TableMotion, TablePose]:
+        """The table joints for ``cell`` (solved, or reused for equal rotations) and their
+        forward chain with this candidate's table base, part mounting and torch."""
+        key = _rotation_key(cell.table)
         entry = self._table
         if entry is None or entry.key != key:
             try:
-                motion = solve_table(table, self.seam.R_part_sur, self.builtin, lam=self.seam.lam)
-                entry = _TableEntry(key, np.array(table.base), motion, None)
+                motion, pose = step1_table(cell, self.seam, self.builtin)
             except Exception as exc:  # re-raised for every candidate of this rotation
-                entry = _TableEntry(key, np.array(table.base), None, exc)
-            self._table = entry
+                self._table = _TableEntry(key, None, exc)
+                raise
+            self._table = _TableEntry(key, motion, None)
+            return motion, pose
         if entry.error is not None:
             raise entry.error
         assert entry.motion is not None
-        if np.array_equal(entry.base, table.base):
-            return entry.motion, entry.motion.O_T_Tbl
-        return entry.motion, table_fk(table, entry.motion.q_unwrapped)
+        return entry.motion, step1_table_pose(cell, self.seam, entry.motion, self.builtin)
 
     def weld(self, cell: Cell) -> WeldTrajectory:
         """Step 1 of candidate ``cell``: world weld points, sur frames, table, torch.
@@ -92,6 +98,6 @@ class SharedStep1:
         weldgen.geometry_errors.TableUnreachableError
             The table cannot make the normal vertical with this table base or mounting.
         """
-        motion, O_T_Tbl = self._motion(cell.table)
+        motion, pose = self._step1(cell)
         both_c = self.builtin.backend == self.seam_kernels.backend == "c"
-        return assemble_weld_trajectory(cell, self.seam, motion, O_T_Tbl, both_c=both_c)
+        return assemble_weld_trajectory(cell, self.seam, motion, pose, both_c=both_c)
