@@ -315,6 +315,18 @@ def bench_coordinator(pb: Problem, st: Settings) -> list[dict]:
                 for k in fine_runs[0].timings
             },
         })  # fmt: skip
+        # The peers' problem (world torch poses in, seven joints out): Steps 2-7 with Step 1
+        # given, on the same fine seam.
+        fine_weld = fine_runs[0].weld
+        fine_runs.clear()
+        ns = time_repeated(
+            lambda b=backend, c=fine, w=fine_weld: plan(c, backend=b, weld=w), st.fine_repeats
+        )
+        rows.append({
+            "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",
+            "what": "track + arm (Steps 2-7, Step 1 given)", "n": n_fine, **stats_us(ns, n_fine),
+            "min_us": float(ns.min() / n_fine * 1e-3),
+        })  # fmt: skip
         singles = [_weld_slice(weld, slice(i, i + 1)) for i in range(st.scalar_plans)]
         ns = time_each(lambda w, b=backend: plan(pb.cell, backend=b, weld=w), singles)
         rows.append({
@@ -449,8 +461,11 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
     plan_c = _find(coord, method="plan c", mode="batch seam", what="seam + table + track + arm")
     plan_np = _find(coord, method="plan numpy", mode="batch seam",
                     what="seam + table + track + arm")  # fmt: skip
-    fine_c = _find(coord, method="plan c", mode="batch fine seam")
-    fine_np = _find(coord, method="plan numpy", mode="batch fine seam")
+    whole = "seam + table + track + arm"
+    fine_c = _find(coord, method="plan c", mode="batch fine seam", what=whole)
+    fine_np = _find(coord, method="plan numpy", mode="batch fine seam", what=whole)
+    fine_c27 = _find(coord, method="plan c", mode="batch fine seam",
+                     what="track + arm (Steps 2-7, Step 1 given)")  # fmt: skip
     ik_c_batch = _find(ours_ik, method="arm_ik c", mode="batch cold")
     ik_c_reused = _find(ours_ik, method="arm_ik c", mode="batch cold, outputs reused")
     comparisons = {
@@ -458,10 +473,14 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
             "plan c batch (whole coordinator)": plan_c,
             "plan numpy batch (whole coordinator)": plan_np,
             f"plan c batch, {fine_c['n']} samples": fine_c,
+            f"plan c batch Steps 2-7 (the peers' problem), {fine_c['n']} samples": fine_c27,
             "plan c scalar (Steps 2-7)": _find(coord, method="plan c", mode="scalar seam"),
         }),
-        "7-axis cold": (7, "cold", {"plan c batch (whole coordinator)": plan_c,
-                                    f"plan c batch, {fine_c['n']} samples": fine_c}),
+        "7-axis cold": (7, "cold", {
+            "plan c batch (whole coordinator)": plan_c,
+            f"plan c batch, {fine_c['n']} samples": fine_c,
+            f"plan c batch Steps 2-7 (the peers' problem), {fine_c['n']} samples": fine_c27,
+        }),
         "6-axis tracking": (6, "tracking seam", {
             "arm_ik c scalar (batch API, one pose)": _find(
                 ours_ik, method="arm_ik c", mode="scalar seam"),
@@ -486,8 +505,11 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
                 entry[name] = peer["median_us"] / r["median_us"]
         ratios[label] = entry
     our_err = max(r.get("err_mm_max", 0.0) for r in ours_ik + coord)
-    r7 = ratios["7-axis tracking"].get(f"plan c batch, {fine_c['n']} samples")
     n_fine = fine_c["n"]
+    r7_whole = ratios["7-axis tracking"].get(f"plan c batch, {n_fine} samples")
+    r7 = ratios["7-axis tracking"].get(
+        f"plan c batch Steps 2-7 (the peers' problem), {n_fine} samples"
+    )
     goals = [
         {"goal": "batch IK (all eight branches) <= 0.3 us per pose in C (outputs reused)",
          "measured": ik_c_reused["median_us"], "unit": "us/pose",
@@ -500,9 +522,11 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
          "measured": fine_np["median_us"], "unit": "us/sample",
          "met": fine_np["median_us"] <= 3.0, "at_default_spacing": plan_np["median_us"]},
         {"goal": ">= 100x faster than the fastest numerical peer at <= 1e-9 mm error "
-                 "(7-axis tracking peer per pose / whole coordinator C per sample)",
+                 "(7-axis tracking: the peer per pose / ours per sample on the same problem, "
+                 "world torch poses to seven joints, i.e. Steps 2-7 in C, batch)",
          "measured": r7, "unit": "ratio", "our_err_mm_max": our_err,
-         "met": bool(r7 is not None and r7 >= 100 and our_err <= 1e-9)},
+         "met": bool(r7 is not None and r7 >= 100 and our_err <= 1e-9),
+         "whole_coordinator_ratio": r7_whole},
     ]  # fmt: skip
     return ratios, goals
 

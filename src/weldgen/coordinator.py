@@ -1,7 +1,7 @@
 """The paper's per-sample algorithm (Steps 1-8) over a whole seam: ``plan(cell)``.
 
 Step 1 (:func:`weldgen.weld_trajectory.weld_trajectory`): weld point, down-hand
-table, torch pose. Then the flange pose ``O_T_6 = O_T_tool tool^-1``; the WV15's
+table, torch pose, and the flange pose ``O_T_6 = O_T_tool tool^-1``; the WV15's
 wrist centre is the flange origin. Steps 2-6 (:func:`weldgen.track.resolve_track`):
 the track. Step 7: ``B_T_6 = O_T_B(d)^-1 O_T_6`` and the closed-form IK, all eight
 branches at once, of which one is followed along the seam:
@@ -22,13 +22,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .angles import unwrap, wrapped_step
-from .arm import BRANCH_LABELS
-from .cell import ARM_MODELS, Cell
+from .arm import BRANCH_LABELS, STATUS_WRIST_SINGULAR
+from .cell import ARM_MODELS, Cell, Track
 from .cell._messages import cell_error, show
 from .errors import WeldgenError
 from .kernels import library
@@ -58,38 +59,45 @@ class Plan:
         Steps 2-6 (track position and case per sample).
     track_d : (N,) track position, mm.
     q : (N, 6) arm joints, rad, continuous along the seam.
-    branch : (N,) labels like ``"+-+"`` (shoulder, elbow, wrist).
+    wrist : (N,) int8, the wrist branch followed: 0 ``+``, 1 ``-``.
     H, rho, cos_q5 : (N,) singularity measures of the final pose (eqs. 18, 23, 48).
-    O_T_B : (N, 4, 4) arm base frame in the world.
     reachable : (N,) bool.
     timings : seconds per stage.
+    track_model : the cell's track (for :attr:`O_T_B`).
+
+    ``branch`` (labels) and ``O_T_B`` are computed on first use.
     """
 
     weld: WeldTrajectory
     track: TrackResolution
     track_d: FloatArray
     q: FloatArray
-    branch: list[str]
+    wrist: NDArray[np.int8]
     H: FloatArray
     rho: FloatArray
     cos_q5: FloatArray
-    O_T_B: FloatArray
     reachable: NDArray[np.bool_]
     backend: str
+    track_model: Track
     timings: dict[str, float] = field(default_factory=dict)
 
     @property
     def case(self) -> list[str]:
         return [CASES[c] for c in self.track.case]
 
+    @cached_property
+    def branch(self) -> list[str]:
+        """(N,) labels like ``"+-+"`` (shoulder, elbow, wrist)."""
+        labels = np.array(BRANCH_LABELS[2 * PAIR : 2 * PAIR + 2])
+        return labels[self.wrist].tolist()
 
-def _inverse(T: FloatArray) -> FloatArray:
-    R, p = T[..., :3, :3], T[..., :3, 3]
-    out = np.zeros_like(T)
-    out[..., :3, :3] = np.swapaxes(R, -1, -2)
-    out[..., :3, 3] = -np.einsum("...ji,...j->...i", R, p)
-    out[..., 3, 3] = 1.0
-    return out
+    @cached_property
+    def O_T_B(self) -> FloatArray:
+        """(N, 4, 4) arm base frame in the world, ``O_T_B(d)`` (CONTRACT [track]), mm."""
+        out = np.broadcast_to(np.asarray(self.track_model.origin, dtype=float),
+                              (len(self.track_d), 4, 4)).copy()  # fmt: skip
+        out[:, :3, 3] += np.asarray(self.track_model.axis, dtype=float) * self.track_d[:, None]
+        return out
 
 
 def _ranges(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
@@ -97,18 +105,43 @@ def _ranges(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return [(int(a), int(b) - 1) for a, b in zip(idx[::2], idx[1::2], strict=True)]
 
 
-def _wrist_continuity(q_pair: FloatArray) -> NDArray[np.int64]:
-    """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips."""
+def _wrist_continuity(q_pair: FloatArray, wrist_singular: NDArray[np.bool_]) -> NDArray[np.int8]:
+    """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips.
 
-    def dist(a: FloatArray, b: FloatArray) -> FloatArray:
-        return np.abs(wrapped_step(a - b)).sum(axis=-1)
-
-    plus, minus = q_pair[:, 0], q_pair[:, 1]
-    same = dist(plus[1:], plus[:-1])
-    flip = dist(plus[1:], minus[:-1])
-    flips = (flip < same).astype(np.int64)
-    first = int(abs(minus[0, 3]) < abs(plus[0, 3]))
-    return (first + np.concatenate([[0], np.cumsum(flips)])) % 2
+    At each sample the branch nearer the previous sample's (least sum of wrapped joint
+    steps) is kept. The two branches share ``q1 .. q3``, and away from the wrist
+    singularity the ``-`` branch is ``(q4 +- pi, -q5, q6 +- pi)``: the wrapped step to
+    the other branch is then ``pi - |step|`` for ``q4`` and ``q6`` and
+    ``|wrap(q5 + q5_prev)|`` for ``q5``, so one set of steps decides both comparisons.
+    Next to a ``wrist_singular`` sample (``q4`` conventional there) that symmetry fails,
+    and the rule is followed sample by sample from the branch chosen before.
+    """
+    plus, minus = q_pair[:, 0, 3:], q_pair[:, 1, 3:]
+    n = len(plus)
+    if n == 0:
+        return np.zeros(0, dtype=np.int8)
+    flips = np.empty(n, dtype=np.int8)
+    flips[0] = abs(minus[0, 0]) < abs(plus[0, 0])
+    step = np.abs(wrapped_step(np.diff(plus, axis=0)))
+    q5 = plus[:, 1]
+    same = step[:, 0] + step[:, 1] + step[:, 2]
+    other = (np.pi - step[:, 0]) + np.abs(wrapped_step(q5[1:] + q5[:-1])) + (np.pi - step[:, 2])
+    flips[1:] = other < same
+    chosen = np.bitwise_xor.accumulate(flips)
+    near = np.flatnonzero(wrist_singular[1:] | wrist_singular[:-1]) + 1
+    if near.size == 0:
+        return chosen
+    toggles = np.zeros(n, dtype=np.int8)
+    fix = 0  # the correction of ``chosen`` from the last corrected sample on
+    for i in near.tolist():
+        before = int(chosen[i - 1]) ^ fix
+        prev = q_pair[i - 1, before, 3:]
+        cost = np.abs(wrapped_step(q_pair[i, :, 3:] - prev)).sum(axis=-1)
+        now = before if cost[before] <= cost[1 - before] else 1 - before
+        if now != int(chosen[i]) ^ fix:
+            toggles[i] = 1
+            fix ^= 1
+    return chosen ^ np.bitwise_xor.accumulate(toggles)
 
 
 def _diagnose_reach(cell: Cell, weld: WeldTrajectory, res: TrackResolution, H: FloatArray) -> None:
@@ -196,7 +229,7 @@ def plan(
     lib = library(backend)
 
     t = time.perf_counter()
-    O_T_6 = weld.O_T_tool @ _inverse(np.asarray(cell.robot.tool, dtype=float))
+    O_T_6 = weld.O_T_flange
     P_w, a_w = O_T_6[:, :3, 3], O_T_6[:, :3, 2]
     say(f"steps 2-6: track for {len(P_w)} samples")
     res = resolve_track(cell, np.ascontiguousarray(P_w), np.ascontiguousarray(a_w), lib, pair=PAIR)
@@ -204,29 +237,26 @@ def plan(
 
     t = time.perf_counter()
     origin = np.asarray(cell.track.origin, dtype=float)
-    O_T_B = np.broadcast_to(origin, (len(res.d), 4, 4)).copy()
-    O_T_B[:, :3, 3] += np.asarray(cell.track.axis, dtype=float)[None] * res.d[:, None]
     pair, status, H, rho = lib.arm_ik_on_track(
         O_T_6, res.d, origin[:3, :3], origin[:3, 3], cell.track.axis, 1e-9, 1e-12
     )
     reachable = (status[:, 0] & 9) == 0
     if not allow_unreachable:
         _diagnose_reach(cell, weld, res, H)
-    wrist = _wrist_continuity(pair)
+    wrist = _wrist_continuity(pair, (status[:, 1] & STATUS_WRIST_SINGULAR) != 0)
     q = unwrap(pair[np.arange(len(wrist)), wrist])
-    branch = [BRANCH_LABELS[2 * PAIR + w] for w in wrist.tolist()]
     timings["step7_ik"] = time.perf_counter() - t
     return Plan(
         weld=weld,
         track=res,
         track_d=res.d,
         q=q,
-        branch=branch,
+        wrist=wrist,
         H=H,
         rho=rho,
         cos_q5=np.cos(q[:, 4]),
-        O_T_B=O_T_B,
         reachable=reachable,
         backend=lib.backend,
+        track_model=cell.track,
         timings=timings,
     )

@@ -147,11 +147,13 @@ def _stage1(sol_d_ta: FloatArray, ta_ok: NDArray[np.bool_], d_tb: FloatArray, pr
 
 
 def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params):
-    _H, rho, _ = _evaluate(lib, P_w, a_w, d, prm)
+    """Step 3 (eqs. 43-47); also returns ``cos q5`` at the result where ``d`` is unchanged
+    (no active shoulder constraint), else None."""
+    _H, rho, c5 = _evaluate(lib, P_w, a_w, d, prm)
     bad = rho < prm.delta1 * (1 - 1e-12)
     infeasible = np.zeros(len(d), dtype=bool)
     if not bad.any():
-        return d, case, infeasible
+        return d, case, infeasible, c5
     cand = np.clip(d_t1, prm.lo, prm.hi)  # (N, 2): minus and plus root
     Hc, rhoc, _ = _evaluate(lib, P_w[:, None], a_w[:, None], cand, prm)
     fc = _f(Hc, prm.C)
@@ -172,7 +174,7 @@ def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params):
         d[sl] = np.where(none, fallback, chosen)
         case[sl] = T1
         infeasible[sl] = none
-    return d, case, infeasible
+    return d, case, infeasible, None
 
 
 def _stretches(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
@@ -316,8 +318,10 @@ def _choose_sides(
     return side
 
 
-def _wrist(lib, P_w, a_w, d, case, prm: _Params):
-    *_, c5 = _evaluate(lib, P_w, a_w, d, prm)
+def _wrist(lib, P_w, a_w, d, case, prm: _Params, c5: FloatArray | None = None):
+    """Step 6 (eq. 49); ``c5``: ``cos q5`` at ``d`` if already evaluated."""
+    if c5 is None:
+        *_, c5 = _evaluate(lib, P_w, a_w, d, prm)
     bad = np.abs(c5) > prm.delta5
     n = len(d)
     infeasible = np.zeros(n, dtype=bool)
@@ -371,11 +375,11 @@ def resolve_track(
     case = np.where(ta_ok, TA, TB).astype(np.int8)
     d = np.clip(d_stage1, prm.lo, prm.hi)
     case[d != d_stage1] = LIMIT
-    d, case, shoulder_bad = _shoulder(lib, P_w, a_w, d, case, d_t1, prm)
+    d, case, shoulder_bad, c5 = _shoulder(lib, P_w, a_w, d, case, d_t1, prm)
     wrist_bad = np.zeros(len(d), dtype=bool)
     overridden = np.zeros(len(d), dtype=bool)
     if cell.constraints.theta5:
-        d, case, wrist_bad, overridden = _wrist(lib, P_w, a_w, d, case, prm)
+        d, case, wrist_bad, overridden = _wrist(lib, P_w, a_w, d, case, prm, c5)
     return TrackResolution(
         d, case, d_stage1, d_tb, H_min, Delta, wrist_bad, shoulder_bad, overridden
     )
