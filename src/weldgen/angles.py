@@ -37,9 +37,15 @@ def unwrap(x: FloatArray, ref: FloatArray | float | None = None) -> FloatArray:
     the one nearest it. Without ``ref`` the first sample is kept as it is.
     """
     x = np.asarray(x, dtype=float)
-    turns = np.zeros_like(x)
-    if ref is not None and len(x):
-        turns[0] = np.rint((np.asarray(ref, dtype=float) - x[0]) / _TURN)
+    turns = np.empty_like(x)  # whole turns to add, built in place (no temporaries)
+    if len(x) == 0:
+        return turns
+    turns[0] = 0.0 if ref is None else np.rint((np.asarray(ref, dtype=float) - x[0]) / _TURN)
     if len(x) > 1:
-        turns[1:] = -np.rint(np.diff(x, axis=0) / _TURN)
-    return x + _TURN * np.cumsum(turns, axis=0)
+        np.subtract(x[:-1], x[1:], out=turns[1:])
+        turns[1:] *= 1.0 / _TURN
+        np.rint(turns[1:], out=turns[1:])
+    np.cumsum(turns, axis=0, out=turns)
+    turns *= _TURN
+    turns += x
+    return turns

@@ -3,8 +3,10 @@
 Step 1 (:func:`weldgen.weld_trajectory.weld_trajectory`): weld point, down-hand
 table, torch pose, and the flange pose ``O_T_6 = O_T_tool tool^-1``; the WV15's
 wrist centre is the flange origin. Steps 2-6 (:func:`weldgen.track.resolve_track`):
-the track. Step 7: ``B_T_6 = O_T_B(d)^-1 O_T_6`` and the closed-form IK, all eight
-branches at once, of which one is followed along the seam:
+the track. Step 7: ``B_T_6 = O_T_B(d)^-1 O_T_6`` and the closed-form IK (kernel
+``arm_ik_on_track``), solved once at the Stage 2 track positions, whose ``rho`` and
+``cos q5`` are the measures the shoulder and wrist stages check (eqs. 23, 48), and again
+only where those stages move the track. Of its branches one is followed along the seam:
 
 * shoulder and elbow: ``+`` and ``+`` (the arm faces its wrist centre; at
   ``H = C`` theta3 = 30 deg, the paper's good manoeuvrability posture);
@@ -28,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .angles import unwrap, wrapped_step
-from .arm import BRANCH_LABELS, STATUS_WRIST_SINGULAR
+from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_WRIST_SINGULAR
 from .cell import ARM_MODELS, Cell, Track
 from .cell._messages import cell_error, show
 from .errors import WeldgenError
@@ -231,21 +233,37 @@ def plan(
     t = time.perf_counter()
     O_T_6 = weld.O_T_flange
     P_w, a_w = O_T_6[:, :3, 3], O_T_6[:, :3, 2]
+    origin = np.asarray(cell.track.origin, dtype=float)
+    on_track = (origin[:3, :3], origin[:3, 3], cell.track.axis, EPS_LEN, EPS_ANG)
+    ik: dict[str, object] = {"seconds": 0.0}
+
+    def measures_at(d: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Step 7 at the Stage 2 track positions; its rho and cos q5 serve Steps 3-6."""
+        t_ik = time.perf_counter()
+        out = lib.arm_ik_on_track(O_T_6, d, *on_track)
+        ik.update(d=d, out=out, seconds=time.perf_counter() - t_ik)
+        return out[3], np.cos(out[0][:, 0, 4])
+
     say(f"steps 2-6: track for {len(P_w)} samples")
-    res = resolve_track(cell, np.ascontiguousarray(P_w), np.ascontiguousarray(a_w), lib, pair=PAIR)
-    timings["steps2_6_track"] = time.perf_counter() - t
+    res = resolve_track(
+        cell, np.ascontiguousarray(P_w), np.ascontiguousarray(a_w), lib, pair=PAIR,
+        measures_at=measures_at,
+    )  # fmt: skip
+    timings["steps2_6_track"] = time.perf_counter() - t - float(ik["seconds"])
 
     t = time.perf_counter()
-    origin = np.asarray(cell.track.origin, dtype=float)
-    pair, status, H, rho = lib.arm_ik_on_track(
-        O_T_6, res.d, origin[:3, :3], origin[:3, 3], cell.track.axis, 1e-9, 1e-12
-    )
+    pair, status, H, rho = ik["out"]  # type: ignore[misc]
+    moved = np.flatnonzero(res.d != ik["d"])  # Steps 3-6 moved the track: solve again there
+    if moved.size:
+        again = lib.arm_ik_on_track(O_T_6[moved], res.d[moved], *on_track)
+        for whole, part in zip((pair, status, H, rho), again, strict=True):
+            whole[moved] = part
     reachable = (status[:, 0] & 9) == 0
     if not allow_unreachable:
         _diagnose_reach(cell, weld, res, H)
     wrist = _wrist_continuity(pair, (status[:, 1] & STATUS_WRIST_SINGULAR) != 0)
     q = unwrap(pair[np.arange(len(wrist)), wrist])
-    timings["step7_ik"] = time.perf_counter() - t
+    timings["step7_ik"] = time.perf_counter() - t + float(ik["seconds"])
     return Plan(
         weld=weld,
         track=res,

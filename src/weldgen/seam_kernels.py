@@ -86,6 +86,10 @@ _CHECKSUMS: Final = "checksums.json"
 _REQUIRED: Final = ("kernels.json", "weldgen_kernels.h", "wg_seam.c", "wg_seam.h", "wg_seam.py")
 _NOTE: Final = "Per-cell kernels derived at run time by weldgen.seam_kernels. Do not edit."
 _loaded: dict[tuple[str, str | None], KernelLibrary] = {}
+#: The library of each seam (its expressions, the cache folder and the backend asked for)
+#: once found in this process: planning a seam again skips hashing its expressions and
+#: the derivation sources (about 3 ms). Cleared with ``_loaded`` (:func:`clear_loaded`).
+_by_seam: dict[tuple[object, ...], KernelLibrary] = {}
 
 
 def _derive_root() -> Path:
@@ -277,13 +281,18 @@ def seam_library_for(
         (see ``derive/cell_kernels.py``).  Loaded libraries are memoised per entry
         folder and backend for the life of the process (:func:`clear_loaded`).
     """
-    surface, r, alpha, z = (double_safe(e) for e in (surface, r, alpha, z))
-    folder = _ensure_entry(surface, r, alpha, z)
     builtin = library(backend)
     mode = backend if backend is not None else ("numpy" if builtin.backend == "numpy" else None)
+    seam_memo = (surface, r, alpha, z, str(cache_dir()), mode)
+    found = _by_seam.get(seam_memo)
+    if found is not None:
+        return found
+    surface, r, alpha, z = (double_safe(e) for e in (surface, r, alpha, z))
+    folder = _ensure_entry(surface, r, alpha, z)
     memo = (str(folder), mode)
     if memo not in _loaded:
         _loaded[memo] = load_library(folder, mode, build_dir=folder)
+    _by_seam[seam_memo] = _loaded[memo]
     return _loaded[memo]
 
 
@@ -297,3 +306,4 @@ def seam_library(cell: Cell, *, backend: str | None = None) -> KernelLibrary:
 def clear_loaded() -> None:
     """Forget the libraries loaded in this process (the disk cache is untouched)."""
     _loaded.clear()
+    _by_seam.clear()

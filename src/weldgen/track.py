@@ -35,6 +35,7 @@ Lengths in mm. Cases are the strings of trajectory.csv's ``case`` column.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -146,10 +147,14 @@ def _stage1(sol_d_ta: FloatArray, ta_ok: NDArray[np.bool_], d_tb: FloatArray, pr
     return d1
 
 
-def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params):
+def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params, measures=None):
     """Step 3 (eqs. 43-47); also returns ``cos q5`` at the result where ``d`` is unchanged
-    (no active shoulder constraint), else None."""
-    _H, rho, c5 = _evaluate(lib, P_w, a_w, d, prm)
+    (no active shoulder constraint), else None. ``measures``: ``(rho, cos q5)`` at ``d``
+    if known."""
+    if measures is None:
+        _H, rho, c5 = _evaluate(lib, P_w, a_w, d, prm)
+    else:
+        rho, c5 = measures
     bad = rho < prm.delta1 * (1 - 1e-12)
     infeasible = np.zeros(len(d), dtype=bool)
     if not bad.any():
@@ -352,7 +357,13 @@ def _wrist(lib, P_w, a_w, d, case, prm: _Params, c5: FloatArray | None = None):
 
 
 def resolve_track(
-    cell: Cell, P_w: FloatArray, a_w: FloatArray, lib: KernelLibrary, *, pair: int = 0
+    cell: Cell,
+    P_w: FloatArray,
+    a_w: FloatArray,
+    lib: KernelLibrary,
+    *,
+    pair: int = 0,
+    measures_at: Callable[[FloatArray], tuple[FloatArray, FloatArray]] | None = None,
 ) -> TrackResolution:
     """Choose the track position for every sample (Steps 2-6).
 
@@ -366,6 +377,10 @@ def resolve_track(
         The built-in kernel library (``track_solve``, ``track_eval``).
     pair
         The arm's (shoulder, elbow) branch pair (0 = ``++``), which ``cos q5`` depends on.
+    measures_at
+        Optional: ``d -> (rho, cos q5)`` (mm, -; shapes of ``d``), the shoulder and wrist
+        measures (eqs. 23, 48) of the pair at the Stage 2 track positions ``d`` (N,),
+        e.g. from the arm IK solved there anyway; by default ``track_eval`` computes them.
     """
     prm = _params(cell, pair)
     sol = lib.track_solve(P_w, a_w, prm.R_o, prm.o, prm.u, prm.C, prm.delta1)
@@ -375,7 +390,8 @@ def resolve_track(
     case = np.where(ta_ok, TA, TB).astype(np.int8)
     d = np.clip(d_stage1, prm.lo, prm.hi)
     case[d != d_stage1] = LIMIT
-    d, case, shoulder_bad, c5 = _shoulder(lib, P_w, a_w, d, case, d_t1, prm)
+    measures = None if measures_at is None else measures_at(d)
+    d, case, shoulder_bad, c5 = _shoulder(lib, P_w, a_w, d, case, d_t1, prm, measures)
     wrist_bad = np.zeros(len(d), dtype=bool)
     overridden = np.zeros(len(d), dtype=bool)
     if cell.constraints.theta5:
