@@ -11,23 +11,31 @@ sample.
   ``v_x^2 + v_y^2`` per branch (zero: ``q_a`` free).
 * ``table_branches``: the part of ``table_downhand`` the run-time continuity rule reads
   (both branches of the joints, ``A, B, D``, ``v_x^2 + v_y^2``): the same expressions,
-  without ``psi`` (two ``atan2`` and a chain of products per branch) and the reach flags.
+  without ``psi`` (two ``atan2`` and a chain of products per branch) and the reach flags;
+  and per branch ``cs = (cos q_a, sin q_a, cos q_b, sin q_b)``, algebraic
+  (:func:`derive.table.cos_sin_qb`, ``cos(atan2(y, x)) = x / hypot(x, y)``), for
+  ``table_pose``. Both kernels form ``Rz(q_b)`` from these (no ``cos``/``sin`` call).
 * ``table_free_qb``: the free-angle variant, ``q_a`` and ``psi`` for a given ``q_b``
   (the previous sample's, kept through the table singularity) and the eq. 15
   residual of that ``q_b``.
 * ``table_psi``: ``psi`` for given ``(q_a, q_b)`` (both kept when ``q_a`` is free too).
 * ``table_pose``: everything after the joints are known, in one pass
-  (:func:`derive.table.derive_pose`): the table top ``O_T_Tbl = O_T0 Rz(q_a) T1 Rz(q_b) T2``
-  (``O_T0 = O_T_Torg T0``, :func:`derive.table.table_transforms`), the part frame, the world
-  weld point and sur frame, ``psi``, the down-hand error, ``|R_F - Rz(psi)|_F``, the torch
-  tip and the flange.
+  (:func:`derive.table.derive_pose`), from their cosines and sines (no library call):
+  the part frame ``O_T_part = O_T0 Rz(q_a) T1 Rz(q_b) T2_Part`` (``O_T0 = O_T_Torg T0``,
+  ``T2_Part = T2 Tbl_T_Part``, :func:`derive.table.table_transforms`), the world weld
+  point, ``psi`` and the down-hand error of the world sur frame, ``|R_F - Rz(psi)|_F``
+  and the flange (``sur_T_flange = sur_T_tool tool_T_flange``). The table top, the world
+  sur frame and the torch tip are constant transforms of these: the run time forms them
+  when asked.
 
 :func:`check` recomputes the table from the textbook 4x4 DH links at seeded random
 tables (2-5 rows, random fixed joints and offsets), bases, mountings and normals,
-independently of ``C0, C1, C2`` and of every derived formula; ``table_pose`` against the
+independently of ``C0, C1, C2`` and of every derived formula; ``table_branches``' cosines
+and sines against ``np.cos``/``np.sin`` of its angles; ``table_pose`` against the
 textbook 4x4 DH product and plain 4x4 products at random 2-4-row tables (fixed joints,
 offsets, link lengths), bases, mountings, torches, tools, joints, sur frames and weld
-points, and at ``table_downhand``'s joints (down-hand, ``R_F = Rz(psi)``, the same ``psi``).
+points, and at ``table_branches``' cosines and sines of the down-hand joints (down-hand,
+``R_F = Rz(psi)``, ``table_downhand``'s ``psi``).
 """
 
 from __future__ import annotations
@@ -100,15 +108,25 @@ def group() -> KernelGroup:
             ),
         ),
     )
+    trig = [_branches(x, sig) for x in (f.cos_qa, f.sin_qa, f.cos_qb, f.sin_qb)]
+    cs = tuple(t[k] for k in range(2) for t in trig)  # (2, 4): branch, then cos/sin
     branches = Kernel(
         name="table_branches",
         doc="what the run-time continuity rule reads of table_downhand: both branches of "
-        "the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags)",
+        "the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines "
+        "and sines of the joints for table_pose",
         source=_SOURCE,
         equations=_EQS,
         inputs=args,
-        outputs=tuple(o for o in downhand.outputs if o.name in ("qa", "qb", "abd", "axis_a_norm2")),
-    )
+        outputs=(
+            *(o for o in downhand.outputs if o.name in ("qa", "qb", "abd", "axis_a_norm2")),
+            Output(
+                "cs", (2, 4), cs,
+                doc="per branch (cos q_a, sin q_a, cos q_b, sin q_b), algebraic (no library "
+                "call); NaN where the angle is free",
+            ),
+        ),
+    )  # fmt: skip
     qb_arg = Arg("qb", doc="joint b (rad), e.g. kept from the previous sample")
     qb_sub = {f.qb_sym: qb_arg.symbols()[0]}
     free_qb = Kernel(
@@ -162,25 +180,26 @@ def _pose_kernel() -> Kernel:
         "O_T0": "O_T_Torg T0: the table base in the world with the constant DH factor before "
         "joint a (derive/table.py:table_transforms)",
         "T1": "constant DH factor between joints a and b",
-        "T2": "constant DH factor after joint b",
-        "Tbl_T_Part": "part frame in the table-top frame Tbl",
-        "sur_T_tool": "torch tip in the sur frame, Sph(beta1, beta2, r_stk)",
-        "tool_T_flange": "the flange in the tool frame (the inverse of the robot's tool)",
+        "T2_Part": "T2 Tbl_T_Part: the constant DH factor after joint b, then the part frame "
+        "in the table-top frame Tbl",
+        "sur_T_flange": "sur_T_tool tool_T_flange: the torch tip in the sur frame, "
+        "Sph(beta1, beta2, r_stk), then the flange in the tool frame (the inverse of the "
+        "robot's tool)",
     }
     shared = tuple(
         Arg(name, (4, 4), batched=False, doc=f"{doc}; {_RIGID}") for name, doc in docs.items()
     )
     per_sample = (
-        Arg("qa", doc="joint a (rad, offset excluded)"),
-        Arg("qb", doc="joint b (rad, offset excluded)"),
+        Arg("cs", (4,), doc="(cos q_a, sin q_a, cos q_b, sin q_b) of the joints a and b "
+            "(offsets excluded), e.g. table_branches' cs of the chosen branch"),
         Arg("Part_R_sur", (3, 3), doc=_SUR_DOC),
         Arg("p", (3,), doc="weld point in the part frame, mm"),
-    )
+    )  # fmt: skip
     top = [sp.ImmutableMatrix(a.matrix()[:3, :]) for a in shared]
-    qa, qb, R, p = per_sample
+    cs, R, p = per_sample
     f = tb.derive_pose(
-        tb.PoseInputs(*top, qa.symbols()[0], qb.symbols()[0],
-                      sp.ImmutableMatrix(R.matrix()), sp.ImmutableMatrix(p.matrix()))
+        tb.PoseInputs(*top, sp.ImmutableMatrix(cs.matrix()), sp.ImmutableMatrix(R.matrix()),
+                      sp.ImmutableMatrix(p.matrix()))
     )  # fmt: skip
 
     def out(name: str, M: sp.Matrix, doc: str) -> Output:
@@ -188,27 +207,27 @@ def _pose_kernel() -> Kernel:
 
     return Kernel(
         name="table_pose",
-        doc="table top, part, world weld point, world sur frame, psi, down-hand error, torch "
-        "tip and flange poses for given table joints, in one pass",
+        doc="part frame, world weld point, psi, down-hand error, flange pose and the eq. 14 "
+        "check for given cosines and sines of the table joints, in one pass",
         source="derive/table.py:derive_pose, table_transforms",
         equations="eqs. 14-15",
         inputs=(*shared, *per_sample),
         bindings=f.bindings,
         outputs=(
-            out("O_T_Tbl", f.O_T_Tbl, "table top in the world, O_T0 Rz(qa) T1 Rz(qb) T2, mm"),
-            out("O_T_part", f.O_T_part, "part frame in the world, O_T_Tbl Tbl_T_Part, mm"),
+            out("O_T_part", f.O_T_part, "part frame in the world, O_T0 Rz(qa) T1 Rz(qb) T2_Part, "
+                "mm"),
             out("world_point", f.world_point, "weld point in the world O, mm"),
-            out("O_R_sur", f.O_R_sur, "sur frame in the world, O_R_part Part_R_sur (eq. 14's R_F)"),
-            Output("psi", (), (f.psi,), doc="atan2(O_R_sur[1, 0], O_R_sur[0, 0]) (eq. 14), rad"),
+            Output("psi", (), (f.psi,), doc="atan2(R_F[1, 0], R_F[0, 0]) of the world sur "
+                   "frame R_F = O_R_part Part_R_sur (eq. 14), rad"),
             Output(
                 "downhand_error", (), (f.downhand_error,),
-                doc="angle between the world normal O_R_sur e_z and world +z, rad",
+                doc="angle between the world normal R_F e_z and world +z, rad",
             ),
-            out("O_T_tool", f.O_T_tool, "torch tip in the world, O_T_sur sur_T_tool, mm"),
-            out("O_T_flange", f.O_T_flange, "flange in the world, O_T_tool tool_T_flange, mm"),
+            out("O_T_flange", f.O_T_flange, "flange in the world, [R_F, world_point] "
+                "sur_T_flange, mm"),
             Output(
                 "rz_error", (), (f.rz_error,),
-                doc="Frobenius norm of O_R_sur - Rz(psi) (0 when down-hand, eq. 14)",
+                doc="Frobenius norm of R_F - Rz(psi) (0 when down-hand, eq. 14)",
             ),
         ),
     )  # fmt: skip
@@ -305,9 +324,10 @@ def _flags_reference(c) -> tuple[float, float, float]:
 
 def check(mod: types.ModuleType) -> dict[str, float]:
     """Both branches down-hand (numeric DH product); the generating joints among them;
-    flags from axis angles; ``table_branches`` equal to ``table_downhand``; free-angle
-    kernels through the singularity; ``table_psi``;
-    ``table_pose`` against the DH product and at the down-hand joints (``pose_*``).
+    flags from axis angles; ``table_branches`` equal to ``table_downhand``, its ``cs``
+    the cos and sin of its angles; free-angle kernels through the singularity;
+    ``table_psi``; ``table_pose`` against the DH product and at table_branches' ``cs`` of
+    the down-hand joints (``pose_*``).
 
     Residuals are max-abs over ``N_SAMPLES`` seeded random cases (rad, mm or unitless).
     """
@@ -319,16 +339,19 @@ def check(mod: types.ModuleType) -> dict[str, float]:
     res = dict.fromkeys(
         ("downhand", "R_F_is_Rz_psi", "generating_joints", "ab2", "disc", "axis_a_norm2",
          "free_qb_matches_branch", "free_qb_residual", "free_qb_singular_downhand", "psi",
-         "branches_vs_downhand", "pose_at_downhand"),
+         "branches_vs_downhand", "branches_cos_sin", "pose_at_downhand"),
         0.0,
     )  # fmt: skip
     for c, args in zip(cases, inputs, strict=True):
         qa, qb, psi, abd, ab2, disc, axis = mod.table_downhand(*args)
-        lean = mod.table_branches(*args)
+        *lean, cs = mod.table_branches(*args)
         res["branches_vs_downhand"] = max(
             res["branches_vs_downhand"],
             *(float(np.abs(x - y).max()) for x, y in zip(lean, (qa, qb, abd, axis), strict=True)),
         )
+        # the algebraic cos and sin are those of the branch's angles
+        trig = np.stack([np.cos(qa), np.sin(qa), np.cos(qb), np.sin(qb)], axis=-1)
+        res["branches_cos_sin"] = max(res["branches_cos_sin"], float(np.abs(cs - trig).max()))
         truth = np.array([c.q_true[i] for i, v in enumerate(c.q_fixed) if v is None])
         dist = []
         for k in range(2):
@@ -379,7 +402,7 @@ def check(mod: types.ModuleType) -> dict[str, float]:
         )
         # table_pose at both down-hand branches: down-hand, R_F = Rz(psi), table_downhand's psi
         res["pose_at_downhand"] = max(
-            res["pose_at_downhand"], _pose_at_downhand(mod, c, qa, qb, psi, rng_pose)
+            res["pose_at_downhand"], _pose_at_downhand(mod, c, cs, psi, rng_pose)
         )
     res.update(_check_pose(mod, rng_pose))
     return res
@@ -409,10 +432,15 @@ def _pose_case(rng: np.random.Generator) -> dict:
 
 
 def _pose_inputs(case: dict) -> list[np.ndarray]:
-    """The shared inputs of table_pose: the table base folded into ``T0`` here."""
+    """The shared inputs of table_pose: the constant products folded here as at run time."""
     t = tb.table_transforms(case["dh"], case["q_fixed"])
-    return [case["O_T_Torg"] @ t.T0, t.T1, t.T2, case["Tbl_T_Part"], case["sur_T_tool"],
-            np.linalg.inv(case["tool"])]  # fmt: skip
+    return [case["O_T_Torg"] @ t.T0, t.T1, t.T2 @ case["Tbl_T_Part"],
+            case["sur_T_tool"] @ np.linalg.inv(case["tool"])]  # fmt: skip
+
+
+def _trig(qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
+    """table_pose's ``cs`` input ``(cos q_a, sin q_a, cos q_b, sin q_b)``, shape (..., 4)."""
+    return np.stack([np.cos(qa), np.sin(qa), np.cos(qb), np.sin(qb)], axis=-1)
 
 
 def _pose_reference(case: dict, qa: float, qb: float, R_sur: np.ndarray, p: np.ndarray) -> dict:
@@ -428,15 +456,14 @@ def _pose_reference(case: dict, qa: float, qb: float, R_sur: np.ndarray, p: np.n
     psi = float(np.arctan2(R[1, 0], R[0, 0]))
     n = R[:, 2]
     return {
-        "O_T_Tbl": O_T_Tbl, "O_T_part": O_T_part, "world_point": O_T_sur[:3, 3], "O_R_sur": R,
-        "psi": psi, "downhand_error": float(np.arccos(np.clip(n[2], -1.0, 1.0))),
-        "O_T_tool": O_T_tool, "O_T_flange": O_T_tool @ np.linalg.inv(case["tool"]),
+        "O_T_part": O_T_part, "world_point": O_T_sur[:3, 3], "psi": psi,
+        "downhand_error": float(np.arccos(np.clip(n[2], -1.0, 1.0))),
+        "O_T_flange": O_T_tool @ np.linalg.inv(case["tool"]),
         "rz_error": float(np.linalg.norm(R - _rz(psi))),  # Frobenius
     }  # fmt: skip
 
 
-_POSE_OUTPUTS = ("O_T_Tbl", "O_T_part", "world_point", "O_R_sur", "psi", "downhand_error",
-                 "O_T_tool", "O_T_flange", "rz_error")  # fmt: skip
+_POSE_OUTPUTS = ("O_T_part", "world_point", "psi", "downhand_error", "O_T_flange", "rz_error")
 
 
 def _check_pose(mod: types.ModuleType, rng: np.random.Generator) -> dict[str, float]:
@@ -451,7 +478,7 @@ def _check_pose(mod: types.ModuleType, rng: np.random.Generator) -> dict[str, fl
         qa, qb = rng.uniform(-4 * np.pi, 4 * np.pi, (2, n))
         R_sur = np.array([random_rotation(rng) for _ in range(n)])
         p = rng.uniform(-500, 500, (n, 3))
-        got = dict(zip(_POSE_OUTPUTS, mod.table_pose(*_pose_inputs(case), qa, qb, R_sur, p),
+        got = dict(zip(_POSE_OUTPUTS, mod.table_pose(*_pose_inputs(case), _trig(qa, qb), R_sur, p),
                        strict=True))  # fmt: skip
         for i in range(n):
             ref = _pose_reference(case, qa[i], qb[i], R_sur[i], p[i])
@@ -465,14 +492,15 @@ def _check_pose(mod: types.ModuleType, rng: np.random.Generator) -> dict[str, fl
     return worst
 
 
-def _pose_at_downhand(mod, c, qa: np.ndarray, qb: np.ndarray, psi: np.ndarray, rng) -> float:
-    """table_pose at table_downhand's joints of case ``c`` (random translations and torch):
-    down-hand error, ``rz_error`` and the difference to table_downhand's ``psi`` (rad)."""
+def _pose_at_downhand(mod, c, cs: np.ndarray, psi: np.ndarray, rng) -> float:
+    """table_pose at table_branches' cos and sin of the down-hand joints of case ``c`` (both
+    branches; random translations and torch): down-hand error, ``rz_error`` and the
+    difference to table_downhand's ``psi`` (rad)."""
     dh, q_fixed = c.dh, c.q_fixed
     t = tb.table_transforms(dh, q_fixed)
     base, part = _rigid(rng, c.O_R_Torg), _rigid(rng, c.Tbl_R_Part)
     R_sur = np.broadcast_to(c.Part_R_sur, (2, 3, 3))
     p = rng.uniform(-500, 500, (2, 3))
-    out = mod.table_pose(base @ t.T0, t.T1, t.T2, part, _rigid(rng), _rigid(rng), qa, qb, R_sur, p)
-    psi_p, down, rz = out[4], out[5], out[8]
+    out = mod.table_pose(base @ t.T0, t.T1, t.T2 @ part, _rigid(rng), cs, R_sur, p)
+    psi_p, down, rz = out[2], out[3], out[5]
     return float(max(np.abs(down).max(), np.abs(rz).max(), np.abs(wrap_angle(psi_p - psi)).max()))

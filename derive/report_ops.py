@@ -330,12 +330,13 @@ def op_rows(shipped: dict[str, dict[str, int]], k_ours: float | None = None) -> 
         False,
         "Different work: the sur frame of a general surface (a per-cell kernel, here the "
         "paper's spiral), with fault measures; the down-hand IK of a general two-joint table, "
-        "both branches with the singularity flags the continuity rule reads (table_branches, "
-        "table_downhand without psi and the reach flags); the full chain O_T_Torg, table, "
-        "part, torch and tool (table_pose: table top, part, world weld point and sur frame, "
-        "psi, down-hand error, the check |R_F - Rz(psi)|, torch tip and flange; its 6 f are "
-        "the cos/sin of the two table joints and two atan2). The paper does not say what "
-        "its 73m + 38a + 4f cover.",
+        "both branches with the singularity flags the continuity rule reads and the joints' "
+        "cos/sin in closed form (table_branches, table_downhand without psi and the reach "
+        "flags); the full chain O_T_Torg, table, part, torch and tool (table_pose, from the "
+        "chosen branch's cos/sin: part frame, world weld point, psi, down-hand error, the "
+        "check |R_F - Rz(psi)|, flange; its 2 f are two atan2; the table top, world sur "
+        "frame and torch tip are constant transforms of these, formed only when asked for). "
+        "The paper does not say what its 73m + 38a + 4f cover.",
     )
     row(
         "2",

@@ -32,9 +32,12 @@ keep the z component, so with ``c = C1^T e_z`` (third row of C1):
     ``A = c_x w_x + c_y w_y``, ``B = c_y w_x - c_x w_y``, ``D = c_z w_z - h_z``
 
 (eq. 15's "``a c + b s + c = 0``"), so ``q_b = atan2(B, A) + sigma acos(-D / sqrt(A^2 + B^2))``,
-``sigma = +-1``.  Then ``v = C1 Rz(q_b) w`` has ``v_z = h_z`` and
-``q_a = atan2(v_x h_y - v_y h_x, v_x h_x + v_y h_y)`` turns ``(v_x, v_y)`` onto
-``(h_x, h_y)``; finally ``psi = atan2(R_F[1, 0], R_F[0, 0])``.
+``sigma = +-1``, whose cosine and sine follow from ``A, B, D`` by the angle-sum formulas
+(:func:`cos_sin_qb`; ``Rz(q_b)`` below is formed from them, no library call).  Then
+``v = C1 Rz(q_b) w`` has ``v_z = h_z`` and ``q_a = atan2(Y, X)``,
+``Y = v_x h_y - v_y h_x``, ``X = v_x h_x + v_y h_y``, turns ``(v_x, v_y)`` onto
+``(h_x, h_y)`` (``cos q_a = X / hypot(X, Y)``, ``sin q_a = Y / hypot(X, Y)``); finally
+``psi = atan2(R_F[1, 0], R_F[0, 0])``.
 
 Faults and the free angle
 -------------------------
@@ -51,12 +54,17 @@ Forward chain (``table_pose``)
 With the joints known, the whole table is
 ``O_T_Tbl = O_T_Torg prod_i A_i(q) = O_T0 Rz(q_a) T1 Rz(q_b) T2`` with the constant rigid
 factors of :func:`table_transforms` (fixed joints and DH offsets folded in; the
-rotation blocks of ``T0, T1, T2`` are ``C0, C1, C2``) and ``O_T0 = O_T_Torg T0`` folded
-at run time (a moved table base changes only ``O_T0``).  :func:`derive_pose` continues
-the chain to the part ``O_T_part = O_T_Tbl Tbl_T_Part``, the world weld point, eq. 14's
+rotation blocks of ``T0, T1, T2`` are ``C0, C1, C2``).  :func:`derive_pose` goes on to
+the part ``O_T_part = O_T_Tbl Tbl_T_Part``, the world weld point, eq. 14's
 ``R_F = O_R_part Part_R_sur`` (the world sur frame), ``psi``, the down-hand error
-``atan2(sqrt(n_x^2 + n_y^2), n_z)`` of ``n = R_F e_z``, ``|R_F - Rz(psi)|_F``, the torch
-tip ``O_T_tool = O_T_sur sur_T_tool`` and the flange ``O_T_flange = O_T_tool tool_T_flange``.
+``atan2(sqrt(n_x^2 + n_y^2), n_z)`` of ``n = R_F e_z``, ``|R_F - Rz(psi)|_F`` and the
+flange ``O_T_flange = O_T_sur sur_T_tool tool_T_flange``.  Constant products are folded
+at run time (``O_T0 = O_T_Torg T0``, ``T2_Part = T2 Tbl_T_Part``, ``sur_T_flange =
+sur_T_tool tool_T_flange``: a moved table base changes only ``O_T0``), and the joints
+enter as their cosines and sines, which the IK gives algebraically
+(``cos(atan2(y, x)) = x / hypot(x, y)``, :func:`cos_sin_qb`): the chain makes no
+trigonometric call.  The table top ``O_T_part inv(Tbl_T_Part)`` and the torch tip
+``O_T_flange inv(tool_T_flange)`` are left to the run time (computed when asked for).
 
 Section V table
 ---------------
@@ -102,6 +110,7 @@ __all__ = [
     "TableTransforms",
     "check_downhand",
     "check_downhand_branches",
+    "cos_sin_qb",
     "derive_downhand",
     "derive_pose",
     "full_joint_vector",
@@ -185,9 +194,15 @@ def solve_qb(A: sp.Expr, B: sp.Expr, D: sp.Expr, sigma: sp.Expr) -> sp.Expr:
     return sp.atan2(B, A) + sigma * sp.acos(sp.Min(1, sp.Max(-1, ratio)))
 
 
-def _qa_terms(C1: Mat, w: Mat, h: Mat, qb: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
-    """``(Y, X, v_x^2 + v_y^2)`` with ``q_a = atan2(Y, X)``, ``v = C1 Rz(q_b) w``."""
-    v = C1 * rot_z(qb) * w
+def _rz_cs(c: sp.Expr, s: sp.Expr) -> Mat:
+    """``Rz(q)`` from ``c = cos q``, ``s = sin q``."""
+    return Mat([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def _qa_terms(C1: Mat, w: Mat, h: Mat, rz_b: Mat) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """``(Y, X, v_x^2 + v_y^2)`` with ``q_a = atan2(Y, X)``, ``v = C1 Rz(q_b) w``;
+    ``rz_b`` stands for ``Rz(q_b)``."""
+    v = C1 * rz_b * w
     return v[0] * h[1] - v[1] * h[0], v[0] * h[0] + v[1] * h[1], v[0] ** 2 + v[1] ** 2
 
 
@@ -197,14 +212,31 @@ def solve_qa(C1: Mat, w: Mat, h: Mat, qb: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     Returns ``(atan2(v_x h_y - v_y h_x, v_x h_x + v_y h_y), v_x^2 + v_y^2)``; the
     second is zero when the ``q_a`` axis carries the normal (``q_a`` free).
     """
-    y, x, axis_norm2 = _qa_terms(C1, w, h, qb)
+    y, x, axis_norm2 = _qa_terms(C1, w, h, rot_z(qb))
     return sp.atan2(y, x), axis_norm2
 
 
-def _first_column(inputs: TableInputs, rz_a: Mat, qb: sp.Expr) -> Mat:
-    """``R_F[:, 0]`` up to a positive factor, with ``rz_a`` standing for ``Rz(q_a)``."""
+def cos_sin_qb(A: sp.Expr, B: sp.Expr, D: sp.Expr, sigma: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``(cos q_b, sin q_b)`` of :func:`solve_qb` without trigonometric calls.
+
+    With ``rho = sqrt(A^2 + B^2)``, ``r = clamp(-D / rho, -1, 1)`` (the same clamped
+    ratio) and ``cos(atan2(B, A)) = A / rho``, ``sin(atan2(B, A)) = B / rho``,
+    ``cos(acos r) = r``, ``sin(acos r) = sqrt((1 - r)(1 + r))`` (``>= 0``; the factored
+    form keeps its relative accuracy next to ``r = +-1``), the angle-sum formulas give
+    ``cos q_b = (A r - sigma B sqrt(1 - r^2)) / rho``,
+    ``sin q_b = (B r + sigma A sqrt(1 - r^2)) / rho``. NaN where ``rho = 0`` (``q_b`` free).
+    """
+    inv_rho = 1 / sp.sqrt(A**2 + B**2)
+    r = sp.Min(1, sp.Max(-1, -D * inv_rho))
+    s = sp.sqrt((1 - r) * (1 + r))
+    return (A * r - sigma * B * s) * inv_rho, (B * r + sigma * A * s) * inv_rho
+
+
+def _first_column(inputs: TableInputs, rz_a: Mat, rz_b: Mat) -> Mat:
+    """``R_F[:, 0]`` up to a positive factor, with ``rz_a``, ``rz_b`` standing for
+    ``Rz(q_a)``, ``Rz(q_b)``."""
     u = inputs.Tbl_R_Part * inputs.Part_R_sur[:, 0]
-    for M in (inputs.C2, rot_z(qb), inputs.C1, rz_a, inputs.C0, inputs.O_R_Torg):
+    for M in (inputs.C2, rz_b, inputs.C1, rz_a, inputs.C0, inputs.O_R_Torg):
         u = M * u
     return Mat(u)
 
@@ -215,18 +247,19 @@ def solve_psi(inputs: TableInputs, qa: sp.Expr, qb: sp.Expr) -> sp.Expr:
     Only the first column of ``R_F`` is formed, as a chain of matrix-vector products
     applied to ``n_part = Part_R_sur[:, 0]``.
     """
-    u = _first_column(inputs, rot_z(qa), qb)
+    u = _first_column(inputs, rot_z(qa), rot_z(qb))
     return sp.atan2(u[1], u[0])
 
 
-def _solve_psi_scaled(inputs: TableInputs, y: sp.Expr, x: sp.Expr, qb: sp.Expr) -> sp.Expr:
-    """:func:`solve_psi` with ``q_a = atan2(y, x)`` substituted compactly.
+def _solve_psi_scaled(inputs: TableInputs, y: sp.Expr, x: sp.Expr, rz_b: Mat) -> sp.Expr:
+    """:func:`solve_psi` with ``q_a = atan2(y, x)`` substituted compactly (``rz_b`` for
+    ``Rz(q_b)``).
 
     ``Rz(atan2(y, x)) = N^-1 [[x, -y, 0], [y, x, 0], [0, 0, N]]``, ``N = sqrt(x^2 + y^2)``;
     ``atan2`` is invariant under the positive factor ``N``, so it is dropped.
     """
     nrm = sp.sqrt(x**2 + y**2)
-    u = _first_column(inputs, Mat([[x, -y, 0], [y, x, 0], [0, 0, nrm]]), qb)
+    u = _first_column(inputs, Mat([[x, -y, 0], [y, x, 0], [0, 0, nrm]]), rz_b)
     return sp.atan2(u[1], u[0])
 
 
@@ -253,7 +286,13 @@ class DownhandForms:
     psi_of_q
         ``psi`` as a function of ``qa_sym, qb_sym``.
     qa, axis_a_norm2, psi
-        The same with ``qb`` (and ``qa``) substituted: functions of the inputs only.
+        The same with ``qb`` (and ``qa``) substituted: functions of the inputs only;
+        ``Rz(q_b)`` is formed from ``cos_qb, sin_qb`` (no trigonometric call).
+    cos_qb, sin_qb
+        ``cos q_b``, ``sin q_b`` of branch ``sigma`` from ``A, B, D`` (:func:`cos_sin_qb`).
+    cos_qa, sin_qa
+        ``cos q_a = X / N``, ``sin q_a = Y / N`` of ``q_a = atan2(Y, X)``,
+        ``N = sqrt(X^2 + Y^2)`` (NaN where ``q_a`` is free, ``N = 0``).
     psi_of_qb
         ``psi`` with ``q_a = qa_of_qb`` substituted compactly: a function of ``qb_sym``.
     residual_of_qb
@@ -279,6 +318,10 @@ class DownhandForms:
     psi: sp.Expr
     psi_of_qb: sp.Expr
     residual_of_qb: sp.Expr
+    cos_qb: sp.Expr
+    sin_qb: sp.Expr
+    cos_qa: sp.Expr
+    sin_qa: sp.Expr
 
 
 def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
@@ -307,8 +350,11 @@ def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
     qb = solve_qb(A, B, D, inp.sigma)
     qa_of_qb, axis_of_qb = solve_qa(inp.C1, w, h, qb_sym)
     psi_of_q = solve_psi(inp, qa_sym, qb_sym)
-    y, x, axis_norm2 = _qa_terms(inp.C1, w, h, qb)
-    y_b, x_b, _ = _qa_terms(inp.C1, w, h, qb_sym)
+    cos_qb, sin_qb = cos_sin_qb(A, B, D, inp.sigma)
+    rz_b = _rz_cs(cos_qb, sin_qb)
+    y, x, axis_norm2 = _qa_terms(inp.C1, w, h, rz_b)
+    y_b, x_b, _ = _qa_terms(inp.C1, w, h, rot_z(qb_sym))
+    inv_n = 1 / sp.sqrt(x**2 + y**2)
     return DownhandForms(
         inputs=inp,
         qa_sym=qa_sym,
@@ -324,9 +370,13 @@ def derive_downhand(inputs: TableInputs | None = None) -> DownhandForms:
         psi_of_q=psi_of_q,
         qa=sp.atan2(y, x),
         axis_a_norm2=axis_norm2,
-        psi=_solve_psi_scaled(inp, y, x, qb),
-        psi_of_qb=_solve_psi_scaled(inp, y_b, x_b, qb_sym),
+        psi=_solve_psi_scaled(inp, y, x, rz_b),
+        psi_of_qb=_solve_psi_scaled(inp, y_b, x_b, rot_z(qb_sym)),
         residual_of_qb=A * sp.cos(qb_sym) + B * sp.sin(qb_sym) + D,
+        cos_qb=cos_qb,
+        sin_qb=sin_qb,
+        cos_qa=x * inv_n,
+        sin_qa=y * inv_n,
     )
 
 
@@ -347,22 +397,22 @@ def rot_z_rigid(angle: sp.Expr) -> Mat:
 class PoseInputs:
     """Symbolic inputs of the forward chain of Step 1 (rigid transforms: rows 0-2, mm).
 
-    Per cell: ``O_T0 = O_T_Torg T0`` (the table base with the constant DH factor before
-    joint ``a`` folded in), ``T1``, ``T2`` (:func:`table_transforms`), ``Tbl_T_Part``,
-    ``sur_T_tool`` (``Sph(beta1, beta2, r_stk)``, :mod:`.torch`) and ``tool_T_flange``
-    (the inverse of the robot's flange-to-tool transform). Per sample: the joints
-    ``q_a, q_b`` (rad), the sur frame ``Part_R_sur`` (3x3) and the weld point ``p``
-    (3x1, part frame, mm).
+    Per cell, with every constant product folded at run time: ``O_T0 = O_T_Torg T0``
+    (the table base with the constant DH factor before joint ``a``), ``T1``,
+    ``T2_Part = T2 Tbl_T_Part`` (the factor after joint ``b`` with the part mounting;
+    ``T0, T1, T2`` of :func:`table_transforms`) and ``sur_T_flange = sur_T_tool
+    tool_T_flange`` (the torch ``Sph(beta1, beta2, r_stk)``, :mod:`.torch`, then the
+    inverse of the robot's flange-to-tool transform). Per sample: ``cs = (cos q_a,
+    sin q_a, cos q_b, sin q_b)`` of the joints (4x1; from the IK's algebraic forms,
+    :attr:`DownhandForms.cos_qa` ..., no trigonometric call here), the sur frame
+    ``Part_R_sur`` (3x3) and the weld point ``p`` (3x1, part frame, mm).
     """
 
     O_T0: Mat
     T1: Mat
-    T2: Mat
-    Tbl_T_Part: Mat
-    sur_T_tool: Mat
-    tool_T_flange: Mat
-    qa: sp.Symbol
-    qb: sp.Symbol
+    T2_Part: Mat
+    sur_T_flange: Mat
+    cs: Mat
     Part_R_sur: Mat
     p: Mat
 
@@ -373,17 +423,18 @@ class PoseForms:
 
     ``bindings`` ``(symbol, expr)`` in order, each expr reading the inputs and earlier
     bindings; the other attributes are expressions in the inputs and the bindings.
-    4x4 results have the constant last row ``0 0 0 1``.
+    4x4 results have the constant last row ``0 0 0 1``. The table top, the world sur
+    frame as a 4x4 and the torch tip are constant transforms of these
+    (``O_T_Tbl = O_T_part inv(Tbl_T_Part)``, ``O_T_tool = O_T_flange inv(tool_T_flange)``),
+    left to the run time.
     """
 
     bindings: tuple[tuple[sp.Symbol, sp.Expr], ...]
-    O_T_Tbl: Mat
     O_T_part: Mat
     world_point: Mat
     O_R_sur: Mat
     psi: sp.Expr
     downhand_error: sp.Expr
-    O_T_tool: Mat
     O_T_flange: Mat
     rz_error: sp.Expr
 
@@ -413,9 +464,10 @@ class _Binder:
 def derive_pose(inp: PoseInputs) -> PoseForms:
     """Everything Step 1 needs once the table joints are known (eqs. 14-15 forward).
 
-    * ``O_T_Tbl = O_T_Torg prod_i A_i(q) = O_T0 Rz(q_a) T1 Rz(q_b) T2`` (the table top
-      in the world; :func:`table_transforms` folds the fixed joints and DH offsets);
-    * ``O_T_part = O_T_Tbl Tbl_T_Part``, the world weld point ``O_T_part p``;
+    * ``O_T_part = O_T_Torg prod_i A_i(q) Tbl_T_Part = O_T0 Rz(q_a) T1 Rz(q_b) T2_Part``
+      (the part frame in the world; :func:`table_transforms` folds the fixed joints and
+      DH offsets, ``Rz`` is formed from the given cos and sin), the world weld point
+      ``O_T_part p``;
     * ``O_R_sur = O_R_part Part_R_sur``, the left side ``R_F`` of eq. 14;
     * ``psi = atan2(R_F[1, 0], R_F[0, 0])`` (eq. 14, as :func:`solve_psi`), in
       ``(-pi, pi]`` (``-pi`` is given as ``pi``);
@@ -425,28 +477,22 @@ def derive_pose(inp: PoseInputs) -> PoseForms:
       magnitude; 0 when eq. 14 holds; a sum of squares: NaN in, NaN out), with
       ``cos psi = R_F[0, 0] / h``, ``sin psi = R_F[1, 0] / h``, ``h = hypot(R_F[0, 0],
       R_F[1, 0])`` (``cos(atan2(y, x)) = x / hypot(x, y)``: no further trigonometry);
-    * the torch tip ``O_T_tool = O_T_sur sur_T_tool`` (``O_T_sur = [R_F, weld point]``)
-      and the flange ``O_T_flange = O_T_tool tool_T_flange`` (mm).
+    * the flange ``O_T_flange = O_T_sur sur_T_flange`` (``O_T_sur = [R_F, weld point]``,
+      ``sur_T_flange = sur_T_tool tool_T_flange``; mm).
 
     Rotations about z only turn the first two columns: ``M Rz(q)`` costs 12
-    multiplications. Every product is bound (:class:`_Binder`), left to right; the
-    joints' cos and sin are bound first, so the emitted C calls the library before
-    anything else is live (a call spills every live value).
+    multiplications. Every product is bound (:class:`_Binder`), left to right.
     """
     b = _Binder()
-    # the joints' cos and sin first: no other value is live across these library calls
-    trig = {q: (b.scalar(f"cos_{q}", sp.cos(q)), b.scalar(f"sin_{q}", sp.sin(q)))
-            for q in (inp.qa, inp.qb)}  # fmt: skip
+    ca, sa, cb, sb = inp.cs
 
-    def rz(q: sp.Symbol) -> Mat:
-        c, s = trig[q]
+    def rz(c: sp.Expr, s: sp.Expr) -> Mat:
         return rigid(Mat([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0]]))
 
-    after_qa = b.matrix("after_qa", (rigid(inp.O_T0) * rz(inp.qa))[:3, :])
+    after_qa = b.matrix("after_qa", (rigid(inp.O_T0) * rz(ca, sa))[:3, :])
     after_T1 = b.matrix("after_T1", (rigid(after_qa) * rigid(inp.T1))[:3, :])
-    after_qb = b.matrix("after_qb", (rigid(after_T1) * rz(inp.qb))[:3, :])
-    tbl = b.matrix("tbl", (rigid(after_qb) * rigid(inp.T2))[:3, :])
-    part = b.matrix("part", (rigid(tbl) * rigid(inp.Tbl_T_Part))[:3, :])
+    after_qb = b.matrix("after_qb", (rigid(after_T1) * rz(cb, sb))[:3, :])
+    part = b.matrix("part", (rigid(after_qb) * rigid(inp.T2_Part))[:3, :])
     R_part, o_part = part[:, :3], part[:, 3]
     weld = b.matrix("weld", Mat(R_part * inp.p + o_part))
     sur = b.matrix("sur", Mat(R_part * inp.Part_R_sur))
@@ -462,17 +508,14 @@ def derive_pose(inp: PoseInputs) -> PoseForms:
     rz_error = b.scalar(
         "rz_w", sp.sqrt(sum((sur[i, j] - rz_psi[i, j]) ** 2 for i in range(3) for j in range(3)))
     )
-    tool = b.matrix("tool", (rigid(Mat.hstack(sur, weld)) * rigid(inp.sur_T_tool))[:3, :])
-    flange = Mat(rigid(tool) * rigid(inp.tool_T_flange))
+    flange = Mat(rigid(Mat.hstack(sur, weld)) * rigid(inp.sur_T_flange))
     return PoseForms(
         bindings=tuple(b.bindings),
-        O_T_Tbl=rigid(tbl),
         O_T_part=rigid(part),
         world_point=weld,
         O_R_sur=sur,
         psi=psi,
         downhand_error=downhand,
-        O_T_tool=rigid(tool),
         O_T_flange=flange,
         rz_error=rz_error,
     )

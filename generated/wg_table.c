@@ -75,8 +75,8 @@ static inline double weldgen_atan2(double y, double x)
 /*
  * table_downhand: down-hand joints of a two-joint table, both branches (sigma = +1, -1), and the singularity/reach flags
  * Derived in derive/table.py:derive_downhand (paper: eqs. 14-15).
- * Operations after CSE (62 temporaries):
- *   158 mul, 101 add, 1 div, 3 sqrt, 10 call, 11 neg, 0 cmp, 0 select, 2 minmax
+ * Operations after CSE (67 temporaries):
+ *   176 mul, 107 add, 1 div, 4 sqrt, 6 call, 10 neg, 0 cmp, 0 select, 2 minmax
  */
 static inline void weldgen_table_downhand_impl(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict psi, double * restrict abd, double * restrict ab2, double * restrict disc, double * restrict axis_a_norm2)
 {
@@ -88,73 +88,78 @@ static inline void weldgen_table_downhand_impl(const double * restrict O_R_Torg,
     const double t5 = C1[5]*t4;
     const double t6 = C2[0]*t1 + C2[1]*t2 + C2[2]*t3;
     const double t7 = C2[3]*t1 + C2[4]*t2 + C2[5]*t3;
-    const double t8 = -C1[6]*t7 + C1[7]*t6;
-    const double t9 = C1[6]*t6 + C1[7]*t7;
-    const double t10 = weldgen_atan2(t8, t9);
-    const double t11 = C0[2]*O_R_Torg[6] + C0[5]*O_R_Torg[7] + C0[8]*O_R_Torg[8] - C1[8]*t4;
-    const double t12 = (t8*t8) + (t9*t9);
-    const double t13 = acos(weldgen_min(1.0, weldgen_max(-1.0, t11/sqrt(t12))));
-    const double t14 = t10 + t13;
-    const double t15 = cos(t14);
-    const double t16 = sin(t14);
-    const double t17 = t5 + t6*(C1[3]*t15 + C1[4]*t16) + t7*(-C1[3]*t16 + C1[4]*t15);
-    const double t18 = C0[1]*O_R_Torg[6] + C0[4]*O_R_Torg[7] + C0[7]*O_R_Torg[8];
-    const double t19 = C1[2]*t4;
-    const double t20 = t19 + t6*(C1[0]*t15 + C1[1]*t16) + t7*(-C1[0]*t16 + C1[1]*t15);
-    const double t21 = t0*t17 - t18*t20;
-    const double t22 = -t21;
-    const double t23 = t0*t20 + t17*t18;
-    const double t24 = -t10 + t13;
-    const double t25 = sin(t24);
-    const double t26 = cos(t24);
-    const double t27 = t5 + t6*(C1[3]*t26 - C1[4]*t25) + t7*(C1[3]*t25 + C1[4]*t26);
-    const double t28 = t19 + t6*(C1[0]*t26 - C1[1]*t25) + t7*(C1[0]*t25 + C1[1]*t26);
-    const double t29 = t0*t27 - t18*t28;
-    const double t30 = -t29;
-    const double t31 = t0*t28 + t18*t27;
-    const double t32 = Part_R_sur[0]*Tbl_R_Part[0] + Part_R_sur[3]*Tbl_R_Part[1] + Part_R_sur[6]*Tbl_R_Part[2];
-    const double t33 = Part_R_sur[0]*Tbl_R_Part[3] + Part_R_sur[3]*Tbl_R_Part[4] + Part_R_sur[6]*Tbl_R_Part[5];
-    const double t34 = Part_R_sur[0]*Tbl_R_Part[6] + Part_R_sur[3]*Tbl_R_Part[7] + Part_R_sur[6]*Tbl_R_Part[8];
-    const double t35 = C2[6]*t32 + C2[7]*t33 + C2[8]*t34;
-    const double t36 = C1[8]*t35;
-    const double t37 = C2[0]*t32 + C2[1]*t33 + C2[2]*t34;
-    const double t38 = C2[3]*t32 + C2[4]*t33 + C2[5]*t34;
-    const double t39 = t15*t38 + t16*t37;
-    const double t40 = t15*t37 - t16*t38;
-    const double t41 = sqrt((t22*t22) + (t23*t23))*(C1[6]*t40 + C1[7]*t39 + t36);
-    const double t42 = C1[2]*t35;
-    const double t43 = C1[0]*t40 + C1[1]*t39 + t42;
-    const double t44 = C1[5]*t35;
-    const double t45 = C1[3]*t40 + C1[4]*t39 + t44;
-    const double t46 = t21*t45 + t23*t43;
-    const double t47 = t22*t43 + t23*t45;
-    const double t48 = C0[0]*t46 + C0[1]*t47 + C0[2]*t41;
-    const double t49 = C0[3]*t46 + C0[4]*t47 + C0[5]*t41;
-    const double t50 = C0[6]*t46 + C0[7]*t47 + C0[8]*t41;
-    const double t51 = t25*t38 + t26*t37;
-    const double t52 = -t25*t37 + t26*t38;
-    const double t53 = sqrt((t30*t30) + (t31*t31))*(C1[6]*t51 + C1[7]*t52 + t36);
-    const double t54 = C1[0]*t51 + C1[1]*t52 + t42;
-    const double t55 = C1[3]*t51 + C1[4]*t52 + t44;
-    const double t56 = t29*t55 + t31*t54;
-    const double t57 = t30*t54 + t31*t55;
-    const double t58 = C0[0]*t56 + C0[1]*t57 + C0[2]*t53;
-    const double t59 = C0[3]*t56 + C0[4]*t57 + C0[5]*t53;
-    const double t60 = C0[6]*t56 + C0[7]*t57 + C0[8]*t53;
-    const double t61 = -t11;
-    qa[0] = weldgen_atan2(t22, t23);
-    qa[1] = weldgen_atan2(t30, t31);
-    qb[0] = t14;
-    qb[1] = -t24;
-    psi[0] = weldgen_atan2(O_R_Torg[3]*t48 + O_R_Torg[4]*t49 + O_R_Torg[5]*t50, O_R_Torg[0]*t48 + O_R_Torg[1]*t49 + O_R_Torg[2]*t50);
-    psi[1] = weldgen_atan2(O_R_Torg[3]*t58 + O_R_Torg[4]*t59 + O_R_Torg[5]*t60, O_R_Torg[0]*t58 + O_R_Torg[1]*t59 + O_R_Torg[2]*t60);
-    abd[0] = t9;
-    abd[1] = t8;
-    abd[2] = t61;
-    ab2[0] = t12;
-    disc[0] = -t12 + (t61*t61);
-    axis_a_norm2[0] = (t17*t17) + (t20*t20);
-    axis_a_norm2[1] = (t27*t27) + (t28*t28);
+    const double t8 = C1[6]*t6 + C1[7]*t7;
+    const double t9 = -C1[6]*t7 + C1[7]*t6;
+    const double t10 = (t8*t8) + (t9*t9);
+    const double t11 = (1.0/sqrt(t10));
+    const double t12 = C0[2]*O_R_Torg[6] + C0[5]*O_R_Torg[7] + C0[8]*O_R_Torg[8] - C1[8]*t4;
+    const double t13 = weldgen_min(1.0, weldgen_max(-1.0, t11*t12));
+    const double t14 = sqrt((1.0 - t13)*(t13 + 1.0));
+    const double t15 = t14*t8;
+    const double t16 = t11*(t13*t9 + t15);
+    const double t17 = t14*t9;
+    const double t18 = t13*t8 - t17;
+    const double t19 = t11*t18;
+    const double t20 = t5 + t6*(C1[3]*t19 + C1[4]*t16) + t7*(-C1[3]*t16 + C1[4]*t11*t18);
+    const double t21 = C0[1]*O_R_Torg[6] + C0[4]*O_R_Torg[7] + C0[7]*O_R_Torg[8];
+    const double t22 = C1[2]*t4;
+    const double t23 = t22 + t6*(C1[0]*t19 + C1[1]*t16) + t7*(-C1[0]*t16 + C1[1]*t11*t18);
+    const double t24 = t0*t20 - t21*t23;
+    const double t25 = -t24;
+    const double t26 = t0*t23 + t20*t21;
+    const double t27 = t13*t8 + t17;
+    const double t28 = t11*t27;
+    const double t29 = t11*(t13*t9 - t15);
+    const double t30 = t5 + t6*(C1[3]*t28 + C1[4]*t29) + t7*(-C1[3]*t29 + C1[4]*t11*t27);
+    const double t31 = t22 + t6*(C1[0]*t28 + C1[1]*t29) + t7*(-C1[0]*t29 + C1[1]*t11*t27);
+    const double t32 = t0*t30 - t21*t31;
+    const double t33 = -t32;
+    const double t34 = t0*t31 + t21*t30;
+    const double t35 = weldgen_atan2(t9, t8);
+    const double t36 = acos(t13);
+    const double t37 = Part_R_sur[0]*Tbl_R_Part[0] + Part_R_sur[3]*Tbl_R_Part[1] + Part_R_sur[6]*Tbl_R_Part[2];
+    const double t38 = Part_R_sur[0]*Tbl_R_Part[3] + Part_R_sur[3]*Tbl_R_Part[4] + Part_R_sur[6]*Tbl_R_Part[5];
+    const double t39 = Part_R_sur[0]*Tbl_R_Part[6] + Part_R_sur[3]*Tbl_R_Part[7] + Part_R_sur[6]*Tbl_R_Part[8];
+    const double t40 = C2[6]*t37 + C2[7]*t38 + C2[8]*t39;
+    const double t41 = C1[8]*t40;
+    const double t42 = C2[0]*t37 + C2[1]*t38 + C2[2]*t39;
+    const double t43 = C2[3]*t37 + C2[4]*t38 + C2[5]*t39;
+    const double t44 = t16*t42 + t19*t43;
+    const double t45 = t11*t18*t42 - t16*t43;
+    const double t46 = sqrt((t25*t25) + (t26*t26))*(C1[6]*t45 + C1[7]*t44 + t41);
+    const double t47 = C1[2]*t40;
+    const double t48 = C1[0]*t45 + C1[1]*t44 + t47;
+    const double t49 = C1[5]*t40;
+    const double t50 = C1[3]*t45 + C1[4]*t44 + t49;
+    const double t51 = t24*t50 + t26*t48;
+    const double t52 = t25*t48 + t26*t50;
+    const double t53 = C0[0]*t51 + C0[1]*t52 + C0[2]*t46;
+    const double t54 = C0[3]*t51 + C0[4]*t52 + C0[5]*t46;
+    const double t55 = C0[6]*t51 + C0[7]*t52 + C0[8]*t46;
+    const double t56 = t28*t43 + t29*t42;
+    const double t57 = t11*t27*t42 - t29*t43;
+    const double t58 = sqrt((t33*t33) + (t34*t34))*(C1[6]*t57 + C1[7]*t56 + t41);
+    const double t59 = C1[0]*t57 + C1[1]*t56 + t47;
+    const double t60 = C1[3]*t57 + C1[4]*t56 + t49;
+    const double t61 = t32*t60 + t34*t59;
+    const double t62 = t33*t59 + t34*t60;
+    const double t63 = C0[0]*t61 + C0[1]*t62 + C0[2]*t58;
+    const double t64 = C0[3]*t61 + C0[4]*t62 + C0[5]*t58;
+    const double t65 = C0[6]*t61 + C0[7]*t62 + C0[8]*t58;
+    const double t66 = -t12;
+    qa[0] = weldgen_atan2(t25, t26);
+    qa[1] = weldgen_atan2(t33, t34);
+    qb[0] = t35 + t36;
+    qb[1] = t35 - t36;
+    psi[0] = weldgen_atan2(O_R_Torg[3]*t53 + O_R_Torg[4]*t54 + O_R_Torg[5]*t55, O_R_Torg[0]*t53 + O_R_Torg[1]*t54 + O_R_Torg[2]*t55);
+    psi[1] = weldgen_atan2(O_R_Torg[3]*t63 + O_R_Torg[4]*t64 + O_R_Torg[5]*t65, O_R_Torg[0]*t63 + O_R_Torg[1]*t64 + O_R_Torg[2]*t65);
+    abd[0] = t8;
+    abd[1] = t9;
+    abd[2] = t66;
+    ab2[0] = t10;
+    disc[0] = -t10 + (t66*t66);
+    axis_a_norm2[0] = (t20*t20) + (t23*t23);
+    axis_a_norm2[1] = (t30*t30) + (t31*t31);
 }
 
 void weldgen_table_downhand(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict psi, double * restrict abd, double * restrict ab2, double * restrict disc, double * restrict axis_a_norm2)
@@ -170,12 +175,12 @@ void weldgen_table_downhand_batch(size_t n, const double * restrict O_R_Torg, co
 }
 
 /*
- * table_branches: what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags)
+ * table_branches: what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
  * Derived in derive/table.py:derive_downhand (paper: eqs. 14-15).
- * Operations after CSE (25 temporaries):
- *   72 mul, 46 add, 1 div, 1 sqrt, 8 call, 9 neg, 0 cmp, 0 select, 2 minmax
+ * Operations after CSE (36 temporaries):
+ *   96 mul, 54 add, 3 div, 4 sqrt, 4 call, 9 neg, 0 cmp, 0 select, 2 minmax
  */
-static inline void weldgen_table_branches_impl(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2)
+static inline void weldgen_table_branches_impl(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2, double * restrict cs)
 {
     const double t0 = C0[0]*O_R_Torg[6] + C0[3]*O_R_Torg[7] + C0[6]*O_R_Torg[8];
     const double t1 = Part_R_sur[2]*Tbl_R_Part[0] + Part_R_sur[5]*Tbl_R_Part[1] + Part_R_sur[8]*Tbl_R_Part[2];
@@ -185,43 +190,62 @@ static inline void weldgen_table_branches_impl(const double * restrict O_R_Torg,
     const double t5 = C1[5]*t4;
     const double t6 = C2[0]*t1 + C2[1]*t2 + C2[2]*t3;
     const double t7 = C2[3]*t1 + C2[4]*t2 + C2[5]*t3;
-    const double t8 = -C1[6]*t7 + C1[7]*t6;
-    const double t9 = C1[6]*t6 + C1[7]*t7;
-    const double t10 = weldgen_atan2(t8, t9);
+    const double t8 = C1[6]*t6 + C1[7]*t7;
+    const double t9 = -C1[6]*t7 + C1[7]*t6;
+    const double t10 = (1.0/sqrt((t8*t8) + (t9*t9)));
     const double t11 = C0[2]*O_R_Torg[6] + C0[5]*O_R_Torg[7] + C0[8]*O_R_Torg[8] - C1[8]*t4;
-    const double t12 = acos(weldgen_min(1.0, weldgen_max(-1.0, t11/sqrt((t8*t8) + (t9*t9)))));
-    const double t13 = t10 + t12;
-    const double t14 = cos(t13);
-    const double t15 = sin(t13);
-    const double t16 = t5 + t6*(C1[3]*t14 + C1[4]*t15) + t7*(-C1[3]*t15 + C1[4]*t14);
-    const double t17 = C0[1]*O_R_Torg[6] + C0[4]*O_R_Torg[7] + C0[7]*O_R_Torg[8];
-    const double t18 = C1[2]*t4;
-    const double t19 = t18 + t6*(C1[0]*t14 + C1[1]*t15) + t7*(-C1[0]*t15 + C1[1]*t14);
-    const double t20 = -t10 + t12;
-    const double t21 = sin(t20);
-    const double t22 = cos(t20);
-    const double t23 = t5 + t6*(C1[3]*t22 - C1[4]*t21) + t7*(C1[3]*t21 + C1[4]*t22);
-    const double t24 = t18 + t6*(C1[0]*t22 - C1[1]*t21) + t7*(C1[0]*t21 + C1[1]*t22);
-    qa[0] = weldgen_atan2(-t0*t16 + t17*t19, t0*t19 + t16*t17);
-    qa[1] = weldgen_atan2(-t0*t23 + t17*t24, t0*t24 + t17*t23);
-    qb[0] = t13;
-    qb[1] = -t20;
-    abd[0] = t9;
-    abd[1] = t8;
+    const double t12 = weldgen_min(1.0, weldgen_max(-1.0, t10*t11));
+    const double t13 = sqrt((1.0 - t12)*(t12 + 1.0));
+    const double t14 = t13*t8;
+    const double t15 = t10*(t12*t9 + t14);
+    const double t16 = t13*t9;
+    const double t17 = t12*t8 - t16;
+    const double t18 = t10*t17;
+    const double t19 = t5 + t6*(C1[3]*t18 + C1[4]*t15) + t7*(-C1[3]*t15 + C1[4]*t10*t17);
+    const double t20 = C0[1]*O_R_Torg[6] + C0[4]*O_R_Torg[7] + C0[7]*O_R_Torg[8];
+    const double t21 = C1[2]*t4;
+    const double t22 = t21 + t6*(C1[0]*t18 + C1[1]*t15) + t7*(-C1[0]*t15 + C1[1]*t10*t17);
+    const double t23 = -t0*t19 + t20*t22;
+    const double t24 = t0*t22 + t19*t20;
+    const double t25 = t12*t8 + t16;
+    const double t26 = t10*t25;
+    const double t27 = t10*(t12*t9 - t14);
+    const double t28 = t5 + t6*(C1[3]*t26 + C1[4]*t27) + t7*(-C1[3]*t27 + C1[4]*t10*t25);
+    const double t29 = t21 + t6*(C1[0]*t26 + C1[1]*t27) + t7*(-C1[0]*t27 + C1[1]*t10*t25);
+    const double t30 = -t0*t28 + t20*t29;
+    const double t31 = t0*t29 + t20*t28;
+    const double t32 = weldgen_atan2(t9, t8);
+    const double t33 = acos(t12);
+    const double t34 = (1.0/sqrt((t23*t23) + (t24*t24)));
+    const double t35 = (1.0/sqrt((t30*t30) + (t31*t31)));
+    qa[0] = weldgen_atan2(t23, t24);
+    qa[1] = weldgen_atan2(t30, t31);
+    qb[0] = t32 + t33;
+    qb[1] = t32 - t33;
+    abd[0] = t8;
+    abd[1] = t9;
     abd[2] = -t11;
-    axis_a_norm2[0] = (t16*t16) + (t19*t19);
-    axis_a_norm2[1] = (t23*t23) + (t24*t24);
+    axis_a_norm2[0] = (t19*t19) + (t22*t22);
+    axis_a_norm2[1] = (t28*t28) + (t29*t29);
+    cs[0] = t24*t34;
+    cs[1] = t23*t34;
+    cs[2] = t18;
+    cs[3] = t15;
+    cs[4] = t31*t35;
+    cs[5] = t30*t35;
+    cs[6] = t26;
+    cs[7] = t27;
 }
 
-void weldgen_table_branches(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2)
+void weldgen_table_branches(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2, double * restrict cs)
 {
-    weldgen_table_branches_impl(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur, qa, qb, abd, axis_a_norm2);
+    weldgen_table_branches_impl(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur, qa, qb, abd, axis_a_norm2, cs);
 }
 
-void weldgen_table_branches_batch(size_t n, const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2)
+void weldgen_table_branches_batch(size_t n, const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2, double * restrict cs)
 {
     for (size_t i = 0; i < n; ++i) {
-        weldgen_table_branches_impl(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur + 9 * i, qa + 2 * i, qb + 2 * i, abd + 3 * i, axis_a_norm2 + 2 * i);
+        weldgen_table_branches_impl(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur + 9 * i, qa + 2 * i, qb + 2 * i, abd + 3 * i, axis_a_norm2 + 2 * i, cs + 8 * i);
     }
 }
 
@@ -326,23 +350,19 @@ void weldgen_table_psi_batch(size_t n, const double * restrict O_R_Torg, const d
 }
 
 /*
- * table_pose: table top, part, world weld point, world sur frame, psi, down-hand error, torch tip and flange poses for given table joints, in one pass
+ * table_pose: part frame, world weld point, psi, down-hand error, flange pose and the eq. 14 check for given cosines and sines of the table joints, in one pass
  * Derived in derive/table.py:derive_pose, table_transforms (paper: eqs. 14-15).
- * Operations after CSE (83 temporaries):
- *   253 mul, 193 add, 1 div, 3 sqrt, 6 call, 7 neg, 1 cmp, 1 select, 0 minmax
+ * Operations after CSE (55 temporaries):
+ *   181 mul, 139 add, 1 div, 3 sqrt, 2 call, 7 neg, 1 cmp, 1 select, 0 minmax
  */
-static inline void weldgen_table_pose_impl(const double * restrict O_T0, const double * restrict T1, const double * restrict T2, const double * restrict Tbl_T_Part, const double * restrict sur_T_tool, const double * restrict tool_T_flange, double qa, double qb, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_Tbl, double * restrict O_T_part, double * restrict world_point, double * restrict O_R_sur, double * restrict psi, double * restrict downhand_error, double * restrict O_T_tool, double * restrict O_T_flange, double * restrict rz_error)
+static inline void weldgen_table_pose_impl(const double * restrict O_T0, const double * restrict T1, const double * restrict T2_Part, const double * restrict sur_T_flange, const double * restrict cs, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_part, double * restrict world_point, double * restrict psi, double * restrict downhand_error, double * restrict O_T_flange, double * restrict rz_error)
 {
-    const double cos_qa = cos(qa);
-    const double sin_qa = sin(qa);
-    const double cos_qb = cos(qb);
-    const double sin_qb = sin(qb);
-    const double after_qa_0_0 = O_T0[0]*cos_qa + O_T0[1]*sin_qa;
-    const double after_qa_0_1 = -O_T0[0]*sin_qa + O_T0[1]*cos_qa;
-    const double after_qa_1_0 = O_T0[4]*cos_qa + O_T0[5]*sin_qa;
-    const double after_qa_1_1 = -O_T0[4]*sin_qa + O_T0[5]*cos_qa;
-    const double after_qa_2_0 = O_T0[8]*cos_qa + O_T0[9]*sin_qa;
-    const double after_qa_2_1 = -O_T0[8]*sin_qa + O_T0[9]*cos_qa;
+    const double after_qa_0_0 = O_T0[0]*cs[0] + O_T0[1]*cs[1];
+    const double after_qa_0_1 = -O_T0[0]*cs[1] + O_T0[1]*cs[0];
+    const double after_qa_1_0 = O_T0[4]*cs[0] + O_T0[5]*cs[1];
+    const double after_qa_1_1 = -O_T0[4]*cs[1] + O_T0[5]*cs[0];
+    const double after_qa_2_0 = O_T0[8]*cs[0] + O_T0[9]*cs[1];
+    const double after_qa_2_1 = -O_T0[8]*cs[1] + O_T0[9]*cs[0];
     const double after_T1_0_0 = O_T0[2]*T1[8] + T1[0]*after_qa_0_0 + T1[4]*after_qa_0_1;
     const double after_T1_0_1 = O_T0[2]*T1[9] + T1[1]*after_qa_0_0 + T1[5]*after_qa_0_1;
     const double after_T1_0_2 = O_T0[2]*T1[10] + T1[2]*after_qa_0_0 + T1[6]*after_qa_0_1;
@@ -355,36 +375,24 @@ static inline void weldgen_table_pose_impl(const double * restrict O_T0, const d
     const double after_T1_2_1 = O_T0[10]*T1[9] + T1[1]*after_qa_2_0 + T1[5]*after_qa_2_1;
     const double after_T1_2_2 = O_T0[10]*T1[10] + T1[2]*after_qa_2_0 + T1[6]*after_qa_2_1;
     const double after_T1_2_3 = O_T0[10]*T1[11] + O_T0[11] + T1[3]*after_qa_2_0 + T1[7]*after_qa_2_1;
-    const double after_qb_0_0 = after_T1_0_0*cos_qb + after_T1_0_1*sin_qb;
-    const double after_qb_0_1 = -after_T1_0_0*sin_qb + after_T1_0_1*cos_qb;
-    const double after_qb_1_0 = after_T1_1_0*cos_qb + after_T1_1_1*sin_qb;
-    const double after_qb_1_1 = -after_T1_1_0*sin_qb + after_T1_1_1*cos_qb;
-    const double after_qb_2_0 = after_T1_2_0*cos_qb + after_T1_2_1*sin_qb;
-    const double after_qb_2_1 = -after_T1_2_0*sin_qb + after_T1_2_1*cos_qb;
-    const double tbl_0_0 = T2[0]*after_qb_0_0 + T2[4]*after_qb_0_1 + T2[8]*after_T1_0_2;
-    const double tbl_0_1 = T2[1]*after_qb_0_0 + T2[5]*after_qb_0_1 + T2[9]*after_T1_0_2;
-    const double tbl_0_2 = T2[2]*after_qb_0_0 + T2[6]*after_qb_0_1 + T2[10]*after_T1_0_2;
-    const double tbl_0_3 = T2[3]*after_qb_0_0 + T2[7]*after_qb_0_1 + T2[11]*after_T1_0_2 + after_T1_0_3;
-    const double tbl_1_0 = T2[0]*after_qb_1_0 + T2[4]*after_qb_1_1 + T2[8]*after_T1_1_2;
-    const double tbl_1_1 = T2[1]*after_qb_1_0 + T2[5]*after_qb_1_1 + T2[9]*after_T1_1_2;
-    const double tbl_1_2 = T2[2]*after_qb_1_0 + T2[6]*after_qb_1_1 + T2[10]*after_T1_1_2;
-    const double tbl_1_3 = T2[3]*after_qb_1_0 + T2[7]*after_qb_1_1 + T2[11]*after_T1_1_2 + after_T1_1_3;
-    const double tbl_2_0 = T2[0]*after_qb_2_0 + T2[4]*after_qb_2_1 + T2[8]*after_T1_2_2;
-    const double tbl_2_1 = T2[1]*after_qb_2_0 + T2[5]*after_qb_2_1 + T2[9]*after_T1_2_2;
-    const double tbl_2_2 = T2[2]*after_qb_2_0 + T2[6]*after_qb_2_1 + T2[10]*after_T1_2_2;
-    const double tbl_2_3 = T2[3]*after_qb_2_0 + T2[7]*after_qb_2_1 + T2[11]*after_T1_2_2 + after_T1_2_3;
-    const double part_0_0 = Tbl_T_Part[0]*tbl_0_0 + Tbl_T_Part[4]*tbl_0_1 + Tbl_T_Part[8]*tbl_0_2;
-    const double part_0_1 = Tbl_T_Part[1]*tbl_0_0 + Tbl_T_Part[5]*tbl_0_1 + Tbl_T_Part[9]*tbl_0_2;
-    const double part_0_2 = Tbl_T_Part[2]*tbl_0_0 + Tbl_T_Part[6]*tbl_0_1 + Tbl_T_Part[10]*tbl_0_2;
-    const double part_0_3 = Tbl_T_Part[3]*tbl_0_0 + Tbl_T_Part[7]*tbl_0_1 + Tbl_T_Part[11]*tbl_0_2 + tbl_0_3;
-    const double part_1_0 = Tbl_T_Part[0]*tbl_1_0 + Tbl_T_Part[4]*tbl_1_1 + Tbl_T_Part[8]*tbl_1_2;
-    const double part_1_1 = Tbl_T_Part[1]*tbl_1_0 + Tbl_T_Part[5]*tbl_1_1 + Tbl_T_Part[9]*tbl_1_2;
-    const double part_1_2 = Tbl_T_Part[2]*tbl_1_0 + Tbl_T_Part[6]*tbl_1_1 + Tbl_T_Part[10]*tbl_1_2;
-    const double part_1_3 = Tbl_T_Part[3]*tbl_1_0 + Tbl_T_Part[7]*tbl_1_1 + Tbl_T_Part[11]*tbl_1_2 + tbl_1_3;
-    const double part_2_0 = Tbl_T_Part[0]*tbl_2_0 + Tbl_T_Part[4]*tbl_2_1 + Tbl_T_Part[8]*tbl_2_2;
-    const double part_2_1 = Tbl_T_Part[1]*tbl_2_0 + Tbl_T_Part[5]*tbl_2_1 + Tbl_T_Part[9]*tbl_2_2;
-    const double part_2_2 = Tbl_T_Part[2]*tbl_2_0 + Tbl_T_Part[6]*tbl_2_1 + Tbl_T_Part[10]*tbl_2_2;
-    const double part_2_3 = Tbl_T_Part[3]*tbl_2_0 + Tbl_T_Part[7]*tbl_2_1 + Tbl_T_Part[11]*tbl_2_2 + tbl_2_3;
+    const double after_qb_0_0 = after_T1_0_0*cs[2] + after_T1_0_1*cs[3];
+    const double after_qb_0_1 = -after_T1_0_0*cs[3] + after_T1_0_1*cs[2];
+    const double after_qb_1_0 = after_T1_1_0*cs[2] + after_T1_1_1*cs[3];
+    const double after_qb_1_1 = -after_T1_1_0*cs[3] + after_T1_1_1*cs[2];
+    const double after_qb_2_0 = after_T1_2_0*cs[2] + after_T1_2_1*cs[3];
+    const double after_qb_2_1 = -after_T1_2_0*cs[3] + after_T1_2_1*cs[2];
+    const double part_0_0 = T2_Part[0]*after_qb_0_0 + T2_Part[4]*after_qb_0_1 + T2_Part[8]*after_T1_0_2;
+    const double part_0_1 = T2_Part[1]*after_qb_0_0 + T2_Part[5]*after_qb_0_1 + T2_Part[9]*after_T1_0_2;
+    const double part_0_2 = T2_Part[2]*after_qb_0_0 + T2_Part[6]*after_qb_0_1 + T2_Part[10]*after_T1_0_2;
+    const double part_0_3 = T2_Part[3]*after_qb_0_0 + T2_Part[7]*after_qb_0_1 + T2_Part[11]*after_T1_0_2 + after_T1_0_3;
+    const double part_1_0 = T2_Part[0]*after_qb_1_0 + T2_Part[4]*after_qb_1_1 + T2_Part[8]*after_T1_1_2;
+    const double part_1_1 = T2_Part[1]*after_qb_1_0 + T2_Part[5]*after_qb_1_1 + T2_Part[9]*after_T1_1_2;
+    const double part_1_2 = T2_Part[2]*after_qb_1_0 + T2_Part[6]*after_qb_1_1 + T2_Part[10]*after_T1_1_2;
+    const double part_1_3 = T2_Part[3]*after_qb_1_0 + T2_Part[7]*after_qb_1_1 + T2_Part[11]*after_T1_1_2 + after_T1_1_3;
+    const double part_2_0 = T2_Part[0]*after_qb_2_0 + T2_Part[4]*after_qb_2_1 + T2_Part[8]*after_T1_2_2;
+    const double part_2_1 = T2_Part[1]*after_qb_2_0 + T2_Part[5]*after_qb_2_1 + T2_Part[9]*after_T1_2_2;
+    const double part_2_2 = T2_Part[2]*after_qb_2_0 + T2_Part[6]*after_qb_2_1 + T2_Part[10]*after_T1_2_2;
+    const double part_2_3 = T2_Part[3]*after_qb_2_0 + T2_Part[7]*after_qb_2_1 + T2_Part[11]*after_T1_2_2 + after_T1_2_3;
     const double weld_0 = p[0]*part_0_0 + p[1]*part_0_1 + p[2]*part_0_2 + part_0_3;
     const double weld_1 = p[0]*part_1_0 + p[1]*part_1_1 + p[2]*part_1_2 + part_1_3;
     const double weld_2 = p[0]*part_2_0 + p[1]*part_2_1 + p[2]*part_2_2 + part_2_3;
@@ -398,40 +406,12 @@ static inline void weldgen_table_pose_impl(const double * restrict O_T0, const d
     const double sur_2_1 = Part_R_sur[1]*part_2_0 + Part_R_sur[4]*part_2_1 + Part_R_sur[7]*part_2_2;
     const double sur_2_2 = Part_R_sur[2]*part_2_0 + Part_R_sur[5]*part_2_1 + Part_R_sur[8]*part_2_2;
     const double psi_w = weldgen_atan2(sur_1_0, sur_0_0);
-    const double tool_0_0 = sur_0_0*sur_T_tool[0] + sur_0_1*sur_T_tool[4] + sur_0_2*sur_T_tool[8];
-    const double tool_0_1 = sur_0_0*sur_T_tool[1] + sur_0_1*sur_T_tool[5] + sur_0_2*sur_T_tool[9];
-    const double tool_0_2 = sur_0_0*sur_T_tool[2] + sur_0_1*sur_T_tool[6] + sur_0_2*sur_T_tool[10];
-    const double tool_0_3 = sur_0_0*sur_T_tool[3] + sur_0_1*sur_T_tool[7] + sur_0_2*sur_T_tool[11] + weld_0;
-    const double tool_1_0 = sur_1_0*sur_T_tool[0] + sur_1_1*sur_T_tool[4] + sur_1_2*sur_T_tool[8];
-    const double tool_1_1 = sur_1_0*sur_T_tool[1] + sur_1_1*sur_T_tool[5] + sur_1_2*sur_T_tool[9];
-    const double tool_1_2 = sur_1_0*sur_T_tool[2] + sur_1_1*sur_T_tool[6] + sur_1_2*sur_T_tool[10];
-    const double tool_1_3 = sur_1_0*sur_T_tool[3] + sur_1_1*sur_T_tool[7] + sur_1_2*sur_T_tool[11] + weld_1;
-    const double tool_2_0 = sur_2_0*sur_T_tool[0] + sur_2_1*sur_T_tool[4] + sur_2_2*sur_T_tool[8];
-    const double tool_2_1 = sur_2_0*sur_T_tool[1] + sur_2_1*sur_T_tool[5] + sur_2_2*sur_T_tool[9];
-    const double tool_2_2 = sur_2_0*sur_T_tool[2] + sur_2_1*sur_T_tool[6] + sur_2_2*sur_T_tool[10];
-    const double tool_2_3 = sur_2_0*sur_T_tool[3] + sur_2_1*sur_T_tool[7] + sur_2_2*sur_T_tool[11] + weld_2;
     const double t0 = (sur_0_2*sur_0_2) + (sur_1_2*sur_1_2);
     const double downhand_w = weldgen_atan2(sqrt(t0), sur_2_2);
     const double t1 = (1.0/sqrt((sur_0_0*sur_0_0) + (sur_1_0*sur_1_0)));
     const double t2 = sur_0_0*t1;
     const double t3 = sur_1_0*t1;
     const double rz_w = sqrt((sur_2_0*sur_2_0) + (sur_2_1*sur_2_1) + t0 + ((sur_0_0 - t2)*(sur_0_0 - t2)) + ((sur_0_1 + t3)*(sur_0_1 + t3)) + ((sur_1_0 - t3)*(sur_1_0 - t3)) + ((sur_1_1 - t2)*(sur_1_1 - t2)) + ((sur_2_2 - 1.0)*(sur_2_2 - 1.0)));
-    O_T_Tbl[0] = tbl_0_0;
-    O_T_Tbl[1] = tbl_0_1;
-    O_T_Tbl[2] = tbl_0_2;
-    O_T_Tbl[3] = tbl_0_3;
-    O_T_Tbl[4] = tbl_1_0;
-    O_T_Tbl[5] = tbl_1_1;
-    O_T_Tbl[6] = tbl_1_2;
-    O_T_Tbl[7] = tbl_1_3;
-    O_T_Tbl[8] = tbl_2_0;
-    O_T_Tbl[9] = tbl_2_1;
-    O_T_Tbl[10] = tbl_2_2;
-    O_T_Tbl[11] = tbl_2_3;
-    O_T_Tbl[12] = 0.0;
-    O_T_Tbl[13] = 0.0;
-    O_T_Tbl[14] = 0.0;
-    O_T_Tbl[15] = 1.0;
     O_T_part[0] = part_0_0;
     O_T_part[1] = part_0_1;
     O_T_part[2] = part_0_2;
@@ -451,45 +431,20 @@ static inline void weldgen_table_pose_impl(const double * restrict O_T0, const d
     world_point[0] = weld_0;
     world_point[1] = weld_1;
     world_point[2] = weld_2;
-    O_R_sur[0] = sur_0_0;
-    O_R_sur[1] = sur_0_1;
-    O_R_sur[2] = sur_0_2;
-    O_R_sur[3] = sur_1_0;
-    O_R_sur[4] = sur_1_1;
-    O_R_sur[5] = sur_1_2;
-    O_R_sur[6] = sur_2_0;
-    O_R_sur[7] = sur_2_1;
-    O_R_sur[8] = sur_2_2;
     psi[0] = weldgen_pick(psi_w == -3.141592653589793, 3.141592653589793, psi_w);
     downhand_error[0] = downhand_w;
-    O_T_tool[0] = tool_0_0;
-    O_T_tool[1] = tool_0_1;
-    O_T_tool[2] = tool_0_2;
-    O_T_tool[3] = tool_0_3;
-    O_T_tool[4] = tool_1_0;
-    O_T_tool[5] = tool_1_1;
-    O_T_tool[6] = tool_1_2;
-    O_T_tool[7] = tool_1_3;
-    O_T_tool[8] = tool_2_0;
-    O_T_tool[9] = tool_2_1;
-    O_T_tool[10] = tool_2_2;
-    O_T_tool[11] = tool_2_3;
-    O_T_tool[12] = 0.0;
-    O_T_tool[13] = 0.0;
-    O_T_tool[14] = 0.0;
-    O_T_tool[15] = 1.0;
-    O_T_flange[0] = tool_0_0*tool_T_flange[0] + tool_0_1*tool_T_flange[4] + tool_0_2*tool_T_flange[8];
-    O_T_flange[1] = tool_0_0*tool_T_flange[1] + tool_0_1*tool_T_flange[5] + tool_0_2*tool_T_flange[9];
-    O_T_flange[2] = tool_0_0*tool_T_flange[2] + tool_0_1*tool_T_flange[6] + tool_0_2*tool_T_flange[10];
-    O_T_flange[3] = tool_0_0*tool_T_flange[3] + tool_0_1*tool_T_flange[7] + tool_0_2*tool_T_flange[11] + tool_0_3;
-    O_T_flange[4] = tool_1_0*tool_T_flange[0] + tool_1_1*tool_T_flange[4] + tool_1_2*tool_T_flange[8];
-    O_T_flange[5] = tool_1_0*tool_T_flange[1] + tool_1_1*tool_T_flange[5] + tool_1_2*tool_T_flange[9];
-    O_T_flange[6] = tool_1_0*tool_T_flange[2] + tool_1_1*tool_T_flange[6] + tool_1_2*tool_T_flange[10];
-    O_T_flange[7] = tool_1_0*tool_T_flange[3] + tool_1_1*tool_T_flange[7] + tool_1_2*tool_T_flange[11] + tool_1_3;
-    O_T_flange[8] = tool_2_0*tool_T_flange[0] + tool_2_1*tool_T_flange[4] + tool_2_2*tool_T_flange[8];
-    O_T_flange[9] = tool_2_0*tool_T_flange[1] + tool_2_1*tool_T_flange[5] + tool_2_2*tool_T_flange[9];
-    O_T_flange[10] = tool_2_0*tool_T_flange[2] + tool_2_1*tool_T_flange[6] + tool_2_2*tool_T_flange[10];
-    O_T_flange[11] = tool_2_0*tool_T_flange[3] + tool_2_1*tool_T_flange[7] + tool_2_2*tool_T_flange[11] + tool_2_3;
+    O_T_flange[0] = sur_0_0*sur_T_flange[0] + sur_0_1*sur_T_flange[4] + sur_0_2*sur_T_flange[8];
+    O_T_flange[1] = sur_0_0*sur_T_flange[1] + sur_0_1*sur_T_flange[5] + sur_0_2*sur_T_flange[9];
+    O_T_flange[2] = sur_0_0*sur_T_flange[2] + sur_0_1*sur_T_flange[6] + sur_0_2*sur_T_flange[10];
+    O_T_flange[3] = sur_0_0*sur_T_flange[3] + sur_0_1*sur_T_flange[7] + sur_0_2*sur_T_flange[11] + weld_0;
+    O_T_flange[4] = sur_1_0*sur_T_flange[0] + sur_1_1*sur_T_flange[4] + sur_1_2*sur_T_flange[8];
+    O_T_flange[5] = sur_1_0*sur_T_flange[1] + sur_1_1*sur_T_flange[5] + sur_1_2*sur_T_flange[9];
+    O_T_flange[6] = sur_1_0*sur_T_flange[2] + sur_1_1*sur_T_flange[6] + sur_1_2*sur_T_flange[10];
+    O_T_flange[7] = sur_1_0*sur_T_flange[3] + sur_1_1*sur_T_flange[7] + sur_1_2*sur_T_flange[11] + weld_1;
+    O_T_flange[8] = sur_2_0*sur_T_flange[0] + sur_2_1*sur_T_flange[4] + sur_2_2*sur_T_flange[8];
+    O_T_flange[9] = sur_2_0*sur_T_flange[1] + sur_2_1*sur_T_flange[5] + sur_2_2*sur_T_flange[9];
+    O_T_flange[10] = sur_2_0*sur_T_flange[2] + sur_2_1*sur_T_flange[6] + sur_2_2*sur_T_flange[10];
+    O_T_flange[11] = sur_2_0*sur_T_flange[3] + sur_2_1*sur_T_flange[7] + sur_2_2*sur_T_flange[11] + weld_2;
     O_T_flange[12] = 0.0;
     O_T_flange[13] = 0.0;
     O_T_flange[14] = 0.0;
@@ -497,14 +452,14 @@ static inline void weldgen_table_pose_impl(const double * restrict O_T0, const d
     rz_error[0] = rz_w;
 }
 
-void weldgen_table_pose(const double * restrict O_T0, const double * restrict T1, const double * restrict T2, const double * restrict Tbl_T_Part, const double * restrict sur_T_tool, const double * restrict tool_T_flange, double qa, double qb, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_Tbl, double * restrict O_T_part, double * restrict world_point, double * restrict O_R_sur, double * restrict psi, double * restrict downhand_error, double * restrict O_T_tool, double * restrict O_T_flange, double * restrict rz_error)
+void weldgen_table_pose(const double * restrict O_T0, const double * restrict T1, const double * restrict T2_Part, const double * restrict sur_T_flange, const double * restrict cs, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_part, double * restrict world_point, double * restrict psi, double * restrict downhand_error, double * restrict O_T_flange, double * restrict rz_error)
 {
-    weldgen_table_pose_impl(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa, qb, Part_R_sur, p, O_T_Tbl, O_T_part, world_point, O_R_sur, psi, downhand_error, O_T_tool, O_T_flange, rz_error);
+    weldgen_table_pose_impl(O_T0, T1, T2_Part, sur_T_flange, cs, Part_R_sur, p, O_T_part, world_point, psi, downhand_error, O_T_flange, rz_error);
 }
 
-void weldgen_table_pose_batch(size_t n, const double * restrict O_T0, const double * restrict T1, const double * restrict T2, const double * restrict Tbl_T_Part, const double * restrict sur_T_tool, const double * restrict tool_T_flange, const double * restrict qa, const double * restrict qb, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_Tbl, double * restrict O_T_part, double * restrict world_point, double * restrict O_R_sur, double * restrict psi, double * restrict downhand_error, double * restrict O_T_tool, double * restrict O_T_flange, double * restrict rz_error)
+void weldgen_table_pose_batch(size_t n, const double * restrict O_T0, const double * restrict T1, const double * restrict T2_Part, const double * restrict sur_T_flange, const double * restrict cs, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_part, double * restrict world_point, double * restrict psi, double * restrict downhand_error, double * restrict O_T_flange, double * restrict rz_error)
 {
     for (size_t i = 0; i < n; ++i) {
-        weldgen_table_pose_impl(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa[i], qb[i], Part_R_sur + 9 * i, p + 3 * i, O_T_Tbl + 16 * i, O_T_part + 16 * i, world_point + 3 * i, O_R_sur + 9 * i, psi + 1 * i, downhand_error + 1 * i, O_T_tool + 16 * i, O_T_flange + 16 * i, rz_error + 1 * i);
+        weldgen_table_pose_impl(O_T0, T1, T2_Part, sur_T_flange, cs + 4 * i, Part_R_sur + 9 * i, p + 3 * i, O_T_part + 16 * i, world_point + 3 * i, psi + 1 * i, downhand_error + 1 * i, O_T_flange + 16 * i, rz_error + 1 * i);
     }
 }

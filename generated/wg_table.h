@@ -37,7 +37,7 @@ void weldgen_table_downhand(const double * restrict O_R_Torg, const double * res
 void weldgen_table_downhand_batch(size_t n, const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict psi, double * restrict abd, double * restrict ab2, double * restrict disc, double * restrict axis_a_norm2);
 
 /*
- * table_branches: what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags)
+ * table_branches: what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
  *   in  O_R_Torg[9] [3, 3] (shared by the batch): rotation of the table base Torg in the world O (cell constant)
  *   in  C0[9] [3, 3] (shared by the batch): constant factor before joint a: Torg_R_Tbl = C0 Rz(q_a) C1 Rz(q_b) C2
  *   in  C1[9] [3, 3] (shared by the batch): constant factor between joints a and b
@@ -48,9 +48,10 @@ void weldgen_table_downhand_batch(size_t n, const double * restrict O_R_Torg, co
  *   out qb[2] [2] double: joint b (rad) per branch
  *   out abd[3] [3] double: A, B, D of A cos q_b + B sin q_b + D = 0
  *   out axis_a_norm2[2] [2] double: v_x^2 + v_y^2 per branch; 0: the q_a axis carries the normal (q_a free)
+ *   out cs[8] [2, 4] double: per branch (cos q_a, sin q_a, cos q_b, sin q_b), algebraic (no library call); NaN where the angle is free
  */
-void weldgen_table_branches(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2);
-void weldgen_table_branches_batch(size_t n, const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2);
+void weldgen_table_branches(const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2, double * restrict cs);
+void weldgen_table_branches_batch(size_t n, const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, double * restrict qa, double * restrict qb, double * restrict abd, double * restrict axis_a_norm2, double * restrict cs);
 
 /*
  * table_free_qb: joint a and psi for a given joint b (the free angle kept by continuity), with the eq. 15 residual of that q_b
@@ -85,29 +86,23 @@ void weldgen_table_psi(const double * restrict O_R_Torg, const double * restrict
 void weldgen_table_psi_batch(size_t n, const double * restrict O_R_Torg, const double * restrict C0, const double * restrict C1, const double * restrict C2, const double * restrict Tbl_R_Part, const double * restrict Part_R_sur, const double * restrict qa, const double * restrict qb, double * restrict psi);
 
 /*
- * table_pose: table top, part, world weld point, world sur frame, psi, down-hand error, torch tip and flange poses for given table joints, in one pass
+ * table_pose: part frame, world weld point, psi, down-hand error, flange pose and the eq. 14 check for given cosines and sines of the table joints, in one pass
  *   in  O_T0[16] [4, 4] (shared by the batch): O_T_Torg T0: the table base in the world with the constant DH factor before joint a (derive/table.py:table_transforms); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
  *   in  T1[16] [4, 4] (shared by the batch): constant DH factor between joints a and b; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
- *   in  T2[16] [4, 4] (shared by the batch): constant DH factor after joint b; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
- *   in  Tbl_T_Part[16] [4, 4] (shared by the batch): part frame in the table-top frame Tbl; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
- *   in  sur_T_tool[16] [4, 4] (shared by the batch): torch tip in the sur frame, Sph(beta1, beta2, r_stk); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
- *   in  tool_T_flange[16] [4, 4] (shared by the batch): the flange in the tool frame (the inverse of the robot's tool); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
- *   in  qa[1]: joint a (rad, offset excluded)
- *   in  qb[1]: joint b (rad, offset excluded)
+ *   in  T2_Part[16] [4, 4] (shared by the batch): T2 Tbl_T_Part: the constant DH factor after joint b, then the part frame in the table-top frame Tbl; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
+ *   in  sur_T_flange[16] [4, 4] (shared by the batch): sur_T_tool tool_T_flange: the torch tip in the sur frame, Sph(beta1, beta2, r_stk), then the flange in the tool frame (the inverse of the robot's tool); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
+ *   in  cs[4] [4]: (cos q_a, sin q_a, cos q_b, sin q_b) of the joints a and b (offsets excluded), e.g. table_branches' cs of the chosen branch
  *   in  Part_R_sur[9] [3, 3]: sur frame [n_sur o_sur a_sur] (columns) in the part frame, per sample
  *   in  p[3] [3]: weld point in the part frame, mm
- *   out O_T_Tbl[16] [4, 4] double: table top in the world, O_T0 Rz(qa) T1 Rz(qb) T2, mm
- *   out O_T_part[16] [4, 4] double: part frame in the world, O_T_Tbl Tbl_T_Part, mm
+ *   out O_T_part[16] [4, 4] double: part frame in the world, O_T0 Rz(qa) T1 Rz(qb) T2_Part, mm
  *   out world_point[3] [3] double: weld point in the world O, mm
- *   out O_R_sur[9] [3, 3] double: sur frame in the world, O_R_part Part_R_sur (eq. 14's R_F)
- *   out psi[1] [] double: atan2(O_R_sur[1, 0], O_R_sur[0, 0]) (eq. 14), rad
- *   out downhand_error[1] [] double: angle between the world normal O_R_sur e_z and world +z, rad
- *   out O_T_tool[16] [4, 4] double: torch tip in the world, O_T_sur sur_T_tool, mm
- *   out O_T_flange[16] [4, 4] double: flange in the world, O_T_tool tool_T_flange, mm
- *   out rz_error[1] [] double: Frobenius norm of O_R_sur - Rz(psi) (0 when down-hand, eq. 14)
+ *   out psi[1] [] double: atan2(R_F[1, 0], R_F[0, 0]) of the world sur frame R_F = O_R_part Part_R_sur (eq. 14), rad
+ *   out downhand_error[1] [] double: angle between the world normal R_F e_z and world +z, rad
+ *   out O_T_flange[16] [4, 4] double: flange in the world, [R_F, world_point] sur_T_flange, mm
+ *   out rz_error[1] [] double: Frobenius norm of R_F - Rz(psi) (0 when down-hand, eq. 14)
  */
-void weldgen_table_pose(const double * restrict O_T0, const double * restrict T1, const double * restrict T2, const double * restrict Tbl_T_Part, const double * restrict sur_T_tool, const double * restrict tool_T_flange, double qa, double qb, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_Tbl, double * restrict O_T_part, double * restrict world_point, double * restrict O_R_sur, double * restrict psi, double * restrict downhand_error, double * restrict O_T_tool, double * restrict O_T_flange, double * restrict rz_error);
-void weldgen_table_pose_batch(size_t n, const double * restrict O_T0, const double * restrict T1, const double * restrict T2, const double * restrict Tbl_T_Part, const double * restrict sur_T_tool, const double * restrict tool_T_flange, const double * restrict qa, const double * restrict qb, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_Tbl, double * restrict O_T_part, double * restrict world_point, double * restrict O_R_sur, double * restrict psi, double * restrict downhand_error, double * restrict O_T_tool, double * restrict O_T_flange, double * restrict rz_error);
+void weldgen_table_pose(const double * restrict O_T0, const double * restrict T1, const double * restrict T2_Part, const double * restrict sur_T_flange, const double * restrict cs, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_part, double * restrict world_point, double * restrict psi, double * restrict downhand_error, double * restrict O_T_flange, double * restrict rz_error);
+void weldgen_table_pose_batch(size_t n, const double * restrict O_T0, const double * restrict T1, const double * restrict T2_Part, const double * restrict sur_T_flange, const double * restrict cs, const double * restrict Part_R_sur, const double * restrict p, double * restrict O_T_part, double * restrict world_point, double * restrict psi, double * restrict downhand_error, double * restrict O_T_flange, double * restrict rz_error);
 
 #ifdef __cplusplus
 }

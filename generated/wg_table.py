@@ -72,79 +72,84 @@ def table_downhand(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur):
         t5 = C1[1, 2]*t4
         t6 = C2[0, 0]*t1 + C2[0, 1]*t2 + C2[0, 2]*t3
         t7 = C2[1, 0]*t1 + C2[1, 1]*t2 + C2[1, 2]*t3
-        t8 = -C1[2, 0]*t7 + C1[2, 1]*t6
-        t9 = C1[2, 0]*t6 + C1[2, 1]*t7
-        t10 = numpy.arctan2(t8, t9)
-        t11 = C0[0, 2]*O_R_Torg[2, 0] + C0[1, 2]*O_R_Torg[2, 1] + C0[2, 2]*O_R_Torg[2, 2] - C1[2, 2]*t4
-        t12 = t8**2 + t9**2
-        t13 = numpy.arccos(numpy.minimum(1, numpy.maximum(-1, t11/numpy.sqrt(t12))))
-        t14 = t10 + t13
-        t15 = numpy.cos(t14)
-        t16 = numpy.sin(t14)
-        t17 = t5 + t6*(C1[1, 0]*t15 + C1[1, 1]*t16) + t7*(-C1[1, 0]*t16 + C1[1, 1]*t15)
-        t18 = C0[0, 1]*O_R_Torg[2, 0] + C0[1, 1]*O_R_Torg[2, 1] + C0[2, 1]*O_R_Torg[2, 2]
-        t19 = C1[0, 2]*t4
-        t20 = t19 + t6*(C1[0, 0]*t15 + C1[0, 1]*t16) + t7*(-C1[0, 0]*t16 + C1[0, 1]*t15)
-        t21 = t0*t17 - t18*t20
-        t22 = -t21
-        t23 = t0*t20 + t17*t18
-        t24 = -t10 + t13
-        t25 = numpy.sin(t24)
-        t26 = numpy.cos(t24)
-        t27 = t5 + t6*(C1[1, 0]*t26 - C1[1, 1]*t25) + t7*(C1[1, 0]*t25 + C1[1, 1]*t26)
-        t28 = t19 + t6*(C1[0, 0]*t26 - C1[0, 1]*t25) + t7*(C1[0, 0]*t25 + C1[0, 1]*t26)
-        t29 = t0*t27 - t18*t28
-        t30 = -t29
-        t31 = t0*t28 + t18*t27
-        t32 = Part_R_sur[..., 0, 0]*Tbl_R_Part[0, 0] + Part_R_sur[..., 1, 0]*Tbl_R_Part[0, 1] + Part_R_sur[..., 2, 0]*Tbl_R_Part[0, 2]
-        t33 = Part_R_sur[..., 0, 0]*Tbl_R_Part[1, 0] + Part_R_sur[..., 1, 0]*Tbl_R_Part[1, 1] + Part_R_sur[..., 2, 0]*Tbl_R_Part[1, 2]
-        t34 = Part_R_sur[..., 0, 0]*Tbl_R_Part[2, 0] + Part_R_sur[..., 1, 0]*Tbl_R_Part[2, 1] + Part_R_sur[..., 2, 0]*Tbl_R_Part[2, 2]
-        t35 = C2[2, 0]*t32 + C2[2, 1]*t33 + C2[2, 2]*t34
-        t36 = C1[2, 2]*t35
-        t37 = C2[0, 0]*t32 + C2[0, 1]*t33 + C2[0, 2]*t34
-        t38 = C2[1, 0]*t32 + C2[1, 1]*t33 + C2[1, 2]*t34
-        t39 = t15*t38 + t16*t37
-        t40 = t15*t37 - t16*t38
-        t41 = numpy.sqrt(t22**2 + t23**2)*(C1[2, 0]*t40 + C1[2, 1]*t39 + t36)
-        t42 = C1[0, 2]*t35
-        t43 = C1[0, 0]*t40 + C1[0, 1]*t39 + t42
-        t44 = C1[1, 2]*t35
-        t45 = C1[1, 0]*t40 + C1[1, 1]*t39 + t44
-        t46 = t21*t45 + t23*t43
-        t47 = t22*t43 + t23*t45
-        t48 = C0[0, 0]*t46 + C0[0, 1]*t47 + C0[0, 2]*t41
-        t49 = C0[1, 0]*t46 + C0[1, 1]*t47 + C0[1, 2]*t41
-        t50 = C0[2, 0]*t46 + C0[2, 1]*t47 + C0[2, 2]*t41
-        t51 = t25*t38 + t26*t37
-        t52 = -t25*t37 + t26*t38
-        t53 = numpy.sqrt(t30**2 + t31**2)*(C1[2, 0]*t51 + C1[2, 1]*t52 + t36)
-        t54 = C1[0, 0]*t51 + C1[0, 1]*t52 + t42
-        t55 = C1[1, 0]*t51 + C1[1, 1]*t52 + t44
-        t56 = t29*t55 + t31*t54
-        t57 = t30*t54 + t31*t55
-        t58 = C0[0, 0]*t56 + C0[0, 1]*t57 + C0[0, 2]*t53
-        t59 = C0[1, 0]*t56 + C0[1, 1]*t57 + C0[1, 2]*t53
-        t60 = C0[2, 0]*t56 + C0[2, 1]*t57 + C0[2, 2]*t53
-        t61 = -t11
-        qa[..., 0] = numpy.arctan2(t22, t23)
-        qa[..., 1] = numpy.arctan2(t30, t31)
-        qb[..., 0] = t14
-        qb[..., 1] = -t24
-        psi[..., 0] = numpy.arctan2(O_R_Torg[1, 0]*t48 + O_R_Torg[1, 1]*t49 + O_R_Torg[1, 2]*t50, O_R_Torg[0, 0]*t48 + O_R_Torg[0, 1]*t49 + O_R_Torg[0, 2]*t50)
-        psi[..., 1] = numpy.arctan2(O_R_Torg[1, 0]*t58 + O_R_Torg[1, 1]*t59 + O_R_Torg[1, 2]*t60, O_R_Torg[0, 0]*t58 + O_R_Torg[0, 1]*t59 + O_R_Torg[0, 2]*t60)
-        abd[..., 0] = t9
-        abd[..., 1] = t8
-        abd[..., 2] = t61
-        ab2[..., ] = t12
-        disc[..., ] = -t12 + t61**2
-        axis_a_norm2[..., 0] = t17**2 + t20**2
-        axis_a_norm2[..., 1] = t27**2 + t28**2
+        t8 = C1[2, 0]*t6 + C1[2, 1]*t7
+        t9 = -C1[2, 0]*t7 + C1[2, 1]*t6
+        t10 = t8**2 + t9**2
+        t11 = 1/numpy.sqrt(t10)
+        t12 = C0[0, 2]*O_R_Torg[2, 0] + C0[1, 2]*O_R_Torg[2, 1] + C0[2, 2]*O_R_Torg[2, 2] - C1[2, 2]*t4
+        t13 = numpy.minimum(1, numpy.maximum(-1, t11*t12))
+        t14 = numpy.sqrt((1 - t13)*(t13 + 1))
+        t15 = t14*t8
+        t16 = t11*(t13*t9 + t15)
+        t17 = t14*t9
+        t18 = t13*t8 - t17
+        t19 = t11*t18
+        t20 = t5 + t6*(C1[1, 0]*t19 + C1[1, 1]*t16) + t7*(-C1[1, 0]*t16 + C1[1, 1]*t11*t18)
+        t21 = C0[0, 1]*O_R_Torg[2, 0] + C0[1, 1]*O_R_Torg[2, 1] + C0[2, 1]*O_R_Torg[2, 2]
+        t22 = C1[0, 2]*t4
+        t23 = t22 + t6*(C1[0, 0]*t19 + C1[0, 1]*t16) + t7*(-C1[0, 0]*t16 + C1[0, 1]*t11*t18)
+        t24 = t0*t20 - t21*t23
+        t25 = -t24
+        t26 = t0*t23 + t20*t21
+        t27 = t13*t8 + t17
+        t28 = t11*t27
+        t29 = t11*(t13*t9 - t15)
+        t30 = t5 + t6*(C1[1, 0]*t28 + C1[1, 1]*t29) + t7*(-C1[1, 0]*t29 + C1[1, 1]*t11*t27)
+        t31 = t22 + t6*(C1[0, 0]*t28 + C1[0, 1]*t29) + t7*(-C1[0, 0]*t29 + C1[0, 1]*t11*t27)
+        t32 = t0*t30 - t21*t31
+        t33 = -t32
+        t34 = t0*t31 + t21*t30
+        t35 = numpy.arctan2(t9, t8)
+        t36 = numpy.arccos(t13)
+        t37 = Part_R_sur[..., 0, 0]*Tbl_R_Part[0, 0] + Part_R_sur[..., 1, 0]*Tbl_R_Part[0, 1] + Part_R_sur[..., 2, 0]*Tbl_R_Part[0, 2]
+        t38 = Part_R_sur[..., 0, 0]*Tbl_R_Part[1, 0] + Part_R_sur[..., 1, 0]*Tbl_R_Part[1, 1] + Part_R_sur[..., 2, 0]*Tbl_R_Part[1, 2]
+        t39 = Part_R_sur[..., 0, 0]*Tbl_R_Part[2, 0] + Part_R_sur[..., 1, 0]*Tbl_R_Part[2, 1] + Part_R_sur[..., 2, 0]*Tbl_R_Part[2, 2]
+        t40 = C2[2, 0]*t37 + C2[2, 1]*t38 + C2[2, 2]*t39
+        t41 = C1[2, 2]*t40
+        t42 = C2[0, 0]*t37 + C2[0, 1]*t38 + C2[0, 2]*t39
+        t43 = C2[1, 0]*t37 + C2[1, 1]*t38 + C2[1, 2]*t39
+        t44 = t16*t42 + t19*t43
+        t45 = t11*t18*t42 - t16*t43
+        t46 = numpy.sqrt(t25**2 + t26**2)*(C1[2, 0]*t45 + C1[2, 1]*t44 + t41)
+        t47 = C1[0, 2]*t40
+        t48 = C1[0, 0]*t45 + C1[0, 1]*t44 + t47
+        t49 = C1[1, 2]*t40
+        t50 = C1[1, 0]*t45 + C1[1, 1]*t44 + t49
+        t51 = t24*t50 + t26*t48
+        t52 = t25*t48 + t26*t50
+        t53 = C0[0, 0]*t51 + C0[0, 1]*t52 + C0[0, 2]*t46
+        t54 = C0[1, 0]*t51 + C0[1, 1]*t52 + C0[1, 2]*t46
+        t55 = C0[2, 0]*t51 + C0[2, 1]*t52 + C0[2, 2]*t46
+        t56 = t28*t43 + t29*t42
+        t57 = t11*t27*t42 - t29*t43
+        t58 = numpy.sqrt(t33**2 + t34**2)*(C1[2, 0]*t57 + C1[2, 1]*t56 + t41)
+        t59 = C1[0, 0]*t57 + C1[0, 1]*t56 + t47
+        t60 = C1[1, 0]*t57 + C1[1, 1]*t56 + t49
+        t61 = t32*t60 + t34*t59
+        t62 = t33*t59 + t34*t60
+        t63 = C0[0, 0]*t61 + C0[0, 1]*t62 + C0[0, 2]*t58
+        t64 = C0[1, 0]*t61 + C0[1, 1]*t62 + C0[1, 2]*t58
+        t65 = C0[2, 0]*t61 + C0[2, 1]*t62 + C0[2, 2]*t58
+        t66 = -t12
+        qa[..., 0] = numpy.arctan2(t25, t26)
+        qa[..., 1] = numpy.arctan2(t33, t34)
+        qb[..., 0] = t35 + t36
+        qb[..., 1] = t35 - t36
+        psi[..., 0] = numpy.arctan2(O_R_Torg[1, 0]*t53 + O_R_Torg[1, 1]*t54 + O_R_Torg[1, 2]*t55, O_R_Torg[0, 0]*t53 + O_R_Torg[0, 1]*t54 + O_R_Torg[0, 2]*t55)
+        psi[..., 1] = numpy.arctan2(O_R_Torg[1, 0]*t63 + O_R_Torg[1, 1]*t64 + O_R_Torg[1, 2]*t65, O_R_Torg[0, 0]*t63 + O_R_Torg[0, 1]*t64 + O_R_Torg[0, 2]*t65)
+        abd[..., 0] = t8
+        abd[..., 1] = t9
+        abd[..., 2] = t66
+        ab2[..., ] = t10
+        disc[..., ] = -t10 + t66**2
+        axis_a_norm2[..., 0] = t20**2 + t23**2
+        axis_a_norm2[..., 1] = t30**2 + t31**2
     return (qa, qb, psi, abd, ab2, disc, axis_a_norm2, )
 
 
 
 def table_branches(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur):
-    """what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags)
+    """what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
 
     Derived in derive/table.py:derive_downhand (paper: eqs. 14-15).
 
@@ -173,6 +178,8 @@ def table_branches(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur):
         A, B, D of A cos q_b + B sin q_b + D = 0
     axis_a_norm2 : (..., 2) double
         v_x^2 + v_y^2 per branch; 0: the q_a axis carries the normal (q_a free)
+    cs : (..., 2, 4) double
+        per branch (cos q_a, sin q_a, cos q_b, sin q_b), algebraic (no library call); NaN where the angle is free
     """
     O_R_Torg = numpy.asarray(O_R_Torg, dtype=numpy.float64)
     C0 = numpy.asarray(C0, dtype=numpy.float64)
@@ -185,6 +192,7 @@ def table_branches(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur):
     qb = numpy.empty(batch + (2,), dtype=numpy.float64)
     abd = numpy.empty(batch + (3,), dtype=numpy.float64)
     axis_a_norm2 = numpy.empty(batch + (2,), dtype=numpy.float64)
+    cs = numpy.empty(batch + (2, 4), dtype=numpy.float64)
     with numpy.errstate(all="ignore"):
         t0 = C0[0, 0]*O_R_Torg[2, 0] + C0[1, 0]*O_R_Torg[2, 1] + C0[2, 0]*O_R_Torg[2, 2]
         t1 = Part_R_sur[..., 0, 2]*Tbl_R_Part[0, 0] + Part_R_sur[..., 1, 2]*Tbl_R_Part[0, 1] + Part_R_sur[..., 2, 2]*Tbl_R_Part[0, 2]
@@ -194,33 +202,52 @@ def table_branches(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur):
         t5 = C1[1, 2]*t4
         t6 = C2[0, 0]*t1 + C2[0, 1]*t2 + C2[0, 2]*t3
         t7 = C2[1, 0]*t1 + C2[1, 1]*t2 + C2[1, 2]*t3
-        t8 = -C1[2, 0]*t7 + C1[2, 1]*t6
-        t9 = C1[2, 0]*t6 + C1[2, 1]*t7
-        t10 = numpy.arctan2(t8, t9)
+        t8 = C1[2, 0]*t6 + C1[2, 1]*t7
+        t9 = -C1[2, 0]*t7 + C1[2, 1]*t6
+        t10 = 1/numpy.sqrt(t8**2 + t9**2)
         t11 = C0[0, 2]*O_R_Torg[2, 0] + C0[1, 2]*O_R_Torg[2, 1] + C0[2, 2]*O_R_Torg[2, 2] - C1[2, 2]*t4
-        t12 = numpy.arccos(numpy.minimum(1, numpy.maximum(-1, t11/numpy.sqrt(t8**2 + t9**2))))
-        t13 = t10 + t12
-        t14 = numpy.cos(t13)
-        t15 = numpy.sin(t13)
-        t16 = t5 + t6*(C1[1, 0]*t14 + C1[1, 1]*t15) + t7*(-C1[1, 0]*t15 + C1[1, 1]*t14)
-        t17 = C0[0, 1]*O_R_Torg[2, 0] + C0[1, 1]*O_R_Torg[2, 1] + C0[2, 1]*O_R_Torg[2, 2]
-        t18 = C1[0, 2]*t4
-        t19 = t18 + t6*(C1[0, 0]*t14 + C1[0, 1]*t15) + t7*(-C1[0, 0]*t15 + C1[0, 1]*t14)
-        t20 = -t10 + t12
-        t21 = numpy.sin(t20)
-        t22 = numpy.cos(t20)
-        t23 = t5 + t6*(C1[1, 0]*t22 - C1[1, 1]*t21) + t7*(C1[1, 0]*t21 + C1[1, 1]*t22)
-        t24 = t18 + t6*(C1[0, 0]*t22 - C1[0, 1]*t21) + t7*(C1[0, 0]*t21 + C1[0, 1]*t22)
-        qa[..., 0] = numpy.arctan2(-t0*t16 + t17*t19, t0*t19 + t16*t17)
-        qa[..., 1] = numpy.arctan2(-t0*t23 + t17*t24, t0*t24 + t17*t23)
-        qb[..., 0] = t13
-        qb[..., 1] = -t20
-        abd[..., 0] = t9
-        abd[..., 1] = t8
+        t12 = numpy.minimum(1, numpy.maximum(-1, t10*t11))
+        t13 = numpy.sqrt((1 - t12)*(t12 + 1))
+        t14 = t13*t8
+        t15 = t10*(t12*t9 + t14)
+        t16 = t13*t9
+        t17 = t12*t8 - t16
+        t18 = t10*t17
+        t19 = t5 + t6*(C1[1, 0]*t18 + C1[1, 1]*t15) + t7*(-C1[1, 0]*t15 + C1[1, 1]*t10*t17)
+        t20 = C0[0, 1]*O_R_Torg[2, 0] + C0[1, 1]*O_R_Torg[2, 1] + C0[2, 1]*O_R_Torg[2, 2]
+        t21 = C1[0, 2]*t4
+        t22 = t21 + t6*(C1[0, 0]*t18 + C1[0, 1]*t15) + t7*(-C1[0, 0]*t15 + C1[0, 1]*t10*t17)
+        t23 = -t0*t19 + t20*t22
+        t24 = t0*t22 + t19*t20
+        t25 = t12*t8 + t16
+        t26 = t10*t25
+        t27 = t10*(t12*t9 - t14)
+        t28 = t5 + t6*(C1[1, 0]*t26 + C1[1, 1]*t27) + t7*(-C1[1, 0]*t27 + C1[1, 1]*t10*t25)
+        t29 = t21 + t6*(C1[0, 0]*t26 + C1[0, 1]*t27) + t7*(-C1[0, 0]*t27 + C1[0, 1]*t10*t25)
+        t30 = -t0*t28 + t20*t29
+        t31 = t0*t29 + t20*t28
+        t32 = numpy.arctan2(t9, t8)
+        t33 = numpy.arccos(t12)
+        t34 = 1/numpy.sqrt(t23**2 + t24**2)
+        t35 = 1/numpy.sqrt(t30**2 + t31**2)
+        qa[..., 0] = numpy.arctan2(t23, t24)
+        qa[..., 1] = numpy.arctan2(t30, t31)
+        qb[..., 0] = t32 + t33
+        qb[..., 1] = t32 - t33
+        abd[..., 0] = t8
+        abd[..., 1] = t9
         abd[..., 2] = -t11
-        axis_a_norm2[..., 0] = t16**2 + t19**2
-        axis_a_norm2[..., 1] = t23**2 + t24**2
-    return (qa, qb, abd, axis_a_norm2, )
+        axis_a_norm2[..., 0] = t19**2 + t22**2
+        axis_a_norm2[..., 1] = t28**2 + t29**2
+        cs[..., 0, 0] = t24*t34
+        cs[..., 0, 1] = t23*t34
+        cs[..., 0, 2] = t18
+        cs[..., 0, 3] = t15
+        cs[..., 1, 0] = t31*t35
+        cs[..., 1, 1] = t30*t35
+        cs[..., 1, 2] = t26
+        cs[..., 1, 3] = t27
+    return (qa, qb, abd, axis_a_norm2, cs, )
 
 
 
@@ -374,8 +401,8 @@ def table_psi(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur, qa, qb):
 
 
 
-def table_pose(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa, qb, Part_R_sur, p):
-    """table top, part, world weld point, world sur frame, psi, down-hand error, torch tip and flange poses for given table joints, in one pass
+def table_pose(O_T0, T1, T2_Part, sur_T_flange, cs, Part_R_sur, p):
+    """part frame, world weld point, psi, down-hand error, flange pose and the eq. 14 check for given cosines and sines of the table joints, in one pass
 
     Derived in derive/table.py:derive_pose, table_transforms (paper: eqs. 14-15).
 
@@ -385,18 +412,12 @@ def table_pose(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa, qb, Part
         O_T_Torg T0: the table base in the world with the constant DH factor before joint a (derive/table.py:table_transforms); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
     T1 : (4, 4), shared by the batch
         constant DH factor between joints a and b; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
-    T2 : (4, 4), shared by the batch
-        constant DH factor after joint b; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
-    Tbl_T_Part : (4, 4), shared by the batch
-        part frame in the table-top frame Tbl; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
-    sur_T_tool : (4, 4), shared by the batch
-        torch tip in the sur frame, Sph(beta1, beta2, r_stk); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
-    tool_T_flange : (4, 4), shared by the batch
-        the flange in the tool frame (the inverse of the robot's tool); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
-    qa : (...)
-        joint a (rad, offset excluded)
-    qb : (...)
-        joint b (rad, offset excluded)
+    T2_Part : (4, 4), shared by the batch
+        T2 Tbl_T_Part: the constant DH factor after joint b, then the part frame in the table-top frame Tbl; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
+    sur_T_flange : (4, 4), shared by the batch
+        sur_T_tool tool_T_flange: the torch tip in the sur frame, Sph(beta1, beta2, r_stk), then the flange in the tool frame (the inverse of the robot's tool); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
+    cs : (..., 4)
+        (cos q_a, sin q_a, cos q_b, sin q_b) of the joints a and b (offsets excluded), e.g. table_branches' cs of the chosen branch
     Part_R_sur : (..., 3, 3)
         sur frame [n_sur o_sur a_sur] (columns) in the part frame, per sample
     p : (..., 3)
@@ -404,56 +425,40 @@ def table_pose(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa, qb, Part
 
     Returns
     -------
-    O_T_Tbl : (..., 4, 4) double
-        table top in the world, O_T0 Rz(qa) T1 Rz(qb) T2, mm
     O_T_part : (..., 4, 4) double
-        part frame in the world, O_T_Tbl Tbl_T_Part, mm
+        part frame in the world, O_T0 Rz(qa) T1 Rz(qb) T2_Part, mm
     world_point : (..., 3) double
         weld point in the world O, mm
-    O_R_sur : (..., 3, 3) double
-        sur frame in the world, O_R_part Part_R_sur (eq. 14's R_F)
     psi : (...) double
-        atan2(O_R_sur[1, 0], O_R_sur[0, 0]) (eq. 14), rad
+        atan2(R_F[1, 0], R_F[0, 0]) of the world sur frame R_F = O_R_part Part_R_sur (eq. 14), rad
     downhand_error : (...) double
-        angle between the world normal O_R_sur e_z and world +z, rad
-    O_T_tool : (..., 4, 4) double
-        torch tip in the world, O_T_sur sur_T_tool, mm
+        angle between the world normal R_F e_z and world +z, rad
     O_T_flange : (..., 4, 4) double
-        flange in the world, O_T_tool tool_T_flange, mm
+        flange in the world, [R_F, world_point] sur_T_flange, mm
     rz_error : (...) double
-        Frobenius norm of O_R_sur - Rz(psi) (0 when down-hand, eq. 14)
+        Frobenius norm of R_F - Rz(psi) (0 when down-hand, eq. 14)
     """
     O_T0 = numpy.asarray(O_T0, dtype=numpy.float64)
     T1 = numpy.asarray(T1, dtype=numpy.float64)
-    T2 = numpy.asarray(T2, dtype=numpy.float64)
-    Tbl_T_Part = numpy.asarray(Tbl_T_Part, dtype=numpy.float64)
-    sur_T_tool = numpy.asarray(sur_T_tool, dtype=numpy.float64)
-    tool_T_flange = numpy.asarray(tool_T_flange, dtype=numpy.float64)
-    qa = numpy.asarray(qa, dtype=numpy.float64)
-    qb = numpy.asarray(qb, dtype=numpy.float64)
+    T2_Part = numpy.asarray(T2_Part, dtype=numpy.float64)
+    sur_T_flange = numpy.asarray(sur_T_flange, dtype=numpy.float64)
+    cs = numpy.asarray(cs, dtype=numpy.float64)
     Part_R_sur = numpy.asarray(Part_R_sur, dtype=numpy.float64)
     p = numpy.asarray(p, dtype=numpy.float64)
-    batch = numpy.broadcast_shapes(qa.shape[:qa.ndim - 0], qb.shape[:qb.ndim - 0], Part_R_sur.shape[:Part_R_sur.ndim - 2], p.shape[:p.ndim - 1])
-    O_T_Tbl = numpy.empty(batch + (4, 4), dtype=numpy.float64)
+    batch = numpy.broadcast_shapes(cs.shape[:cs.ndim - 1], Part_R_sur.shape[:Part_R_sur.ndim - 2], p.shape[:p.ndim - 1])
     O_T_part = numpy.empty(batch + (4, 4), dtype=numpy.float64)
     world_point = numpy.empty(batch + (3,), dtype=numpy.float64)
-    O_R_sur = numpy.empty(batch + (3, 3), dtype=numpy.float64)
     psi = numpy.empty(batch + (), dtype=numpy.float64)
     downhand_error = numpy.empty(batch + (), dtype=numpy.float64)
-    O_T_tool = numpy.empty(batch + (4, 4), dtype=numpy.float64)
     O_T_flange = numpy.empty(batch + (4, 4), dtype=numpy.float64)
     rz_error = numpy.empty(batch + (), dtype=numpy.float64)
     with numpy.errstate(all="ignore"):
-        cos_qa = numpy.cos(qa)
-        sin_qa = numpy.sin(qa)
-        cos_qb = numpy.cos(qb)
-        sin_qb = numpy.sin(qb)
-        after_qa_0_0 = O_T0[0, 0]*cos_qa + O_T0[0, 1]*sin_qa
-        after_qa_0_1 = -O_T0[0, 0]*sin_qa + O_T0[0, 1]*cos_qa
-        after_qa_1_0 = O_T0[1, 0]*cos_qa + O_T0[1, 1]*sin_qa
-        after_qa_1_1 = -O_T0[1, 0]*sin_qa + O_T0[1, 1]*cos_qa
-        after_qa_2_0 = O_T0[2, 0]*cos_qa + O_T0[2, 1]*sin_qa
-        after_qa_2_1 = -O_T0[2, 0]*sin_qa + O_T0[2, 1]*cos_qa
+        after_qa_0_0 = O_T0[0, 0]*cs[..., 0] + O_T0[0, 1]*cs[..., 1]
+        after_qa_0_1 = -O_T0[0, 0]*cs[..., 1] + O_T0[0, 1]*cs[..., 0]
+        after_qa_1_0 = O_T0[1, 0]*cs[..., 0] + O_T0[1, 1]*cs[..., 1]
+        after_qa_1_1 = -O_T0[1, 0]*cs[..., 1] + O_T0[1, 1]*cs[..., 0]
+        after_qa_2_0 = O_T0[2, 0]*cs[..., 0] + O_T0[2, 1]*cs[..., 1]
+        after_qa_2_1 = -O_T0[2, 0]*cs[..., 1] + O_T0[2, 1]*cs[..., 0]
         after_T1_0_0 = O_T0[0, 2]*T1[2, 0] + T1[0, 0]*after_qa_0_0 + T1[1, 0]*after_qa_0_1
         after_T1_0_1 = O_T0[0, 2]*T1[2, 1] + T1[0, 1]*after_qa_0_0 + T1[1, 1]*after_qa_0_1
         after_T1_0_2 = O_T0[0, 2]*T1[2, 2] + T1[0, 2]*after_qa_0_0 + T1[1, 2]*after_qa_0_1
@@ -466,36 +471,24 @@ def table_pose(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa, qb, Part
         after_T1_2_1 = O_T0[2, 2]*T1[2, 1] + T1[0, 1]*after_qa_2_0 + T1[1, 1]*after_qa_2_1
         after_T1_2_2 = O_T0[2, 2]*T1[2, 2] + T1[0, 2]*after_qa_2_0 + T1[1, 2]*after_qa_2_1
         after_T1_2_3 = O_T0[2, 2]*T1[2, 3] + O_T0[2, 3] + T1[0, 3]*after_qa_2_0 + T1[1, 3]*after_qa_2_1
-        after_qb_0_0 = after_T1_0_0*cos_qb + after_T1_0_1*sin_qb
-        after_qb_0_1 = -after_T1_0_0*sin_qb + after_T1_0_1*cos_qb
-        after_qb_1_0 = after_T1_1_0*cos_qb + after_T1_1_1*sin_qb
-        after_qb_1_1 = -after_T1_1_0*sin_qb + after_T1_1_1*cos_qb
-        after_qb_2_0 = after_T1_2_0*cos_qb + after_T1_2_1*sin_qb
-        after_qb_2_1 = -after_T1_2_0*sin_qb + after_T1_2_1*cos_qb
-        tbl_0_0 = T2[0, 0]*after_qb_0_0 + T2[1, 0]*after_qb_0_1 + T2[2, 0]*after_T1_0_2
-        tbl_0_1 = T2[0, 1]*after_qb_0_0 + T2[1, 1]*after_qb_0_1 + T2[2, 1]*after_T1_0_2
-        tbl_0_2 = T2[0, 2]*after_qb_0_0 + T2[1, 2]*after_qb_0_1 + T2[2, 2]*after_T1_0_2
-        tbl_0_3 = T2[0, 3]*after_qb_0_0 + T2[1, 3]*after_qb_0_1 + T2[2, 3]*after_T1_0_2 + after_T1_0_3
-        tbl_1_0 = T2[0, 0]*after_qb_1_0 + T2[1, 0]*after_qb_1_1 + T2[2, 0]*after_T1_1_2
-        tbl_1_1 = T2[0, 1]*after_qb_1_0 + T2[1, 1]*after_qb_1_1 + T2[2, 1]*after_T1_1_2
-        tbl_1_2 = T2[0, 2]*after_qb_1_0 + T2[1, 2]*after_qb_1_1 + T2[2, 2]*after_T1_1_2
-        tbl_1_3 = T2[0, 3]*after_qb_1_0 + T2[1, 3]*after_qb_1_1 + T2[2, 3]*after_T1_1_2 + after_T1_1_3
-        tbl_2_0 = T2[0, 0]*after_qb_2_0 + T2[1, 0]*after_qb_2_1 + T2[2, 0]*after_T1_2_2
-        tbl_2_1 = T2[0, 1]*after_qb_2_0 + T2[1, 1]*after_qb_2_1 + T2[2, 1]*after_T1_2_2
-        tbl_2_2 = T2[0, 2]*after_qb_2_0 + T2[1, 2]*after_qb_2_1 + T2[2, 2]*after_T1_2_2
-        tbl_2_3 = T2[0, 3]*after_qb_2_0 + T2[1, 3]*after_qb_2_1 + T2[2, 3]*after_T1_2_2 + after_T1_2_3
-        part_0_0 = Tbl_T_Part[0, 0]*tbl_0_0 + Tbl_T_Part[1, 0]*tbl_0_1 + Tbl_T_Part[2, 0]*tbl_0_2
-        part_0_1 = Tbl_T_Part[0, 1]*tbl_0_0 + Tbl_T_Part[1, 1]*tbl_0_1 + Tbl_T_Part[2, 1]*tbl_0_2
-        part_0_2 = Tbl_T_Part[0, 2]*tbl_0_0 + Tbl_T_Part[1, 2]*tbl_0_1 + Tbl_T_Part[2, 2]*tbl_0_2
-        part_0_3 = Tbl_T_Part[0, 3]*tbl_0_0 + Tbl_T_Part[1, 3]*tbl_0_1 + Tbl_T_Part[2, 3]*tbl_0_2 + tbl_0_3
-        part_1_0 = Tbl_T_Part[0, 0]*tbl_1_0 + Tbl_T_Part[1, 0]*tbl_1_1 + Tbl_T_Part[2, 0]*tbl_1_2
-        part_1_1 = Tbl_T_Part[0, 1]*tbl_1_0 + Tbl_T_Part[1, 1]*tbl_1_1 + Tbl_T_Part[2, 1]*tbl_1_2
-        part_1_2 = Tbl_T_Part[0, 2]*tbl_1_0 + Tbl_T_Part[1, 2]*tbl_1_1 + Tbl_T_Part[2, 2]*tbl_1_2
-        part_1_3 = Tbl_T_Part[0, 3]*tbl_1_0 + Tbl_T_Part[1, 3]*tbl_1_1 + Tbl_T_Part[2, 3]*tbl_1_2 + tbl_1_3
-        part_2_0 = Tbl_T_Part[0, 0]*tbl_2_0 + Tbl_T_Part[1, 0]*tbl_2_1 + Tbl_T_Part[2, 0]*tbl_2_2
-        part_2_1 = Tbl_T_Part[0, 1]*tbl_2_0 + Tbl_T_Part[1, 1]*tbl_2_1 + Tbl_T_Part[2, 1]*tbl_2_2
-        part_2_2 = Tbl_T_Part[0, 2]*tbl_2_0 + Tbl_T_Part[1, 2]*tbl_2_1 + Tbl_T_Part[2, 2]*tbl_2_2
-        part_2_3 = Tbl_T_Part[0, 3]*tbl_2_0 + Tbl_T_Part[1, 3]*tbl_2_1 + Tbl_T_Part[2, 3]*tbl_2_2 + tbl_2_3
+        after_qb_0_0 = after_T1_0_0*cs[..., 2] + after_T1_0_1*cs[..., 3]
+        after_qb_0_1 = -after_T1_0_0*cs[..., 3] + after_T1_0_1*cs[..., 2]
+        after_qb_1_0 = after_T1_1_0*cs[..., 2] + after_T1_1_1*cs[..., 3]
+        after_qb_1_1 = -after_T1_1_0*cs[..., 3] + after_T1_1_1*cs[..., 2]
+        after_qb_2_0 = after_T1_2_0*cs[..., 2] + after_T1_2_1*cs[..., 3]
+        after_qb_2_1 = -after_T1_2_0*cs[..., 3] + after_T1_2_1*cs[..., 2]
+        part_0_0 = T2_Part[0, 0]*after_qb_0_0 + T2_Part[1, 0]*after_qb_0_1 + T2_Part[2, 0]*after_T1_0_2
+        part_0_1 = T2_Part[0, 1]*after_qb_0_0 + T2_Part[1, 1]*after_qb_0_1 + T2_Part[2, 1]*after_T1_0_2
+        part_0_2 = T2_Part[0, 2]*after_qb_0_0 + T2_Part[1, 2]*after_qb_0_1 + T2_Part[2, 2]*after_T1_0_2
+        part_0_3 = T2_Part[0, 3]*after_qb_0_0 + T2_Part[1, 3]*after_qb_0_1 + T2_Part[2, 3]*after_T1_0_2 + after_T1_0_3
+        part_1_0 = T2_Part[0, 0]*after_qb_1_0 + T2_Part[1, 0]*after_qb_1_1 + T2_Part[2, 0]*after_T1_1_2
+        part_1_1 = T2_Part[0, 1]*after_qb_1_0 + T2_Part[1, 1]*after_qb_1_1 + T2_Part[2, 1]*after_T1_1_2
+        part_1_2 = T2_Part[0, 2]*after_qb_1_0 + T2_Part[1, 2]*after_qb_1_1 + T2_Part[2, 2]*after_T1_1_2
+        part_1_3 = T2_Part[0, 3]*after_qb_1_0 + T2_Part[1, 3]*after_qb_1_1 + T2_Part[2, 3]*after_T1_1_2 + after_T1_1_3
+        part_2_0 = T2_Part[0, 0]*after_qb_2_0 + T2_Part[1, 0]*after_qb_2_1 + T2_Part[2, 0]*after_T1_2_2
+        part_2_1 = T2_Part[0, 1]*after_qb_2_0 + T2_Part[1, 1]*after_qb_2_1 + T2_Part[2, 1]*after_T1_2_2
+        part_2_2 = T2_Part[0, 2]*after_qb_2_0 + T2_Part[1, 2]*after_qb_2_1 + T2_Part[2, 2]*after_T1_2_2
+        part_2_3 = T2_Part[0, 3]*after_qb_2_0 + T2_Part[1, 3]*after_qb_2_1 + T2_Part[2, 3]*after_T1_2_2 + after_T1_2_3
         weld_0 = p[..., 0]*part_0_0 + p[..., 1]*part_0_1 + p[..., 2]*part_0_2 + part_0_3
         weld_1 = p[..., 0]*part_1_0 + p[..., 1]*part_1_1 + p[..., 2]*part_1_2 + part_1_3
         weld_2 = p[..., 0]*part_2_0 + p[..., 1]*part_2_1 + p[..., 2]*part_2_2 + part_2_3
@@ -509,40 +502,12 @@ def table_pose(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa, qb, Part
         sur_2_1 = Part_R_sur[..., 0, 1]*part_2_0 + Part_R_sur[..., 1, 1]*part_2_1 + Part_R_sur[..., 2, 1]*part_2_2
         sur_2_2 = Part_R_sur[..., 0, 2]*part_2_0 + Part_R_sur[..., 1, 2]*part_2_1 + Part_R_sur[..., 2, 2]*part_2_2
         psi_w = numpy.arctan2(sur_1_0, sur_0_0)
-        tool_0_0 = sur_0_0*sur_T_tool[0, 0] + sur_0_1*sur_T_tool[1, 0] + sur_0_2*sur_T_tool[2, 0]
-        tool_0_1 = sur_0_0*sur_T_tool[0, 1] + sur_0_1*sur_T_tool[1, 1] + sur_0_2*sur_T_tool[2, 1]
-        tool_0_2 = sur_0_0*sur_T_tool[0, 2] + sur_0_1*sur_T_tool[1, 2] + sur_0_2*sur_T_tool[2, 2]
-        tool_0_3 = sur_0_0*sur_T_tool[0, 3] + sur_0_1*sur_T_tool[1, 3] + sur_0_2*sur_T_tool[2, 3] + weld_0
-        tool_1_0 = sur_1_0*sur_T_tool[0, 0] + sur_1_1*sur_T_tool[1, 0] + sur_1_2*sur_T_tool[2, 0]
-        tool_1_1 = sur_1_0*sur_T_tool[0, 1] + sur_1_1*sur_T_tool[1, 1] + sur_1_2*sur_T_tool[2, 1]
-        tool_1_2 = sur_1_0*sur_T_tool[0, 2] + sur_1_1*sur_T_tool[1, 2] + sur_1_2*sur_T_tool[2, 2]
-        tool_1_3 = sur_1_0*sur_T_tool[0, 3] + sur_1_1*sur_T_tool[1, 3] + sur_1_2*sur_T_tool[2, 3] + weld_1
-        tool_2_0 = sur_2_0*sur_T_tool[0, 0] + sur_2_1*sur_T_tool[1, 0] + sur_2_2*sur_T_tool[2, 0]
-        tool_2_1 = sur_2_0*sur_T_tool[0, 1] + sur_2_1*sur_T_tool[1, 1] + sur_2_2*sur_T_tool[2, 1]
-        tool_2_2 = sur_2_0*sur_T_tool[0, 2] + sur_2_1*sur_T_tool[1, 2] + sur_2_2*sur_T_tool[2, 2]
-        tool_2_3 = sur_2_0*sur_T_tool[0, 3] + sur_2_1*sur_T_tool[1, 3] + sur_2_2*sur_T_tool[2, 3] + weld_2
         t0 = sur_0_2**2 + sur_1_2**2
         downhand_w = numpy.arctan2(numpy.sqrt(t0), sur_2_2)
         t1 = 1/numpy.sqrt(sur_0_0**2 + sur_1_0**2)
         t2 = sur_0_0*t1
         t3 = sur_1_0*t1
         rz_w = numpy.sqrt(sur_2_0**2 + sur_2_1**2 + t0 + (sur_0_0 - t2)**2 + (sur_0_1 + t3)**2 + (sur_1_0 - t3)**2 + (sur_1_1 - t2)**2 + (sur_2_2 - 1)**2)
-        O_T_Tbl[..., 0, 0] = tbl_0_0
-        O_T_Tbl[..., 0, 1] = tbl_0_1
-        O_T_Tbl[..., 0, 2] = tbl_0_2
-        O_T_Tbl[..., 0, 3] = tbl_0_3
-        O_T_Tbl[..., 1, 0] = tbl_1_0
-        O_T_Tbl[..., 1, 1] = tbl_1_1
-        O_T_Tbl[..., 1, 2] = tbl_1_2
-        O_T_Tbl[..., 1, 3] = tbl_1_3
-        O_T_Tbl[..., 2, 0] = tbl_2_0
-        O_T_Tbl[..., 2, 1] = tbl_2_1
-        O_T_Tbl[..., 2, 2] = tbl_2_2
-        O_T_Tbl[..., 2, 3] = tbl_2_3
-        O_T_Tbl[..., 3, 0] = 0
-        O_T_Tbl[..., 3, 1] = 0
-        O_T_Tbl[..., 3, 2] = 0
-        O_T_Tbl[..., 3, 3] = 1
         O_T_part[..., 0, 0] = part_0_0
         O_T_part[..., 0, 1] = part_0_1
         O_T_part[..., 0, 2] = part_0_2
@@ -562,49 +527,24 @@ def table_pose(O_T0, T1, T2, Tbl_T_Part, sur_T_tool, tool_T_flange, qa, qb, Part
         world_point[..., 0] = weld_0
         world_point[..., 1] = weld_1
         world_point[..., 2] = weld_2
-        O_R_sur[..., 0, 0] = sur_0_0
-        O_R_sur[..., 0, 1] = sur_0_1
-        O_R_sur[..., 0, 2] = sur_0_2
-        O_R_sur[..., 1, 0] = sur_1_0
-        O_R_sur[..., 1, 1] = sur_1_1
-        O_R_sur[..., 1, 2] = sur_1_2
-        O_R_sur[..., 2, 0] = sur_2_0
-        O_R_sur[..., 2, 1] = sur_2_1
-        O_R_sur[..., 2, 2] = sur_2_2
         psi[..., ] = numpy.where(numpy.equal(psi_w, -numpy.pi), numpy.pi, psi_w)
         downhand_error[..., ] = downhand_w
-        O_T_tool[..., 0, 0] = tool_0_0
-        O_T_tool[..., 0, 1] = tool_0_1
-        O_T_tool[..., 0, 2] = tool_0_2
-        O_T_tool[..., 0, 3] = tool_0_3
-        O_T_tool[..., 1, 0] = tool_1_0
-        O_T_tool[..., 1, 1] = tool_1_1
-        O_T_tool[..., 1, 2] = tool_1_2
-        O_T_tool[..., 1, 3] = tool_1_3
-        O_T_tool[..., 2, 0] = tool_2_0
-        O_T_tool[..., 2, 1] = tool_2_1
-        O_T_tool[..., 2, 2] = tool_2_2
-        O_T_tool[..., 2, 3] = tool_2_3
-        O_T_tool[..., 3, 0] = 0
-        O_T_tool[..., 3, 1] = 0
-        O_T_tool[..., 3, 2] = 0
-        O_T_tool[..., 3, 3] = 1
-        O_T_flange[..., 0, 0] = tool_0_0*tool_T_flange[0, 0] + tool_0_1*tool_T_flange[1, 0] + tool_0_2*tool_T_flange[2, 0]
-        O_T_flange[..., 0, 1] = tool_0_0*tool_T_flange[0, 1] + tool_0_1*tool_T_flange[1, 1] + tool_0_2*tool_T_flange[2, 1]
-        O_T_flange[..., 0, 2] = tool_0_0*tool_T_flange[0, 2] + tool_0_1*tool_T_flange[1, 2] + tool_0_2*tool_T_flange[2, 2]
-        O_T_flange[..., 0, 3] = tool_0_0*tool_T_flange[0, 3] + tool_0_1*tool_T_flange[1, 3] + tool_0_2*tool_T_flange[2, 3] + tool_0_3
-        O_T_flange[..., 1, 0] = tool_1_0*tool_T_flange[0, 0] + tool_1_1*tool_T_flange[1, 0] + tool_1_2*tool_T_flange[2, 0]
-        O_T_flange[..., 1, 1] = tool_1_0*tool_T_flange[0, 1] + tool_1_1*tool_T_flange[1, 1] + tool_1_2*tool_T_flange[2, 1]
-        O_T_flange[..., 1, 2] = tool_1_0*tool_T_flange[0, 2] + tool_1_1*tool_T_flange[1, 2] + tool_1_2*tool_T_flange[2, 2]
-        O_T_flange[..., 1, 3] = tool_1_0*tool_T_flange[0, 3] + tool_1_1*tool_T_flange[1, 3] + tool_1_2*tool_T_flange[2, 3] + tool_1_3
-        O_T_flange[..., 2, 0] = tool_2_0*tool_T_flange[0, 0] + tool_2_1*tool_T_flange[1, 0] + tool_2_2*tool_T_flange[2, 0]
-        O_T_flange[..., 2, 1] = tool_2_0*tool_T_flange[0, 1] + tool_2_1*tool_T_flange[1, 1] + tool_2_2*tool_T_flange[2, 1]
-        O_T_flange[..., 2, 2] = tool_2_0*tool_T_flange[0, 2] + tool_2_1*tool_T_flange[1, 2] + tool_2_2*tool_T_flange[2, 2]
-        O_T_flange[..., 2, 3] = tool_2_0*tool_T_flange[0, 3] + tool_2_1*tool_T_flange[1, 3] + tool_2_2*tool_T_flange[2, 3] + tool_2_3
+        O_T_flange[..., 0, 0] = sur_0_0*sur_T_flange[0, 0] + sur_0_1*sur_T_flange[1, 0] + sur_0_2*sur_T_flange[2, 0]
+        O_T_flange[..., 0, 1] = sur_0_0*sur_T_flange[0, 1] + sur_0_1*sur_T_flange[1, 1] + sur_0_2*sur_T_flange[2, 1]
+        O_T_flange[..., 0, 2] = sur_0_0*sur_T_flange[0, 2] + sur_0_1*sur_T_flange[1, 2] + sur_0_2*sur_T_flange[2, 2]
+        O_T_flange[..., 0, 3] = sur_0_0*sur_T_flange[0, 3] + sur_0_1*sur_T_flange[1, 3] + sur_0_2*sur_T_flange[2, 3] + weld_0
+        O_T_flange[..., 1, 0] = sur_1_0*sur_T_flange[0, 0] + sur_1_1*sur_T_flange[1, 0] + sur_1_2*sur_T_flange[2, 0]
+        O_T_flange[..., 1, 1] = sur_1_0*sur_T_flange[0, 1] + sur_1_1*sur_T_flange[1, 1] + sur_1_2*sur_T_flange[2, 1]
+        O_T_flange[..., 1, 2] = sur_1_0*sur_T_flange[0, 2] + sur_1_1*sur_T_flange[1, 2] + sur_1_2*sur_T_flange[2, 2]
+        O_T_flange[..., 1, 3] = sur_1_0*sur_T_flange[0, 3] + sur_1_1*sur_T_flange[1, 3] + sur_1_2*sur_T_flange[2, 3] + weld_1
+        O_T_flange[..., 2, 0] = sur_2_0*sur_T_flange[0, 0] + sur_2_1*sur_T_flange[1, 0] + sur_2_2*sur_T_flange[2, 0]
+        O_T_flange[..., 2, 1] = sur_2_0*sur_T_flange[0, 1] + sur_2_1*sur_T_flange[1, 1] + sur_2_2*sur_T_flange[2, 1]
+        O_T_flange[..., 2, 2] = sur_2_0*sur_T_flange[0, 2] + sur_2_1*sur_T_flange[1, 2] + sur_2_2*sur_T_flange[2, 2]
+        O_T_flange[..., 2, 3] = sur_2_0*sur_T_flange[0, 3] + sur_2_1*sur_T_flange[1, 3] + sur_2_2*sur_T_flange[2, 3] + weld_2
         O_T_flange[..., 3, 0] = 0
         O_T_flange[..., 3, 1] = 0
         O_T_flange[..., 3, 2] = 0
         O_T_flange[..., 3, 3] = 1
         rz_error[..., ] = rz_w
-    return (O_T_Tbl, O_T_part, world_point, O_R_sur, psi, downhand_error, O_T_tool, O_T_flange, rz_error, )
+    return (O_T_part, world_point, psi, downhand_error, O_T_flange, rz_error, )
 

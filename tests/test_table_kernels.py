@@ -120,4 +120,5 @@ def test_backends_agree():
 def test_manifest_records_op_counts(kernels, name):
     spec = kernels.manifest.kernels[name]
     assert spec.ops["mul"] > 0 and spec.ops["call"] > 0
-    assert [a.batched for a in spec.inputs[:5]] == [False] * 5
+    shared = 4 if name == "table_pose" else 5  # the cell's constant matrices come first
+    assert [a.batched for a in spec.inputs[: shared + 1]] == [False] * shared + [True]

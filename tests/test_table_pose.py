@@ -168,15 +168,77 @@ def test_pose_at_the_downhand_joints_is_downhand_and_rz_psi(kernels):
 
 
 def test_branches_kernel_is_table_downhand_without_psi(kernels):
-    """table_branches gives exactly table_downhand's joints and flags (same expressions)."""
+    """table_branches gives exactly table_downhand's joints and flags (same expressions),
+    and per branch the cos and sin of those joints, algebraically (no library call)."""
     rng = np.random.default_rng(13)
+    worst = 0.0
+    for rows in (2, 3, 4):
+        table = _table(rng, rows)
+        consts = tb.table_constants(table)
+        shared = [table.base[:3, :3], consts.C0, consts.C1, consts.C2, table.part[:3, :3]]
+        S = _rotation(rng, 3000)  # reachable normals and unreachable ones (acos clamped)
+        qa, qb, _psi, abd, _ab2, _disc, axis = kernels.table_downhand(*shared, S)
+        *lean, cs = kernels.table_branches(*shared, S)
+        for got, want in zip(lean, (qa, qb, abd, axis), strict=True):
+            assert np.array_equal(got, want, equal_nan=True)
+        assert cs.shape == (3000, 2, 4)
+        trig = np.stack([np.cos(qa), np.sin(qa), np.cos(qb), np.sin(qb)], axis=-1)
+        assert np.isfinite(cs).all() and np.isfinite(trig).all()
+        worst = max(worst, float(np.abs(cs - trig).max()))
+    assert worst <= 3e-15, worst
+
+
+def test_pose_from_the_branches_cos_sin_is_the_pose_of_their_angles(kernels):
+    """table_pose fed table_branches' cos and sin of a branch equals table_pose of that
+    branch's angles (np.cos, np.sin), and both the tests' own chain, turns added or not."""
+    rng = np.random.default_rng(16)
+    for _ in range(20):
+        table = _table(rng)
+        n = 300
+        consts = tb.table_constants(table)
+        shared = [table.base[:3, :3], consts.C0, consts.C1, consts.C2, table.part[:3, :3]]
+        S, p = _rotation(rng, n), rng.uniform(-300, 300, (n, 3))
+        sur_T_tool, tool = _rigid(rng), _rigid(rng)
+        qa2, qb2, _abd, _axis, cs2 = kernels.table_branches(*shared, S)
+        for k in (0, 1):
+            turns = TURN * rng.integers(-3, 4, (2, n))
+            q = _joints(table, qa2[:, k] + turns[0], qb2[:, k] + turns[1])
+            got = tb.table_pose_from_cs(table, kernels, cs2[:, k], S, p, sur_T_tool,
+                                        np.linalg.inv(tool))  # fmt: skip
+            by_angle = tb.table_pose(table, kernels, q, S, p, sur_T_tool, np.linalg.inv(tool))
+            ref = _reference(table, q, S, p, sur_T_tool, tool)
+            for name, want in ref.items():
+                a, b = getattr(got, name), getattr(by_angle, name)
+                tol = 1e-9 if name in _MM else 1e-12
+                for x in (a, b):
+                    d = np.abs(wrap(x - want)) if name == "psi" else np.abs(x - want)
+                    assert d.max() <= tol, name
+
+
+_MM = ("O_T_Tbl", "O_T_part", "world_point", "O_T_tool", "O_T_flange")
+_LAZY = ("O_T_Tbl", "O_R_sur", "O_T_tool")
+
+
+def test_lazy_frames_are_cached_read_only_and_not_fields(kernels):
+    """The table top, the world sur frame and the torch tip are computed on first access
+    (not kernel outputs), once, read-only, from the stored part frame and flange."""
+    rng = np.random.default_rng(17)
     table = _table(rng, 3)
-    consts = tb.table_constants(table)
-    shared = [table.base[:3, :3], consts.C0, consts.C1, consts.C2, table.part[:3, :3]]
-    S = _rotation(rng, 3000)
-    qa, qb, _psi, abd, _ab2, _disc, axis = kernels.table_downhand(*shared, S)
-    for got, want in zip(kernels.table_branches(*shared, S), (qa, qb, abd, axis), strict=True):
-        assert np.array_equal(got, want, equal_nan=True)
+    n = 40
+    q = _joints(table, *rng.uniform(-4, 4, (2, n)))
+    R_sur, p = _rotation(rng, n), rng.uniform(-300, 300, (n, 3))
+    sur_T_tool, tool = _rigid(rng), _rigid(rng)
+    pose = tb.table_pose(table, kernels, q, R_sur, p, sur_T_tool, np.linalg.inv(tool))
+    fields = {f.name for f in dataclasses.fields(pose)}
+    outputs = {o.name for o in kernels.manifest.kernels["table_pose"].outputs}
+    assert outputs <= fields and not (set(_LAZY) & (fields | outputs))
+    for name in _LAZY:
+        assert name not in vars(pose)
+        first = getattr(pose, name)
+        assert getattr(pose, name) is first and not first.flags.writeable
+    ref = _reference(table, q, R_sur, p, sur_T_tool, tool)
+    for name in _LAZY:
+        assert np.abs(getattr(pose, name) - ref[name]).max() <= (1e-9 if name in _MM else 1e-12)
 
 
 @settings(max_examples=25, deadline=None)
@@ -194,10 +256,10 @@ def test_pose_backends_agree(rows, seed, scale):
     args = (q, _rotation(rng, n), scale * rng.uniform(-1, 1, (n, 3)), _rigid(rng), _rigid(rng))
     c = tb.table_pose(table, library("c"), *args)
     py = tb.table_pose(table, library("numpy"), *args)
-    for f in dataclasses.fields(c):
-        a, b = getattr(c, f.name), getattr(py, f.name)
-        d = np.abs(wrap(a - b)) if f.name == "psi" else np.abs(a - b)
-        assert d.max() <= 1e-9 * max(1.0, scale), f.name
+    for name in (*(f.name for f in dataclasses.fields(c)), *_LAZY):
+        a, b = getattr(c, name), getattr(py, name)
+        d = np.abs(wrap(a - b)) if name == "psi" else np.abs(a - b)
+        assert d.max() <= 1e-9 * max(1.0, scale), name
 
 
 # ---------------------------------------------------------------- the branch scan
@@ -265,9 +327,10 @@ def _tracks(rng: np.random.Generator, n: int):
 
 
 def test_branch_scan_is_the_sample_by_sample_rule_bit_for_bit():
-    """weldgen.table._choose_branches (vectorised, in stretches) against the loop: the
-    same stop and the same bits in every sample before it, over runs that end early
-    (a kept q_b, an irregular sample) or not, across the stretch boundaries."""
+    """weldgen.table._choose_branches (vectorised, in stretches; with or without the
+    cos/sin pre-test of step 1) against the loop: the same stop and the same bits in
+    every sample before it, over runs that end early (a kept q_b, an irregular sample)
+    or not, across the stretch boundaries."""
     rng = np.random.default_rng(15)
     ends = {"kept": 0, "irregular": 0, "end": 0}
     for _ in range(80):
@@ -283,16 +346,23 @@ def test_branch_scan_is_the_sample_by_sample_rule_bit_for_bit():
             j = int(rng.integers(1, stop_all))
             x = qb_ref[j - 1]
             abd[j, 2] = -(abd[j, 0] * np.cos(x) + abd[j, 1] * np.sin(x))
+            if rng.random() < 0.4:  # just inside or just outside FREE_TOL
+                abd[j, 2] += rng.choice([-1.0, 1.0]) * FREE_TOL * rng.choice([0.99, 1.01])
         want_stop, want_qa, want_qb, want_k = _scan_reference(qa2, qb2, abd, axis2, ref)
         at = int(rng.integers(0, 3))
-        qa, qb = np.full(at + n, np.nan), np.full(at + n, np.nan)
-        branch = np.full(at + n, 9, np.int8)
-        stop = tb._choose_branches(qa2, qb2, abd, axis2, ref, at, qa, qb, branch)
-        assert stop == want_stop
-        done = slice(at, at + stop)
-        assert qa[done].tobytes() == want_qa[:stop].tobytes()
-        assert qb[done].tobytes() == want_qb[:stop].tobytes()
-        assert branch[done].tobytes() == want_k[:stop].tobytes()
+        # with and without the branches' cos and sin of q_b (the step 1 pre-test), these
+        # off by a few ulps as table_branches' algebraic ones are
+        cs_b = np.stack([np.cos(qb2), np.sin(qb2)], axis=-1)
+        cs_b *= 1 + 4e-16 * rng.normal(size=cs_b.shape)
+        for extra in ((), (cs_b,)):
+            qa, qb = np.full(at + n, np.nan), np.full(at + n, np.nan)
+            branch = np.full(at + n, 9, np.int8)
+            stop = tb._choose_branches(qa2, qb2, abd, axis2, ref, at, qa, qb, branch, *extra)
+            assert stop == want_stop
+            done = slice(at, at + stop)
+            assert qa[done].tobytes() == want_qa[:stop].tobytes()
+            assert qb[done].tobytes() == want_qb[:stop].tobytes()
+            assert branch[done].tobytes() == want_k[:stop].tobytes()
         if stop == n:
             ends["end"] += 1
         else:
@@ -312,3 +382,103 @@ def test_wrapped_joints_are_wrap_angle_bit_for_bit():
     assert got.tobytes() == want.tobytes()
     assert (np.abs(got) <= np.pi).all()
     assert math.isclose(got[0, 0], 2.5)
+
+
+# ------------------------------------------- the joints' cos and sin along a seam
+
+SECTION_V = np.array([[-np.pi / 2, 0.0, 0.0, 0.0], [np.pi / 2, 0.0, 0.0, 0.0], [0.0] * 4])
+
+
+def _through_the_roll_axis(rng: np.random.Generator, table: Table, n: int) -> np.ndarray:
+    """Sur frames (N, 3, 3) in the part frame whose normal, in the table-top frame, runs
+    along a curve through the roll axis e_z (exactly, at the middle sample): q_b is free
+    there and the previous one is kept (step 1 of the rule), elsewhere a branch is taken."""
+    t = np.linspace(-0.7, 0.7, n)
+    t[n // 2] = 0.0
+    m = np.column_stack([t, 0.8 * t**2 + 0.3 * t**3, np.ones(n)])
+    m /= np.linalg.norm(m, axis=-1, keepdims=True)
+    a = m @ table.part[:3, :3]  # Tbl_R_Part^T m
+    o = np.cross(a, rng.normal(size=3))
+    o /= np.linalg.norm(o, axis=-1, keepdims=True)
+    return np.stack([np.cross(o, a), o, a], axis=-1)
+
+
+def test_pose_along_a_seam_through_the_table_singularity(kernels):
+    """solve_table_pose where q_b is kept (branch -1: cos and sin from the joints) and
+    where a branch is taken (its algebraic cos and sin, whole turns added by the
+    unwrapping): every frame, the lazily computed ones too, is the tests' own chain of
+    the returned joints, and TableMotion.cs the cos and sin of the unwrapped joints."""
+    rng = np.random.default_rng(18)
+    seen = {"kept": 0, "branch": 0}
+    for trial in range(6):
+        base, part = _rigid(rng), _rigid(rng)
+        base[:3, :3] = np.eye(3)  # world up along Torg z: the Section V pitch-roll table
+        table = Table(base=base, dh=SECTION_V, fixed={1: 0.0}, part=part)
+        n = 401
+        S = _through_the_roll_axis(rng, table, n)
+        if trial % 2:
+            S = S[::-1].copy()  # the other way through
+        p, sur_T_tool, tool = rng.uniform(-300, 300, (n, 3)), _rigid(rng), _rigid(rng)
+        motion, pose = tb.solve_table_pose(
+            table, S, kernels, point=p, sur_T_tool=sur_T_tool, tool_T_flange=np.linalg.inv(tool)
+        )
+        kept = motion.branch < 0
+        assert kept[n // 2]  # the singular sample keeps the previous q_b
+        seen["kept"] += int(kept.sum())
+        seen["branch"] += int((~kept).sum())
+        q = motion.q_unwrapped
+        ref = _reference(table, q, S, p, sur_T_tool, tool)
+        for name, want in ref.items():
+            got = getattr(pose, name)
+            d = np.abs(wrap(got - want)) if name == "psi" else np.abs(got - want)
+            assert d.max() <= (1e-9 if name in _MM else 1e-12), name
+        assert np.abs(motion.O_T_Tbl - ref["O_T_Tbl"]).max() <= 1e-9
+        assert np.array_equal(motion.O_T_part, pose.O_T_part)
+        free = [j - 1 for j in table.free_joints]
+        want = np.stack([np.cos(q[:, free[0]]), np.sin(q[:, free[0]]),
+                         np.cos(q[:, free[1]]), np.sin(q[:, free[1]])], axis=-1)  # fmt: skip
+        assert np.abs(motion.cs - want).max() <= 4e-15
+        assert np.array_equal(motion.cs[kept], want[kept])  # computed from the joints there
+    assert min(seen.values()) >= 6, seen
+
+
+def test_free_qa_at_a_chosen_branch_takes_cos_sin_of_the_kept_joint():
+    """_follow at a sample whose chosen branch has q_a free (v_x^2 + v_y^2 <= AXIS_TOL):
+    q_a keeps the reference, the branch is recorded, and the cos and sin given to
+    table_pose are those of the joints, not the branch's; a kept q_b is labelled -1
+    even where the vectorised scan labelled it before."""
+    n = 6
+    rng = np.random.default_rng(19)
+    qa2 = rng.uniform(-3, 3, (n, 2))
+    qb2 = rng.uniform(-3, 3, (n, 2))
+    abd = np.tile([1.0, 0.0, 5.0], (n, 1))  # A cos q_b + D >= 4: no q_b is ever kept
+    axis2 = np.ones((n, 2))
+    axis2[2, :] = 0.0  # q_a free at sample 2, both branches
+    cs2 = np.stack([np.cos(qa2), np.sin(qa2), np.cos(qb2), np.sin(qb2)], axis=-1)
+    joints = tb._Joints(np.zeros(n), np.zeros(n), np.full(n, -1, np.int8), np.zeros(n, bool),
+                        cs2)  # fmt: skip
+    joints.branch[:2] = (0, 1)
+    stop, ref = tb._follow(None, [], np.zeros((n, 3, 3)), (qa2, qb2, abd, axis2), joints, 2,
+                           (0.25, float(qb2[1, 1])))  # fmt: skip
+    assert stop == 4  # a plain choice after the sample the plain choice did not decide
+    assert joints.qa[2] == 0.25 and joints.loose[2] and joints.branch[2] in (0, 1)
+    assert not joints.loose[3] and joints.branch[3] in (0, 1)
+    cs = joints.cos_sin()
+    assert np.array_equal(cs[2], [np.cos(0.25), np.sin(0.25), np.cos(joints.qb[2]),
+                                  np.sin(joints.qb[2])])  # fmt: skip
+    assert np.array_equal(cs[3], cs2[3, joints.branch[3]])
+    # a kept q_b: A cos q_b + B sin q_b + D = 0 at the reference's q_b
+    abd[4] = [1.0, 0.0, -np.cos(ref[1])]
+    joints.branch[4] = 1  # as if the scan had labelled it
+
+    class _FreeQb:  # table_free_qb of the kept samples: some q_a, q_a not free
+        @staticmethod
+        def table_free_qb(*args):
+            k = len(args[-1])
+            return np.full(k, 0.5), np.zeros(k), np.ones(k), np.zeros(k)
+
+    stop, _ = tb._follow(_FreeQb, [], np.zeros((n, 3, 3)), (qa2, qb2, abd, axis2), joints, 4, ref)
+    assert joints.branch[4] == -1 and joints.qb[4] == ref[1]
+    cs = joints.cos_sin()
+    assert np.array_equal(cs[4], [np.cos(joints.qa[4]), np.sin(joints.qa[4]),
+                                  np.cos(ref[1]), np.sin(ref[1])])  # fmt: skip

@@ -193,6 +193,92 @@ def test_flange_pose_is_the_tool_pose_less_the_robot_tool(traj, spiral_cell):
     assert (F[:, 3] == [0, 0, 0, 1]).all()
 
 
+def _lazy_frames_reference(cell, traj) -> dict[str, np.ndarray]:
+    """O_R_sur and O_T_tool from the table joints with the tests' own DH chain and Sph,
+    and the robot's tool."""
+    T = O_T_part(cell, traj.table_q)
+    O_T_sur = np.broadcast_to(np.eye(4), T.shape).copy()
+    O_T_sur[:, :3, :3] = T[:, :3, :3] @ traj.part_R_sur
+    O_T_sur[:, :3, 3] = np.einsum("nij,nj->ni", T[:, :3, :3], traj.part_point) + T[:, :3, 3]
+    tool = np.asarray(cell.robot.tool, dtype=float)
+    return {"O_R_sur": O_T_sur[:, :3, :3], "O_T_tool": O_T_sur @ _sph(cell), "tool": tool}
+
+
+def _sph(cell) -> np.ndarray:
+    """Sph(beta1, beta2, r_stk) of the cell's torch from its numbers alone (the torch
+    tip in the sur frame, docs/conventions.md): rotation Rz(beta2) Rx(-beta1) Rx(pi),
+    the tip ``stickout`` back from the weld point along the tool z axis."""
+    b1, b2, r = cell.torch.beta1, cell.torch.beta2, cell.torch.stickout
+
+    def rx(t):
+        return np.array([[1, 0, 0], [0, np.cos(t), -np.sin(t)], [0, np.sin(t), np.cos(t)]])
+
+    Rz = np.array([[np.cos(b2), -np.sin(b2), 0], [np.sin(b2), np.cos(b2), 0], [0, 0, 1]])
+    T = np.eye(4)
+    T[:3, :3] = Rz @ rx(-b1) @ rx(np.pi)
+    T[:3, 3] = -r * T[:3, 2]
+    return T
+
+
+def test_lazy_frames_are_the_tests_own_chain_cached_and_read_only(traj, spiral_cell):
+    """O_R_sur and O_T_tool are not stored fields: computed on first access (once,
+    read-only) from O_T_part, part_R_sur, O_T_flange and the robot's tool; they are the
+    tests' own forward chain of the table joints and torch."""
+    import dataclasses
+
+    names = {f.name for f in dataclasses.fields(traj)}
+    assert {"O_R_sur", "O_T_tool"}.isdisjoint(names)
+    assert traj.flange_T_tool == tuple(map(tuple, np.asarray(spiral_cell.robot.tool).tolist()))
+    for name in ("O_R_sur", "O_T_tool"):
+        first = getattr(traj, name)
+        assert getattr(traj, name) is first and not first.flags.writeable, name
+    ref = _lazy_frames_reference(spiral_cell, traj)
+    assert np.abs(traj.O_R_sur - ref["O_R_sur"]).max() <= 1e-12
+    assert np.abs(traj.O_T_tool - ref["O_T_tool"]).max() <= 1e-9
+    assert np.abs(traj.O_T_tool - traj.O_T_flange @ ref["tool"]).max() <= 1e-9
+
+
+def test_lazy_frames_of_a_sliced_trajectory_are_the_slices(spiral_cell):
+    """Slicing every array field (benchmarks/bench_compare.py's _weld_slice) and
+    dataclasses.replace give a trajectory whose frames are made from its own fields:
+    the slices of the whole trajectory's frames."""
+    import dataclasses
+
+    traj = weld_trajectory(spiral_cell)
+    for index in (slice(5, 6), slice(None, None, -1), slice(100, 300, 7)):
+        arrays = {f.name: getattr(traj, f.name)[index] for f in dataclasses.fields(traj)
+                  if isinstance(getattr(traj, f.name), np.ndarray)}  # fmt: skip
+        part = dataclasses.replace(traj, **arrays)
+        assert part.flange_T_tool == traj.flange_T_tool
+        for name in ("O_R_sur", "O_T_tool"):
+            assert np.array_equal(getattr(part, name), getattr(traj, name)[index]), name
+
+
+@pytest.mark.parametrize("example", ["wrist_singularity", "skewed_pipe"])
+def test_frames_where_the_table_keeps_its_roll(example):
+    """Cells whose table keeps q_b (branch -1: the joints' cos and sin from np.cos and
+    np.sin of the joints; every sample of the wrist example, the first of the skewed
+    pipe): part frame, weld point, flange and the lazily computed frames are the tests'
+    own chain of the table joints, on both backends."""
+    from pathlib import Path
+
+    from weldgen.cell import load_cell
+
+    cell = load_cell(Path(__file__).resolve().parents[1] / "examples" / f"{example}.toml")
+    for backend in ("c", "numpy"):
+        traj = weld_trajectory(cell, backend=backend)
+        kept = traj.table_branch < 0
+        assert kept.all() if example == "wrist_singularity" else kept[0] and not kept[1:].any()
+        T = O_T_part(cell, traj.table_q)
+        assert np.abs(T - traj.O_T_part).max() <= 1e-9
+        world = np.einsum("nij,nj->ni", T[:, :3, :3], traj.part_point) + T[:, :3, 3]
+        assert np.abs(world - traj.world_point).max() <= 1e-9
+        ref = _lazy_frames_reference(cell, traj)
+        assert np.abs(traj.O_R_sur - ref["O_R_sur"]).max() <= 1e-12
+        assert np.abs(traj.O_T_tool - ref["O_T_tool"]).max() <= 1e-9
+        assert np.abs(traj.O_T_flange @ ref["tool"] - ref["O_T_tool"]).max() <= 1e-9
+
+
 def test_the_output_check_catches_non_finite_and_non_downhand_frames(spiral_cell):
     """_check_outputs stays a real check: a NaN anywhere, or a world sur frame off
     Rz(psi), is an internal error."""

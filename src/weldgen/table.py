@@ -24,19 +24,26 @@ sample, in order:
 
 Outputs are given wrapped to ``(-pi, pi]`` and unwrapped (continuous).  The forward
 chain is then recomputed from the joints by the generated kernel ``table_pose``
-(:func:`table_pose`): the table top ``O_T_Tbl = O_T_Torg prod A_i(q) = O_T0 Rz(q_a) T1
-Rz(q_b) T2`` (constant rigid factors from :func:`table_transforms`, ``O_T0 = O_T_Torg
-T0``), the part, the world weld point and sur frame ``R_F`` of eq. 14, ``psi``, the
-down-hand error, and the torch tip and flange poses, in one pass per sample. A sample
-whose normal misses world ``+z`` by more than ``DOWNHAND_TOL`` (the normal cannot be
-made vertical) is an error naming the samples and the angle.  NumPy around the
-kernels (the table constants come from the NumPy helpers of ``weldgen_derive.table``).
+(:func:`table_pose_from_cs`): the part ``O_T_part = O_T_Torg prod A_i(q) Tbl_T_Part =
+O_T0 Rz(q_a) T1 Rz(q_b) T2_Part`` (constant rigid factors from :func:`table_transforms`,
+``O_T0 = O_T_Torg T0``, ``T2_Part = T2 Tbl_T_Part``), the world weld point, ``psi`` and
+the down-hand error of the world sur frame ``R_F`` of eq. 14, and the flange pose, in
+one pass per sample.  The kernel takes the joints' cosines and sines: those of the
+chosen branch as ``table_branches`` gives them (algebraic, no library call), and
+``np.cos``/``np.sin`` of the final joints at the samples where the rule did not take a
+branch's angles (a kept ``q_b``, a free ``q_a``; rare).  The table top, the world sur
+frame and the torch tip are constant transforms of the kernel's outputs, computed on
+first access (:class:`TablePose`).  A sample whose normal misses world ``+z`` by more
+than ``DOWNHAND_TOL`` (the normal cannot be made vertical) is an error naming the
+samples and the angle.  NumPy around the kernels (the table constants come from the
+NumPy helpers of ``weldgen_derive.table``).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Final
 
 import numpy as np
@@ -61,12 +68,15 @@ __all__ = [
     "TablePose",
     "TableTransforms",
     "downhand_error",
+    "joint_cos_sin",
     "q_fixed_of",
+    "rigid_inverse",
     "solve_table",
     "solve_table_pose",
     "table_constants",
     "table_fk",
     "table_pose",
+    "table_pose_from_cs",
     "table_transforms",
     "wrap_angle",
 ]
@@ -143,6 +153,24 @@ def table_fk(table: Table, q: FloatArray) -> FloatArray:
     return dh_chain(q, table.dh, base=table.base)
 
 
+def rigid_inverse(T: FloatArray) -> FloatArray:
+    """``inv(T) = [R^T, -R^T p]`` of a rigid 4x4 ``T`` (mm), exact up to round-off."""
+    T = np.asarray(T, dtype=float)
+    R, p = T[:3, :3], T[:3, 3]
+    out = np.zeros((4, 4))
+    out[:3, :3] = R.T
+    out[:3, 3] = -(R.T @ p)
+    out[3, 3] = 1.0
+    return out
+
+
+def _frozen_product(A: FloatArray, B: FloatArray) -> FloatArray:
+    """``A @ B`` (stacks of matrices, or a stack by one matrix), read-only."""
+    out = np.matmul(A, B)
+    out.setflags(write=False)
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class TableMotion:
     """Table joints along a seam (arrays read-only; N samples, K joints).
@@ -158,15 +186,31 @@ class TableMotion:
     branch : (N,) int8
         ``0``: branch ``sigma = +1`` of ``table_downhand``; ``1``: ``sigma = -1``;
         ``-1``: the previous ``q_b`` was kept (free angle, or no roll needed).
-    O_T_Tbl : (N, 4, 4)
-        Table-top frame in the world, ``O_T_Torg prod A_i(q_i)``, mm.
+    cs : (N, 4)
+        ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints, as the kernel
+        ``table_pose`` took them (the chosen branch's algebraic values of
+        ``table_branches``; ``np.cos``/``np.sin`` of ``q_unwrapped`` where the joints are
+        not a branch's); equal to the cos and sin of ``q_unwrapped`` to round-off.
+    O_T_part : (N, 4, 4)
+        Part frame in the world of the cell the joints were solved for, mm.
+    Tbl_T_Part : (4, 4)
+        That cell's part mounting ``[table] part``, mm.
     """
 
     q: FloatArray
     q_unwrapped: FloatArray
     psi: FloatArray
     branch: NDArray[np.int8]
-    O_T_Tbl: FloatArray
+    cs: FloatArray
+    O_T_part: FloatArray
+    Tbl_T_Part: FloatArray
+
+    @cached_property
+    def O_T_Tbl(self) -> FloatArray:
+        """(N, 4, 4) table-top frame in the world, ``O_T_Torg prod A_i(q_i)``, mm;
+        computed on first access as ``O_T_part inv(Tbl_T_Part)`` (a constant transform of
+        the stored part frame), read-only."""
+        return _frozen_product(self.O_T_part, rigid_inverse(self.Tbl_T_Part))
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,37 +218,69 @@ class TablePose:
     """The forward chain of the table along a seam (kernel ``table_pose``; arrays read-only,
     N samples; frames in the world O, mm, rad).
 
+    The kernel's outputs are stored; the table top, the world sur frame and the torch
+    tip, constant transforms of them, are computed on first access (cached, read-only).
+
     Attributes
     ----------
-    O_T_Tbl : (N, 4, 4)
-        Table top, ``O_T_Torg prod A_i(q_i)``.
     O_T_part : (N, 4, 4)
-        Part frame, ``O_T_Tbl Tbl_T_Part``.
+        Part frame, ``O_T_Torg prod A_i(q_i) Tbl_T_Part``.
     world_point : (N, 3)
         Weld point.
-    O_R_sur : (N, 3, 3)
-        Sur frame, ``O_R_part Part_R_sur`` (``R_F`` of eq. 14).
     psi : (N,)
         ``atan2(O_R_sur[1, 0], O_R_sur[0, 0])`` (eq. 14), rad, wrapped to ``(-pi, pi]``.
     downhand_error : (N,)
         Angle between the world normal ``O_R_sur e_z`` and world +z, rad.
-    O_T_tool : (N, 4, 4)
-        Torch tip, ``O_T_sur sur_T_tool`` (``O_T_sur = [O_R_sur, world_point]``).
     O_T_flange : (N, 4, 4)
         Flange, ``O_T_tool tool_T_flange``.
     rz_error : (N,)
         Frobenius norm of ``O_R_sur - Rz(psi)`` (0 when down-hand, eq. 14).
+    part_R_sur : (N, 3, 3)
+        The sur frames the pose was computed for, in the part frame.
+    Tbl_T_Part : (4, 4)
+        Part frame in the table-top frame (the cell's ``[table] part``).
+    flange_T_tool : (4, 4)
+        The torch tip in the flange frame (the inverse of the given ``tool_T_flange``).
     """
 
-    O_T_Tbl: FloatArray
     O_T_part: FloatArray
     world_point: FloatArray
-    O_R_sur: FloatArray
     psi: FloatArray
     downhand_error: FloatArray
-    O_T_tool: FloatArray
     O_T_flange: FloatArray
     rz_error: FloatArray
+    part_R_sur: FloatArray
+    Tbl_T_Part: FloatArray
+    flange_T_tool: FloatArray
+
+    @cached_property
+    def O_T_Tbl(self) -> FloatArray:
+        """(N, 4, 4) table top, ``O_T_Torg prod A_i(q_i)``; computed on first access as
+        ``O_T_part inv(Tbl_T_Part)``, read-only."""
+        return _frozen_product(self.O_T_part, rigid_inverse(self.Tbl_T_Part))
+
+    @cached_property
+    def O_R_sur(self) -> FloatArray:
+        """(N, 3, 3) sur frame, ``O_R_part Part_R_sur`` (``R_F`` of eq. 14); computed on
+        first access from ``O_T_part`` and ``part_R_sur``, read-only."""
+        return _frozen_product(self.O_T_part[:, :3, :3], self.part_R_sur)
+
+    @cached_property
+    def O_T_tool(self) -> FloatArray:
+        """(N, 4, 4) torch tip, ``O_T_sur sur_T_tool`` (``O_T_sur = [O_R_sur,
+        world_point]``); computed on first access as ``O_T_flange flange_T_tool``,
+        read-only."""
+        return _frozen_product(self.O_T_flange, self.flange_T_tool)
+
+
+def joint_cos_sin(qa: FloatArray, qb: FloatArray) -> FloatArray:
+    """``(cos q_a, sin q_a, cos q_b, sin q_b)`` (N, 4): the input ``cs`` of ``table_pose``."""
+    out = np.empty((len(qa), 4))
+    np.cos(qa, out=out[:, 0])
+    np.sin(qa, out=out[:, 1])
+    np.cos(qb, out=out[:, 2])
+    np.sin(qb, out=out[:, 3])
+    return out
 
 
 def table_pose(
@@ -217,6 +293,8 @@ def table_pose(
     tool_T_flange: FloatArray | None = None,
 ) -> TablePose:
     """The forward chain for given table joints, one kernel call (eqs. 14-15 forward).
+
+    :func:`table_pose_from_cs` with the joints' cosines and sines by ``np.cos``/``np.sin``.
 
     Parameters
     ----------
@@ -240,19 +318,51 @@ def table_pose(
         Not exactly two free joints.
     """
     t = table_transforms(table)
+    q = np.asarray(q, dtype=float)
+    cs = joint_cos_sin(q[:, t.a], q[:, t.b])
+    return table_pose_from_cs(table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange)
+
+
+def table_pose_from_cs(
+    table: Table,
+    lib: KernelLibrary,
+    cs: FloatArray,
+    R_part_sur: FloatArray,
+    point: FloatArray | None = None,
+    sur_T_tool: FloatArray | None = None,
+    tool_T_flange: FloatArray | None = None,
+) -> TablePose:
+    """The forward chain for the joints with cosines and sines ``cs``, one kernel call.
+
+    ``cs`` (N, 4) is ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints
+    (e.g. :attr:`TableMotion.cs`); the other arguments as :func:`table_pose`. The
+    constant products ``O_T_Torg T0``, ``T2 Tbl_T_Part`` and ``sur_T_tool tool_T_flange``
+    are folded here, once per call.
+
+    Raises
+    ------
+    TableError
+        Not exactly two free joints.
+    """
+    t = table_transforms(table)
     eye = np.eye(4)
+    part = np.asarray(table.part, dtype=float)
+    sur_T = eye if sur_T_tool is None else np.asarray(sur_T_tool, dtype=float)
+    tool_T = eye if tool_T_flange is None else np.asarray(tool_T_flange, dtype=float)
+    R_part_sur = np.ascontiguousarray(R_part_sur, dtype=float)
     n = R_part_sur.shape[0]
-    outs = lib.table_pose(
-        np.asarray(table.base, dtype=float) @ t.T0, t.T1, t.T2,
-        np.asarray(table.part, dtype=float),
-        eye if sur_T_tool is None else sur_T_tool,
-        eye if tool_T_flange is None else tool_T_flange,
-        q[:, t.a], q[:, t.b], R_part_sur,
+    O_T_part, world, psi, down, flange, rz = lib.table_pose(
+        np.asarray(table.base, dtype=float) @ t.T0, t.T1, t.T2 @ part, sur_T @ tool_T,
+        np.ascontiguousarray(cs, dtype=float), R_part_sur,
         np.zeros((n, 3)) if point is None else point,
         out=_one_block(lib, "table_pose", n),
     )  # fmt: skip
-    names = (o.name for o in lib.manifest.kernels["table_pose"].outputs)
-    return TablePose(**{name: _frozen(a) for name, a in zip(names, outs, strict=True)})
+    return TablePose(
+        O_T_part=_frozen(O_T_part), world_point=_frozen(world), psi=_frozen(psi),
+        downhand_error=_frozen(down), O_T_flange=_frozen(flange), rz_error=_frozen(rz),
+        part_R_sur=_read_only_view(R_part_sur), Tbl_T_Part=_frozen(part.copy()),
+        flange_T_tool=_frozen(rigid_inverse(tool_T)),
+    )  # fmt: skip
 
 
 def _one_block(lib: KernelLibrary, name: str, n: int) -> tuple[FloatArray, ...] | None:
@@ -260,9 +370,10 @@ def _one_block(lib: KernelLibrary, name: str, n: int) -> tuple[FloatArray, ...] 
 
     The memory of fresh outputs is faulted in (and zeroed by the OS) when the kernel
     first writes it; one large block (NumPy asks for huge pages above 4 MB) costs a
-    fraction of several arrays of the same total (table_pose, 0.63 kB a sample: about
-    5 ms less for 1e5 samples). None on the NumPy backend (its kernels allocate their
-    own results; ``out=`` would copy them).
+    fraction of several arrays of the same total (table_pose, 0.63 kB a sample when it
+    also wrote the table top, sur frame and torch tip: about 5 ms less for 1e5
+    samples). None on the NumPy backend (its kernels allocate their own results;
+    ``out=`` would copy them).
     """
     if lib.backend != "c":
         return None
@@ -286,33 +397,71 @@ def _cell_inputs(table: Table, consts: TableConstants) -> list[FloatArray]:
     ]  # fmt: skip
 
 
+@dataclass(frozen=True)
+class _Joints:
+    """The continuity rule's result: unwrapped ``qa, qb`` (N,), ``branch`` (N,) int8 (as
+    :attr:`TableMotion.branch`), ``loose`` (N,) bool (``q_a`` free at a chosen branch: its
+    value is the reference, not the branch's) and ``cs2`` (N, 2, 4) ``table_branches``'
+    cosines and sines of both branches."""
+
+    qa: FloatArray
+    qb: FloatArray
+    branch: NDArray[np.int8]
+    loose: NDArray[np.bool_]
+    cs2: FloatArray
+
+    def cos_sin(self) -> FloatArray:
+        """(N, 4) ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the joints: the chosen
+        branch's algebraic values; ``np.cos``/``np.sin`` of ``qa, qb`` where the joints are
+        not that branch's (a kept ``q_b``: branch -1; a free ``q_a``) or those are not
+        finite. A whole number of turns added by the unwrapping changes cos and sin by
+        round-off only (``|2 pi k| eps``)."""
+        n = self.qa.shape[0]
+        rows = np.arange(0, 2 * n, 2, dtype=np.intp)
+        rows += self.branch  # a row of the sample before where branch is -1: replaced below
+        cs = np.take(self.cs2.reshape(2 * n, 4), rows, axis=0)
+        flat = cs.reshape(-1)
+        redo = self.branch < 0
+        redo |= self.loose
+        if not np.isfinite(np.dot(flat, flat)):  # one pass; NaN only where a branch is free
+            redo |= ~np.isfinite(cs).all(axis=1)
+        idx = np.flatnonzero(redo)
+        if idx.size:
+            cs[idx] = joint_cos_sin(self.qa[idx], self.qb[idx])
+        return cs
+
+
 def _continuous_joints(
     lib: KernelLibrary, shared: list[FloatArray], R_part_sur: FloatArray
-) -> tuple[FloatArray, FloatArray, NDArray[np.int8]]:
-    """``(q_a, q_b, branch)`` along the seam by the continuity rule of the module docstring.
+) -> _Joints:
+    """The joints along the seam by the continuity rule of the module docstring.
 
     Vectorised where the rule is a plain choice between the two branches (steps 2 of the
     rule at every sample); from the first sample where step 1 or 3 applies, or a
     branch is not finite, the rule is followed sample by sample (:func:`_follow`).
     """
     n = R_part_sur.shape[0]
-    qa2, qb2, abd, axis2 = lib.table_branches(
+    qa2, qb2, abd, axis2, cs2 = lib.table_branches(
         *shared, R_part_sur, out=_one_block(lib, "table_branches", n)
     )
     qa, qb = np.zeros(n), np.zeros(n)
     branch = np.full(n, -1, dtype=np.int8)
+    loose = np.zeros(n, dtype=bool)
+    out = _Joints(qa, qb, branch, loose, cs2)
     if n == 0:
-        return qa, qb, branch
+        return out
     i, ref = 0, (0.0, 0.0)
     while i < n:
-        stop = i + _choose_branches(qa2[i:], qb2[i:], abd[i:], axis2[i:], ref, i, qa, qb, branch)
+        stop = i + _choose_branches(
+            qa2[i:], qb2[i:], abd[i:], axis2[i:], ref, i, qa, qb, branch, cs2[i:, :, 2:]
+        )
         if stop == n:
             break
         if stop > i:
             ref = (float(qa[stop - 1]), float(qb[stop - 1]))
         both = (qa2, qb2, abd, axis2)
-        i, ref = _follow(lib, shared, R_part_sur, both, qa, qb, branch, stop, ref)
-    return qa, qb, branch
+        i, ref = _follow(lib, shared, R_part_sur, both, out, stop, ref)
+    return out
 
 
 #: Samples in the first stretch of the vectorised branch scan; each next stretch is twice
@@ -415,6 +564,7 @@ def _choose_branches(
     qa: FloatArray,
     qb: FloatArray,
     branch: NDArray[np.int8],
+    cs_b: FloatArray | None = None,
 ) -> int:
     """Step 2 of the rule for a stretch of samples at once; returns how far it holds.
 
@@ -430,6 +580,13 @@ def _choose_branches(
     the branch, the raw joints and the whole turns carried from one to the next, so the
     result is that of one scan of the whole run, bit for bit, and a kept ``q_b`` early
     on (e.g. at the first sample) costs one short stretch, not a scan of the whole seam.
+
+    ``cs_b`` (optional, from ``at`` on, (n, 2, 2)): ``(cos q_b, sin q_b)`` of both branches
+    (``table_branches``' ``cs[..., 2:]``). With it the step 1 test reads the previous
+    sample's chosen branch's values first, and evaluates the residual with ``np.cos``,
+    ``np.sin`` of the unwrapped ``q_b`` (the rule's own numbers) only where that
+    estimate is within a bound of ``FREE_TOL`` (:func:`_kept_candidates`): the same
+    decisions as without it, much cheaper.
     """
     n = qa2.shape[0]
     s0, size = 0, _STRETCH_FIRST
@@ -469,16 +626,66 @@ def _choose_branches(
         ref_b[0] = ref[1] if s0 == 0 else qb[at + s0 - 1]
         ref_b[1:] = ub[:-1]
         A, B, D = abd[s0:s1, 0], abd[s0:s1, 1], abd[s0:s1, 2]
-        res = A * np.cos(ref_b)
-        res += B * np.sin(ref_b)
-        res += D
-        kept = np.abs(res, out=res) <= FREE_TOL
-        if kept.any():
-            return s0 + int(np.argmax(kept))
+        if cs_b is None:
+            res = A * np.cos(ref_b)
+            res += B * np.sin(ref_b)
+            res += D
+            kept = np.abs(res, out=res) <= FREE_TOL
+            if kept.any():
+                return s0 + int(np.argmax(kept))
+        else:
+            idx = _kept_candidates(A, B, D, cs_b[s0 : s1 - 1], pick[:-1], ub)
+            res = A[idx] * np.cos(ref_b[idx])  # the same operations, element by element
+            res += B[idx] * np.sin(ref_b[idx])
+            res += D[idx]
+            kept = np.abs(res, out=res) <= FREE_TOL
+            if kept.any():
+                return s0 + int(idx[np.argmax(kept)])
         if irregular:
             return s1
         k_prev, s0 = int(k[-1]), s1
     return n
+
+
+#: Bound on ``|cos(q + 2 pi k) - c|`` (and the same for sin) relative to 1, where ``c`` is
+#: table_branches' algebraic cosine of its angle ``q`` and the left side is np.cos of the
+#: unwrapped angle: a few ulps each (checked near 1e-15 in derive and the tests), so
+#: 1e-11 holds with a wide margin; the unwrapped angle's own rounding adds 4 eps |q|.
+_CS_SLACK: Final = 1e-11
+
+
+def _kept_candidates(
+    A: FloatArray,
+    B: FloatArray,
+    D: FloatArray,
+    cs_prev: FloatArray,
+    pick_prev: NDArray[np.bool_],
+    ub: FloatArray,
+) -> NDArray[np.intp]:
+    """Samples of a stretch (indices into it, ascending) where step 1 of the rule may hold.
+
+    Sample 0 always (its reference is not this stretch's); sample ``j >= 1`` where the
+    estimate ``A c + B s + D`` of eq. 15's residual at the previous sample's q_b, with
+    ``(c, s)`` its branch's cos and sin (``cs_prev[j - 1, k[j - 1]]``, ``pick_prev`` the
+    branch mask), is not above ``FREE_TOL`` plus the bound ``(max|A| + max|B|)
+    (_CS_SLACK + 4 eps max|ub|)`` of its difference to the rule's residual with
+    ``np.cos``/``np.sin`` of the unwrapped ``q_b`` (NaN estimates included).
+    """
+    c = np.where(pick_prev, cs_prev[:, 1, 0], cs_prev[:, 0, 0])
+    s = np.where(pick_prev, cs_prev[:, 1, 1], cs_prev[:, 0, 1])
+    A1, B1 = A[1:], B[1:]
+    c *= A1
+    s *= B1
+    c += s
+    c += D[1:]
+    np.abs(c, out=c)
+    scale = float(np.max(np.abs(A1), initial=0.0)) + float(np.max(np.abs(B1), initial=0.0))
+    eps = float(np.finfo(float).eps)
+    slack = _CS_SLACK + 4 * eps * float(np.max(np.abs(ub), initial=0.0))
+    far = c > FREE_TOL + scale * slack
+    idx = np.flatnonzero(~far)
+    idx += 1
+    return np.concatenate((np.zeros(1, dtype=np.intp), idx))
 
 
 def _follow(
@@ -486,17 +693,18 @@ def _follow(
     shared: list[FloatArray],
     R_part_sur: FloatArray,
     both: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    qa: FloatArray,
-    qb: FloatArray,
-    branch: NDArray[np.int8],
+    joints: _Joints,
     start: int,
     ref_in: tuple[float, float],
 ) -> tuple[int, tuple[float, float]]:
     """The rule sample by sample from ``start`` on; ``ref_in`` the unwrapped joints before it.
 
-    Stops after the first plain branch choice that follows a sample the plain choice
-    did not decide (or at the end); returns the next sample and the reference there.
+    Fills ``joints`` (``qa, qb, branch``; ``branch`` -1 where ``q_b`` is kept, ``loose``
+    where ``q_a`` is free at a chosen branch). Stops after the first plain branch choice
+    that follows a sample the plain choice did not decide (or at the end); returns the
+    next sample and the reference there.
     """
+    qa, qb, branch, loose = joints.qa, joints.qb, joints.branch, joints.loose
     qa2, qb2, abd, axis2 = (x[start:] for x in both)
     pending: list[int] = []  # kept q_b, q_a not yet computed
     ref = list(ref_in)
@@ -513,11 +721,15 @@ def _follow(
             qa[j] = ref[0]
         pending.clear()
 
+    def keep(i: int) -> None:
+        qb[i] = ref[1]
+        branch[i] = -1  # the scan before may have labelled this sample
+        pending.append(i)
+
     for i in range(start, n):
         (A, B, D), a_k, b_k, ax_k = (x[i - start].tolist() for x in (abd, qa2, qb2, axis2))
         if abs(A * math.cos(ref[1]) + B * math.sin(ref[1]) + D) <= FREE_TOL:
-            qb[i] = ref[1]
-            pending.append(i)
+            keep(i)
             continue
         flush()
         best: tuple[float, int, float, float] | None = None
@@ -530,13 +742,13 @@ def _follow(
             if best is None or cost < best[0]:
                 best = (cost, k, da, db)
         if best is None:  # nothing finite: hold the table (flagged by the down-hand check)
-            qb[i] = ref[1]
-            pending.append(i)
+            keep(i)
             continue
         _, k, da, db = best
         ref[0] += da
         ref[1] += db
         qa[i], qb[i], branch[i] = ref[0], ref[1], k
+        loose[i] = ax_k[k] <= AXIS_TOL  # q_a kept: not the branch's
         if i > start:
             return i + 1, (ref[0], ref[1])
     flush()
@@ -607,9 +819,10 @@ def solve_table_pose(
     """The down-hand table joints (eqs. 14-15) and the forward chain they give.
 
     The joints by ``table_branches`` (of ``table_downhand``) and the continuity rule of
-    the module docstring; then one ``table_pose`` pass (:func:`table_pose`) gives the
-    table top, the world frames, ``psi`` and the down-hand error, which is checked
-    against ``DOWNHAND_TOL``.
+    the module docstring; then one ``table_pose`` pass (:func:`table_pose_from_cs`, with
+    the chosen branches' cosines and sines) gives the part frame, the world weld points,
+    ``psi``, the flange and the down-hand error, which is checked against
+    ``DOWNHAND_TOL``.
 
     Parameters
     ----------
@@ -621,7 +834,7 @@ def solve_table_pose(
     Returns
     -------
     (TableMotion, TablePose)
-        ``TableMotion.psi`` and ``O_T_Tbl`` are the pose's.
+        ``TableMotion.psi`` and ``O_T_part`` are the pose's.
 
     Raises
     ------
@@ -631,10 +844,11 @@ def solve_table_pose(
     consts = table_constants(table)
     shared = _cell_inputs(table, consts)
     R_part_sur = np.ascontiguousarray(R_part_sur, dtype=float)
-    qa, qb, branch = _continuous_joints(lib, shared, R_part_sur)
+    joints = _continuous_joints(lib, shared, R_part_sur)
     n = R_part_sur.shape[0]
-    q = _full_joint_vector(q_fixed_of(table), qa, qb)
-    pose = table_pose(table, lib, q, R_part_sur, point, sur_T_tool, tool_T_flange)
+    q = _full_joint_vector(q_fixed_of(table), joints.qa, joints.qb)
+    cs = joints.cos_sin()
+    pose = table_pose_from_cs(table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange)
     miss = pose.downhand_error
     bad = np.flatnonzero(~(miss <= DOWNHAND_TOL))
     if bad.size:
@@ -651,8 +865,10 @@ def solve_table_pose(
         q=_frozen(_wrapped_joints(q, q_fixed_of(table))),
         q_unwrapped=_frozen(q),
         psi=pose.psi,
-        branch=_frozen_int(branch),
-        O_T_Tbl=pose.O_T_Tbl,
+        branch=_frozen_int(joints.branch),
+        cs=_frozen(cs),
+        O_T_part=pose.O_T_part,
+        Tbl_T_Part=pose.Tbl_T_Part,
     )
     return motion, pose
 
@@ -678,6 +894,13 @@ def _frozen(a: FloatArray) -> FloatArray:
     a = np.ascontiguousarray(a, dtype=float)
     a.setflags(write=False)
     return a
+
+
+def _read_only_view(a: FloatArray) -> FloatArray:
+    """A read-only view of ``a`` (no copy; ``a`` itself keeps its flags)."""
+    v = a.view()
+    v.setflags(write=False)
+    return v
 
 
 def _frozen_int(a: NDArray[np.int8]) -> NDArray[np.int8]:

@@ -331,6 +331,8 @@ def _wrist(lib, P_w, a_w, d, case, prm: _Params, c5: FloatArray | None = None):
     n = len(d)
     infeasible = np.zeros(n, dtype=bool)
     overridden = np.zeros(n, dtype=bool)
+    if not bad.any():
+        return d, case, infeasible, overridden
     d_new, case = d.copy(), case.copy()
     lo, hi, best = (np.full(n, np.nan) for _ in range(3))
     for i in np.flatnonzero(bad):

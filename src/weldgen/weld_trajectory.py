@@ -8,14 +8,19 @@ and the world pose of the torch tip ``Sph(beta1, beta2, r_stk)``.
 
 Pipeline: :func:`weldgen.seam_kernels.seam_library` (per-cell kernels, cached),
 :func:`weldgen.seam.sample_seam`, :func:`weldgen.table.solve_table_pose` (the joints by
-``table_downhand`` and the continuity rule, then everything after them, the table top
-to the torch tip and flange, in one pass of the generated kernel ``table_pose``; the
-torch is :func:`weldgen.torch.sur_T_tool`).  Frames and conventions: docs/conventions.md.
+``table_downhand`` and the continuity rule, then everything after them, the part frame,
+the world weld point and the flange, in one pass of the generated kernel ``table_pose``;
+the torch is :func:`weldgen.torch.sur_T_tool`).  The world sur frame and the torch tip,
+constant transforms of those, are computed when first asked for
+(:attr:`WeldTrajectory.O_R_sur`, :attr:`WeldTrajectory.O_T_tool`).  Frames and
+conventions: docs/conventions.md.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,7 +29,7 @@ from .cell import Cell
 from .kernels import KernelLibrary, library
 from .seam import SeamSamples, sample_seam
 from .seam_kernels import seam_library
-from .table import TableMotion, TablePose, solve_table_pose, table_pose
+from .table import TableMotion, TablePose, solve_table_pose, table_pose_from_cs
 from .torch import sur_T_tool
 
 __all__ = [
@@ -41,6 +46,10 @@ FloatArray = NDArray[np.float64]
 @dataclass(frozen=True, eq=False)
 class WeldTrajectory:
     """Per-sample Step 1 arrays (read-only; N samples, K table joints; mm, rad, s).
+
+    The fields are what Step 1 computes; ``O_R_sur`` and ``O_T_tool`` are properties
+    made from them on first access (cached; a copy with sliced fields, e.g. by
+    ``dataclasses.replace``, makes its own from its own fields).
 
     Attributes
     ----------
@@ -71,20 +80,22 @@ class WeldTrajectory:
         Part frame in the world ``O_T_Torg prod(table DH) Tbl_T_Part``, mm.
     world_point : (N, 3)
         Weld point in the world O, mm.
-    O_R_sur : (N, 3, 3)
-        Sur frame in the world (from the table forward kinematics); equals
-        ``Rz(psi)`` (down-hand) to round-off.
-    O_T_tool : (N, 4, 4)
-        Torch tip pose in the world, ``O_T_sur sur_T_tool``, mm; the weld point is
-        ``tip + stickout * z_tool``.
     O_T_flange : (N, 4, 4)
         Flange (frame 6 of the arm) in the world, ``O_T_tool inv(robot.tool)``, mm: the
         pose the arm's IK is solved for (Steps 2-7).
+    flange_T_tool : tuple of 4 tuples of 4 floats
+        The robot's tool (``[robot] tool``, the torch tip in the flange frame), mm: a cell
+        constant, kept as a tuple so that code slicing the per-sample array fields
+        (``dataclasses.fields``, ``dataclasses.replace``) leaves it whole.
     downhand_error : (N,)
         Angle between the world normal and world +z, rad (recomputed by forward
         kinematics; at most ``weldgen.table.DOWNHAND_TOL``).
     backend : str
         Kernel backend used, ``"c"`` (built-in and seam kernels in C) or ``"numpy"``.
+    O_R_sur : (N, 3, 3)
+        Property, computed on first access: see :attr:`O_R_sur`.
+    O_T_tool : (N, 4, 4)
+        Property, computed on first access: see :attr:`O_T_tool`.
     """
 
     lam: FloatArray
@@ -100,9 +111,8 @@ class WeldTrajectory:
     psi: FloatArray
     O_T_part: FloatArray
     world_point: FloatArray
-    O_R_sur: FloatArray
-    O_T_tool: FloatArray
     O_T_flange: FloatArray
+    flange_T_tool: tuple[tuple[float, ...], ...]
     downhand_error: FloatArray
     backend: str
 
@@ -110,6 +120,24 @@ class WeldTrajectory:
     def n_samples(self) -> int:
         """Number of samples N."""
         return int(self.lam.shape[0])
+
+    @cached_property
+    def O_R_sur(self) -> FloatArray:
+        """(N, 3, 3) sur frame in the world (from the table forward kinematics); equals
+        ``Rz(psi)`` (down-hand) to round-off. Computed on first access as
+        ``O_T_part[:, :3, :3] @ part_R_sur`` (cached, read-only)."""
+        out = np.matmul(self.O_T_part[:, :3, :3], self.part_R_sur)
+        out.setflags(write=False)
+        return out
+
+    @cached_property
+    def O_T_tool(self) -> FloatArray:
+        """(N, 4, 4) torch tip pose in the world, ``O_T_sur sur_T_tool``, mm; the weld
+        point is ``tip + stickout * z_tool``. Computed on first access as
+        ``O_T_flange @ flange_T_tool`` (cached, read-only)."""
+        out = np.matmul(self.O_T_flange, np.array(self.flange_T_tool, dtype=float))
+        out.setflags(write=False)
+        return out
 
 
 def _frozen(a: FloatArray) -> FloatArray:
@@ -182,10 +210,11 @@ def step1_table_pose(
 ) -> TablePose:
     """The forward chain of ``cell`` for joints already solved (``motion``, e.g. of a
     layout candidate with the same table rotations but another base position, part
-    position or torch): one ``table_pose`` pass, no down-hand check."""
+    position or torch): one ``table_pose`` pass from the joints' cosines and sines
+    ``motion.cs`` (the values :func:`step1_table` used), no down-hand check."""
     sur_T, tool_T_flange = _tool_frames(cell)
-    return table_pose(
-        cell.table, lib, motion.q_unwrapped, seam.R_part_sur, seam.point, sur_T, tool_T_flange
+    return table_pose_from_cs(
+        cell.table, lib, motion.cs, seam.R_part_sur, seam.point, sur_T, tool_T_flange
     )
 
 
@@ -219,9 +248,8 @@ def assemble_weld_trajectory(
         psi=pose.psi,
         O_T_part=pose.O_T_part,
         world_point=pose.world_point,
-        O_R_sur=pose.O_R_sur,
-        O_T_tool=pose.O_T_tool,
         O_T_flange=pose.O_T_flange,
+        flange_T_tool=tuple(tuple(map(float, row)) for row in np.asarray(cell.robot.tool)),
         downhand_error=pose.downhand_error,
         backend="c" if both_c else "numpy",
     )
@@ -237,7 +265,8 @@ def _check_outputs(traj: WeldTrajectory, rz_error: FloatArray, tol: float = 1e-9
     failure here is a bug.
     """
     bad = []
-    for k, v in vars(traj).items():
+    for f in dataclasses.fields(traj):  # the stored arrays (not the frames made from them)
+        k, v = f.name, getattr(traj, f.name)
         if isinstance(v, np.ndarray) and v.dtype.kind == "f":
             flat = v.reshape(-1)
             if not np.isfinite(np.dot(flat, flat)):

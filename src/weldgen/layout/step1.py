@@ -5,9 +5,9 @@ No layout key changes the seam, the surface or the process, so the seam samples
 table's down-hand joints (eqs. 14-15) depend on the rotations of ``[table] base`` and
 ``[table] part`` only (the normal is turned, not moved), so they are reused while those
 stay the same; a moved table base or part, or another torch, only changes the forward
-chain of the same joints, one pass of the kernel ``table_pose``
-(:func:`weldgen.weld_trajectory.step1_table_pose`: table top, world weld points and
-frames, torch tip, flange), recomputed for every candidate.
+chain of the same joints, one pass of the kernel ``table_pose`` from the joints'
+cosines and sines kept with them (:func:`weldgen.weld_trajectory.step1_table_pose`: part
+frame, world weld points, flange), recomputed for every candidate.
 
 :meth:`SharedStep1.weld` assembles the :class:`~weldgen.weld_trajectory.WeldTrajectory`
 of a candidate with :func:`weldgen.weld_trajectory.assemble_weld_trajectory`, the same
