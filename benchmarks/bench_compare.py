@@ -90,7 +90,7 @@ class Settings:
 FULL = Settings(
     None, 200, 100_000, 15, 11, 200,
     ((1, 0.0, False), (1, rmrc.GAIN, False), (10, rmrc.GAIN, False), (1, rmrc.GAIN, True)),
-    bench_scaling.FULL_N, 0.02, 5,
+    bench_scaling.FULL_N, 0.02, 9,
 )  # fmt: skip
 QUICK = Settings(
     60, 10, 10_000, 3, 3, 20, ((1, 0.0, False), (1, rmrc.GAIN, False)), bench_scaling.QUICK_N,

@@ -351,9 +351,18 @@ def ik_branches(sym: ArmSymbols, ik: ArmIK) -> ArmIKBranches:
     P = ik.parts
     bindings: list[tuple[sp.Symbol, sp.Expr]] = []
 
-    def bind(name: str, key: str, s3: int = 1) -> sp.Symbol:
+    def bind(name: str, key: str, s3: int = 1, same: dict | None = None) -> sp.Symbol:
+        """``P[key]`` of shoulder '+', elbow ``s3``, wrist '+' as a binding; ``same``
+        replaces subexpressions by bindings already made (the emitted code then
+        computes them once)."""
         b = sp.Symbol(name, real=True)
-        bindings.append((b, P[key].subs({sym.s1: 1, sym.s3: s3, sym.s5: 1})))
+        expr = P[key].subs({sym.s1: 1, sym.s3: s3, sym.s5: 1})
+        if same:
+            replaced = expr.xreplace(same)
+            if replaced == expr:
+                raise AssertionError(f"{name}: the shared subexpression is not in it")
+            expr = replaced
+        bindings.append((b, expr))
         return b
 
     theta1 = bind("ik_theta1", "theta1")
@@ -366,10 +375,16 @@ def ik_branches(sym: ArmSymbols, ik: ArmIK) -> ArmIKBranches:
     small: dict[int, sp.Expr] = {}
     for s3, tag in ((1, "p"), (-1, "m")):
         theta23[s3] = bind(f"ik_theta23{tag}", "theta23", s3)
-        # Shoulder '+', wrist '+': the only wrist atan2 calls.
-        t4, t5, t6 = (bind(f"ik_{k}{tag}", k, s3) for k in ("theta4", "theta5", "theta6"))
         wrist_sq[s3] = bind(f"ik_wrist_sq{tag}", "wrist_sq", s3)
         small[s3] = wrist_sq[s3] < sym.eps_ang**2
+        # Shoulder '+', wrist '+': the only wrist atan2 calls. Their test of the wrist
+        # singularity is the status bit's (one sum of squares, not a second form of it).
+        # (theta4 = Piecewise((0, wrist_small), (atan2(...), True)); theta6 reads the
+        # same condition through cos and sin of theta4.)
+        raw_small = P["theta4"].subs({sym.s1: 1, sym.s3: s3, sym.s5: 1}).args[0][1]
+        t4 = bind(f"ik_theta4{tag}", "theta4", s3, {raw_small: small[s3]})
+        t5 = bind(f"ik_theta5{tag}", "theta5", s3)
+        t6 = bind(f"ik_theta6{tag}", "theta6", s3, {raw_small: small[s3]})
         wrist[(s3, 1)] = (t4, t5, t6)
         # Wrist flip; at the singularity theta4 stays 0 and theta6 carries the sum.
         wrist[(s3, -1)] = (
