@@ -44,6 +44,7 @@ import dataclasses  # noqa: E402
 import datetime  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
+import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
@@ -267,6 +268,65 @@ def _weld_slice(weld: WeldTrajectory, index: slice) -> WeldTrajectory:
     return dataclasses.replace(weld, **arrays)
 
 
+def fine_seam_rows(backend: str, spacing: float, repeats: int) -> list[dict]:
+    """The coordinator per sample on the seam sampled every ``spacing`` mm, measured in a
+    fresh process (pinned to this one's core): the whole coordinator, the same with every
+    run's plan kept alive, and Steps 2-7 alone. A fresh process, as for the scaling runs,
+    so that the allocator's state after the earlier phases of this benchmark (100 000-pose
+    batches, RMRC, the peers) does not enter the per-sample figure; on this VM that state
+    moved the same measurement by up to 50 %.
+    """
+    out = subprocess.run(
+        [sys.executable, __file__, "--fine-child", backend, repr(spacing), str(repeats)],
+        check=True, capture_output=True, text=True,
+    )  # fmt: skip
+    return json.loads(out.stdout)
+
+
+def _fine_seam_child(backend: str, spacing: float, repeats: int) -> list[dict]:
+    """:func:`fine_seam_rows` in the child process."""
+    rows: list[dict] = []
+    st = dataclasses.replace(FULL, fine_spacing=spacing, fine_repeats=repeats)
+    fine = loads_cell(bench_scaling.cell_text(st.fine_spacing), str(CELL))
+    fine_weld = plan(fine, backend=backend).weld
+    n_fine = fine_weld.n_samples
+    # Each run's plan is dropped before the next (only its stage timings are kept), as
+    # in a program that plans seam after seam: the allocator reuses the memory. The
+    # same runs with every plan kept alive (each run then faults in ~1.3 kB/sample of
+    # fresh pages) are reported beside, as "fresh_memory_median_us".
+    fine_stages: list[dict[str, float]] = []
+    ns = time_repeated(
+        lambda b=backend, c=fine, t=fine_stages: t.append(plan(c, backend=b).timings),
+        st.fine_repeats,
+    )
+    kept: list[Plan] = []
+    ns_kept = time_repeated(
+        lambda b=backend, c=fine, k=kept: k.append(plan(c, backend=b)), st.fine_repeats
+    )
+    kept.clear()
+    rows.append({
+        "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",
+        "what": "seam + table + track + arm", "n": n_fine, **stats_us(ns, n_fine),
+        "min_us": float(ns.min() / n_fine * 1e-3),
+        "fresh_memory_median_us": float(np.median(ns_kept) / n_fine * 1e-3),
+        "stages_us_per_sample": {
+            k: float(np.median([t[k] for t in fine_stages]) / n_fine * 1e6)
+            for k in fine_stages[0]
+        },
+    })  # fmt: skip
+    # The peers' problem (world torch poses in, seven joints out): Steps 2-7 with Step 1
+    # given, on the same fine seam.
+    ns = time_repeated(
+        lambda b=backend, c=fine, w=fine_weld: plan(c, backend=b, weld=w), st.fine_repeats
+    )
+    rows.append({
+        "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",
+        "what": "track + arm (Steps 2-7, Step 1 given)", "n": n_fine, **stats_us(ns, n_fine),
+        "min_us": float(ns.min() / n_fine * 1e-3),
+    })  # fmt: skip
+    return rows
+
+
 def bench_coordinator(pb: Problem, st: Settings) -> list[dict]:
     """The whole coordinator per sample: ``plan`` batch (C, NumPy), Steps 2-7, scalar."""
     rows = []
@@ -300,33 +360,7 @@ def bench_coordinator(pb: Problem, st: Settings) -> list[dict]:
             "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch seam",
             "what": "track + arm (Steps 2-7, Step 1 given)", "n": n, **stats_us(ns, n),
         })  # fmt: skip
-        fine = loads_cell(bench_scaling.cell_text(st.fine_spacing), str(CELL))
-        fine_runs: list[Plan] = []
-        ns = time_repeated(
-            lambda b=backend, c=fine, r=fine_runs: r.append(plan(c, backend=b)), st.fine_repeats
-        )
-        n_fine = len(fine_runs[0].track_d)
-        rows.append({
-            "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",
-            "what": "seam + table + track + arm", "n": n_fine, **stats_us(ns, n_fine),
-            "min_us": float(ns.min() / n_fine * 1e-3),
-            "stages_us_per_sample": {
-                k: float(np.median([r.timings[k] for r in fine_runs]) / n_fine * 1e6)
-                for k in fine_runs[0].timings
-            },
-        })  # fmt: skip
-        # The peers' problem (world torch poses in, seven joints out): Steps 2-7 with Step 1
-        # given, on the same fine seam.
-        fine_weld = fine_runs[0].weld
-        fine_runs.clear()
-        ns = time_repeated(
-            lambda b=backend, c=fine, w=fine_weld: plan(c, backend=b, weld=w), st.fine_repeats
-        )
-        rows.append({
-            "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",
-            "what": "track + arm (Steps 2-7, Step 1 given)", "n": n_fine, **stats_us(ns, n_fine),
-            "min_us": float(ns.min() / n_fine * 1e-3),
-        })  # fmt: skip
+        rows.extend(fine_seam_rows(backend, st.fine_spacing, st.fine_repeats))
         singles = [_weld_slice(weld, slice(i, i + 1)) for i in range(st.scalar_plans)]
         ns = time_each(lambda w, b=backend: plan(pb.cell, backend=b, weld=w), singles)
         rows.append({
@@ -517,10 +551,12 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
          "with_fresh_outputs": ik_c_batch["median_us"]},
         {"goal": f"whole coordinator <= 1 us per sample in C (seam of {n_fine} samples)",
          "measured": fine_c["median_us"], "unit": "us/sample", "met": fine_c["median_us"] <= 1.0,
-         "at_default_spacing": plan_c["median_us"]},
+         "at_default_spacing": plan_c["median_us"],
+         "with_fresh_memory": fine_c["fresh_memory_median_us"]},
         {"goal": f"whole coordinator <= 3 us per sample in NumPy batch (seam of {n_fine} samples)",
          "measured": fine_np["median_us"], "unit": "us/sample",
-         "met": fine_np["median_us"] <= 3.0, "at_default_spacing": plan_np["median_us"]},
+         "met": fine_np["median_us"] <= 3.0, "at_default_spacing": plan_np["median_us"],
+         "with_fresh_memory": fine_np["fresh_memory_median_us"]},
         {"goal": ">= 100x faster than the fastest numerical peer at <= 1e-9 mm error "
                  "(7-axis tracking: the peer per pose / ours per sample on the same problem, "
                  "world torch poses to seven joints, i.e. Steps 2-7 in C, batch)",
@@ -647,7 +683,13 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--no-scaling", action="store_true", help="skip the scaling runs")
     ap.add_argument("--out", type=Path, default=OUT, help="results JSON (default: %(default)s)")
     ap.add_argument("--cpu", type=int, default=None, help="core to pin to (default: last)")
+    ap.add_argument("--fine-child", nargs=3, metavar=("BACKEND", "SPACING", "REPEATS"),
+                    help=argparse.SUPPRESS)  # fmt: skip
     args = ap.parse_args(argv)
+    if args.fine_child:
+        backend, spacing, repeats = args.fine_child
+        print(json.dumps(_fine_seam_child(backend, float(spacing), int(repeats))))
+        return {}
     st = QUICK if args.quick else FULL
     cpu = pin_cpu(args.cpu)
     installed = peers.versions() if not args.no_peers else {k: None for k in peers.PEERS}
