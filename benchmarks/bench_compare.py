@@ -274,7 +274,7 @@ def fine_seam_rows(backend: str, spacing: float, repeats: int) -> list[dict]:
     run's plan kept alive, and Steps 2-7 alone. A fresh process, as for the scaling runs,
     so that the allocator's state after the earlier phases of this benchmark (100 000-pose
     batches, RMRC, the peers) does not enter the per-sample figure; on this VM that state
-    moved the same measurement by up to 50 %.
+    made Steps 2-7 44 % slower (0.386 against 0.268 us/sample, two runs of one commit).
     """
     out = subprocess.run(
         [sys.executable, __file__, "--fine-child", backend, repr(spacing), str(repeats)],
@@ -286,22 +286,20 @@ def fine_seam_rows(backend: str, spacing: float, repeats: int) -> list[dict]:
 def _fine_seam_child(backend: str, spacing: float, repeats: int) -> list[dict]:
     """:func:`fine_seam_rows` in the child process."""
     rows: list[dict] = []
-    st = dataclasses.replace(FULL, fine_spacing=spacing, fine_repeats=repeats)
-    fine = loads_cell(bench_scaling.cell_text(st.fine_spacing), str(CELL))
+    fine = loads_cell(bench_scaling.cell_text(spacing), str(CELL))
     fine_weld = plan(fine, backend=backend).weld
     n_fine = fine_weld.n_samples
     # Each run's plan is dropped before the next (only its stage timings are kept), as
-    # in a program that plans seam after seam: the allocator reuses the memory. The
-    # same runs with every plan kept alive (each run then faults in ~1.3 kB/sample of
-    # fresh pages) are reported beside, as "fresh_memory_median_us".
+    # in a program that plans seam after seam. The same runs with every plan kept alive
+    # (each run then takes new memory: 844 B a sample by the scaling runs' RSS) are
+    # reported beside, as "fresh_memory_median_us"; which is faster varies from run to run.
     fine_stages: list[dict[str, float]] = []
     ns = time_repeated(
-        lambda b=backend, c=fine, t=fine_stages: t.append(plan(c, backend=b).timings),
-        st.fine_repeats,
+        lambda b=backend, c=fine, t=fine_stages: t.append(plan(c, backend=b).timings), repeats
     )
     kept: list[Plan] = []
     ns_kept = time_repeated(
-        lambda b=backend, c=fine, k=kept: k.append(plan(c, backend=b)), st.fine_repeats
+        lambda b=backend, c=fine, k=kept: k.append(plan(c, backend=b)), repeats
     )
     kept.clear()
     rows.append({
@@ -317,7 +315,7 @@ def _fine_seam_child(backend: str, spacing: float, repeats: int) -> list[dict]:
     # The peers' problem (world torch poses in, seven joints out): Steps 2-7 with Step 1
     # given, on the same fine seam.
     ns = time_repeated(
-        lambda b=backend, c=fine, w=fine_weld: plan(c, backend=b, weld=w), st.fine_repeats
+        lambda b=backend, c=fine, w=fine_weld: plan(c, backend=b, weld=w), repeats
     )
     rows.append({
         "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",

@@ -96,10 +96,7 @@ class Plan:
     @cached_property
     def O_T_B(self) -> FloatArray:
         """(N, 4, 4) arm base frame in the world, ``O_T_B(d)`` (CONTRACT [track]), mm."""
-        out = np.broadcast_to(np.asarray(self.track_model.origin, dtype=float),
-                              (len(self.track_d), 4, 4)).copy()  # fmt: skip
-        out[:, :3, 3] += np.asarray(self.track_model.axis, dtype=float) * self.track_d[:, None]
-        return out
+        return self.track_model.base_pose(self.track_d)
 
 
 def _ranges(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:

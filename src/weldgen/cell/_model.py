@@ -103,10 +103,12 @@ class Track:
     axis: np.ndarray
     limits: np.ndarray
 
-    def base_pose(self, d: float) -> np.ndarray:
-        """``O_T_B(d)``: the rotation of ``origin``, its position moved by ``axis * d`` (mm)."""
-        pose = np.array(self.origin)
-        pose[:3, 3] += self.axis * d
+    def base_pose(self, d: float | np.ndarray) -> np.ndarray:
+        """``O_T_B(d)``: the rotation of ``origin``, its position moved by ``axis * d`` (mm);
+        ``d`` a number or an array of shape (...,), the result (..., 4, 4)."""
+        d = np.asarray(d, dtype=float)
+        pose = np.broadcast_to(np.asarray(self.origin, dtype=float), (*d.shape, 4, 4)).copy()
+        pose[..., :3, 3] += d[..., None] * np.asarray(self.axis, dtype=float)
         return pose
 
     def to_json_dict(self) -> dict[str, Any]:

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..cell import Cell, load_cell
+from ..cell import Cell, Track, load_cell
 from .errors import ExportError
 
 __all__ = ["CellGeometry", "from_cell", "from_cell_json", "load_geometry", "read_cell_json"]
@@ -83,10 +83,7 @@ class CellGeometry:
 
     def track_pose(self, d: np.ndarray) -> np.ndarray:
         """``O_T_B(d)`` for track positions ``d`` (mm) of shape (...,): (..., 4, 4)."""
-        d = np.asarray(d, dtype=float)
-        T = np.broadcast_to(self.track_origin, (*d.shape, 4, 4)).copy()
-        T[..., :3, 3] += d[..., None] * self.track_axis
-        return T
+        return Track(self.track_origin, self.track_axis, self.track_limits).base_pose(d)
 
 
 def from_cell(cell: Cell) -> CellGeometry:
