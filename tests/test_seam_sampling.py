@@ -229,13 +229,18 @@ def test_bump_falls_back_to_newton_where_the_sums_are_poor(monkeypatch):
     assert np.abs(_segment_lengths(bump_speed, lam) - 1e-4).max() <= 2e-10
 
 
-@pytest.mark.parametrize("spacing", [0.3, 2.0, 7.3])
-def test_coarser_spacings_agree_with_plain_newton(spacing):
+@pytest.mark.parametrize(
+    ("spacing", "chained"), [(0.3, True), (2.0, True), (5.0, True), (7.3, False)]
+)
+def test_coarser_spacings_agree_with_plain_newton(spacing, chained, monkeypatch):
     """Whichever path a sample takes (chain, its Newton step, plain Newton), s(lam) is
-    the target within tol, and lam the plain Newton's to the Newton residual."""
+    the target within tol, and lam the plain Newton's to the Newton residual.  At 7.3 mm
+    the error bounds reject every chained sample: all of them are Newton's."""
     al = arc_length(spiral_speed, 0.0, 2000.0)
     s = np.minimum(spacing * np.arange(int(al.total // spacing) + 1), al.total)
+    newton = _count_newton(monkeypatch)
     lam = al.lam(s)
+    assert (sum(newton) < s.size) == chained  # some samples not inverted by Newton
     plain = al._lam_newton(s, 1e-10, 200)[0]
     assert np.abs(al.s(lam) - s).max() <= 1e-10
     assert np.abs(lam - plain).max() <= 2e-10 / spiral_speed(lam).min()

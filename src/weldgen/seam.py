@@ -204,8 +204,14 @@ def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
     """
     screen = _FrameScreen()
     screen.add(frame)
-    if screen.passes():
-        return
+    if not screen.passes():
+        _raise_frame_error(lam, frame)
+
+
+def _raise_frame_error(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
+    """The tests of :func:`check_seam_frames` sample by sample: raise the first error,
+    naming its ``lam``; none if the screen failed only on its unit-length margin or an
+    overflowing sum."""
     cyl, P, R, speed, surf, grad2, tan2 = frame
     finite = np.isfinite(surf) & np.isfinite(grad2) & np.isfinite(tan2) & np.isfinite(speed)
     finite &= np.isfinite(cyl).all(-1) & np.isfinite(P).all(-1)
@@ -325,7 +331,7 @@ def _checked_frames(
 
     The kernel writes :data:`_FRAME_BLOCK` samples at a time into the result arrays and
     small reused buffers for the outputs only checked, which :class:`_FrameScreen`
-    reduces; if that does not pass, :func:`check_seam_frames` on the whole frame raises.
+    reduces; if that does not pass, the full check on the whole frame raises.
     """
     n = lam.size
     P, R = np.empty((n, 3)), np.empty((n, 3, 3))
@@ -342,7 +348,7 @@ def _checked_frames(
         if alpha is not None:
             alpha[rows] = cyl[:b, 1]
     if not screen.passes():
-        check_seam_frames(lam, lib.seam_frame(lam))
+        _raise_frame_error(lam, lib.seam_frame(lam))
     return P, R, alpha
 
 

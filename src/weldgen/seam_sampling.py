@@ -129,7 +129,7 @@ def _chain_block(
     ----------
     target : (G, A)
         Row ``g``: the anchor ``g``'s target, then the ``A - 1`` targets up to the next
-        anchor's (ascending).
+        anchor's (ascending); ``A`` is :data:`_ANCHOR` (the shape of ``_RUNNING_SUM``).
     anchor_lam, anchor_s, anchor_speed : (G + 1,)
         The anchors' ``lam``, ``s`` there (GL-20 from the panel edge, as
         :meth:`ArcLength.s`) and ``speed`` there.
@@ -147,22 +147,22 @@ def _chain_block(
 
     Notes
     -----
-    ``lam`` is the cubic Hermite interpolant of ``lam(s)`` between the anchors (values
-    and slopes ``1 / speed``), and ``s`` there is the anchor's plus the running sum of
-    the integrals between consecutive samples by 5-point Gauss-Lobatto (the samples
-    are its end nodes, so 3 new speeds an interval).  With ``h`` an interval and ``v``
-    the speed, its error ``h^9 v^(8) / 1422489600`` is bounded by its difference from
-    Simpson's rule on the same end points and midpoint (error ``h^5 v'''' / 2880``,
-    larger by ``~ (w / h)^4`` on an interval much shorter than the length ``w`` over
-    which ``v`` changes).  The bound of a sample is the sum of those differences over
-    its group, plus ``A * eps * sum |integral|`` for the rounding of the running sum:
-    it is accepted if ``|s - target|`` plus that is at most ``tol`` and the running sum
-    reaches the next anchor's ``s`` within the bound plus ``tol / 4``.  Its ``lam`` is
-    then one Newton step on: ``|s - target|`` there is ``|residual|`` times
-    ``|1 - (mean speed over the step) / (speed at the start)|``, at most ``|residual|``
-    unless the speed more than doubles within the step (``<= tol / speed``), so
-    practically 0.  The other samples of a sound group take a Newton step checked by
-    Simpson's rule; what is left is returned.
+    ``lam`` is the cubic Hermite interpolant of ``lam(s)`` between the anchors (values and
+    slopes ``1 / speed``), and ``s`` there is the anchor's plus the running sum of the
+    integrals between consecutive samples by 5-point Gauss-Lobatto (the samples are its end
+    nodes, whose speed the Newton step below needs anyway, so 3 new speeds an interval).
+    With ``h`` an interval and ``v`` the speed, its error ``h^9 v^(8) / 1422489600`` is
+    bounded by its difference from Simpson's rule on the same end points and midpoint (error
+    ``h^5 v'''' / 2880``, larger by ``~ (w / h)^4`` on an interval much shorter than the
+    length ``w`` over which ``v`` changes).  The bound of a sample is the sum of those
+    differences over its group, plus ``A * eps * sum |integral|`` for the rounding of the
+    running sum: it is accepted if ``|s - target|`` plus that is at most ``tol`` and the
+    running sum reaches the next anchor's ``s`` within the bound plus ``tol / 4``.  Its
+    ``lam`` is then one Newton step on: ``|s - target|`` there is ``|residual|`` times
+    ``|1 - (mean speed over the step) / (speed at the start)|``, at most ``|residual|`` unless
+    the speed more than doubles within the step (``<= tol / speed``), so practically 0.  The
+    other samples of a sound group (bound at most ``tol / 4``) keep that same step if
+    Simpson's rule over it puts ``s`` within ``tol``; what is left is returned.
     """
     groups, size = target.shape
     ds = np.diff(anchor_s)
@@ -202,26 +202,24 @@ def _chain_block(
     residual = (running[:, :-1] + start) - target[:, 1:]
     ok = np.abs(residual) + bound[:, None] <= tol
     ok &= reaches[:, None]
-    # The Newton step from an accepted start: |s - target| there is
+    # The Newton step from every start, kept where accepted: |s - target| there is
     # |residual * (1 - mean speed over the step / speed at the start)| <= |residual|.
-    out[:, 1:] = x[:, 1:] - residual / v[0][:, 1:]
+    step = residual / v[0][:, 1:]
+    np.subtract(x[:, 1:], step, out=out[:, 1:])
     flat_ok = ok.reshape(-1)
-    # A Newton step for the other samples of the groups whose sums are sound.
+    # The other samples of the groups whose sums are sound: the same step, checked.
     j = np.flatnonzero(~ok & (reaches & (bound <= 0.25 * tol))[:, None])
     if j.size:
-        r, jj = residual.reshape(-1)[j], j + j // (size - 1) + 1  # (G, A - 1) -> (G, A)
-        x0, v0 = x.reshape(-1)[jj], v[0].reshape(-1)[jj]
-        d = r / v0
-        pts = np.stack([x0 - 0.5 * d, x0 - d])
-        vm, v1 = _call_speed(speed, pts)
+        r, d, jj = residual.reshape(-1)[j], step.reshape(-1)[j], j + j // (size - 1) + 1
+        x0, v0 = x.reshape(-1)[jj], v[0].reshape(-1)[jj]  # jj: (G, A - 1) -> (G, A)
+        vm, v1 = _call_speed(speed, np.stack([x0 - 0.5 * d, x0 - d]))
         # s(x0 - d) - s(x0) by Simpson's rule, bounded by its difference from the
         # trapezoid rule (error h^3 v''/12, against Simpson's h^5 v''''/2880).
-        simpson = (-d / 6.0) * (v0 + 4.0 * vm + v1)
+        ds_step = (-d / 6.0) * (v0 + 4.0 * vm + v1)
         error = np.abs((d / 3.0) * (2.0 * vm - v0 - v1))
-        good = np.abs(r + simpson) + error + bound[j // (size - 1)] <= tol
+        good = np.abs(r + ds_step) + error + bound[j // (size - 1)] <= tol
         good &= np.minimum(vm, v1) > 0.0  # else Newton, which raises if the seam stops
-        out.reshape(-1)[jj[good]] = pts[1, good]
-        flat_ok[j[good]] = True
+        flat_ok[j[good]] = True  # out holds their step already
     bad = np.flatnonzero(~flat_ok)
     return bad + bad // (size - 1) + 1  # (G, A - 1) -> (G, A) indices
 
@@ -303,8 +301,10 @@ class ArcLength:
         n, size = target.size, _ANCHOR
         covered = groups * size + 1  # the groups end at target[covered - 1], an anchor
         lam = np.empty(n)
-        anchor_lam, anchor_s = self._lam_newton(target[:covered:size], tol, max_iter)
-        anchor_speed = _eval_speed(self.speed, anchor_lam)
+        # the anchors' lam, s and speed there (Newton evaluated and checked both)
+        anchor_lam, anchor_s, anchor_speed = self._lam_newton(
+            target[:covered:size], tol, max_iter
+        )
         lam[:covered:size] = anchor_lam
         redo = [np.arange(covered, n)]
         per_block = max(1, _BLOCK // size)
@@ -331,8 +331,9 @@ class ArcLength:
 
     def _lam_newton(
         self, target: FloatArray, tol: float, max_iter: int
-    ) -> tuple[FloatArray, FloatArray]:
-        """Newton for every target from the panel's Hermite start: ``lam`` and ``s(lam)``."""
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Newton for every target from the panel's Hermite start: ``lam``, ``s(lam)`` and
+        ``speed(lam)`` (the last iteration's, which evaluates both at every ``lam``)."""
         k = np.searchsorted(self.cum, target, side="right") - 1
         k = np.clip(k, 0, self.edges.size - 2)
         lo, hi = self.edges[k].copy(), self.edges[k + 1].copy()
@@ -346,12 +347,12 @@ class ArcLength:
         h01, h11 = frac**2 * (3 - 2 * frac), frac**2 * (frac - 1)
         lam = h00 * lo + h01 * hi + width * (h10 / v[k] + h11 / v[k + 1])
         lam = np.clip(lam, lo, hi)
-        s_lam = np.empty_like(lam)
+        s_lam, v_lam = np.empty_like(lam), np.empty_like(lam)
         active = np.ones(target.shape, dtype=bool)
         for _ in range(max_iter):
             idx = np.flatnonzero(active)
             if idx.size == 0:
-                return lam, s_lam
+                return lam, s_lam, v_lam
             x = lam[idx]
             s_x = self.cum[k[idx]] + _gl(self.speed, base[idx], x)
             f = s_x - target[idx]
@@ -359,11 +360,12 @@ class ArcLength:
             above = f > 0
             hi[idx] = np.where(above, x, hi[idx])
             lo[idx] = np.where(above, lo[idx], x)
-            step = x - f / _eval_speed(self.speed, x)
+            v_x = _eval_speed(self.speed, x)
+            step = x - f / v_x
             inside = (step > lo[idx]) & (step < hi[idx])
             new = np.where(inside, step, 0.5 * (lo[idx] + hi[idx]))
             lam[idx] = np.where(done, x, new)
-            s_lam[idx[done]] = s_x[done]
+            s_lam[idx[done]], v_lam[idx[done]] = s_x[done], v_x[done]
             active[idx[done]] = False
         raise ValueError("arc-length inversion did not converge")  # pragma: no cover
 
