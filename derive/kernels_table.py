@@ -350,8 +350,9 @@ def check(mod: types.ModuleType) -> dict[str, float]:
             *(float(np.abs(x - y).max()) for x, y in zip(lean, (qa, qb, abd, axis), strict=True)),
         )
         # the algebraic cos and sin are those of the branch's angles
-        trig = np.stack([np.cos(qa), np.sin(qa), np.cos(qb), np.sin(qb)], axis=-1)
-        res["branches_cos_sin"] = max(res["branches_cos_sin"], float(np.abs(cs - trig).max()))
+        res["branches_cos_sin"] = max(
+            res["branches_cos_sin"], float(np.abs(cs - _trig(qa, qb)).max())
+        )
         truth = np.array([c.q_true[i] for i, v in enumerate(c.q_fixed) if v is None])
         dist = []
         for k in range(2):

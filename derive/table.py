@@ -117,7 +117,6 @@ __all__ = [
     "matrix_symbols",
     "normal_in_tbl",
     "rigid",
-    "rot_z_rigid",
     "solve_psi",
     "solve_qa",
     "solve_qb",
@@ -388,11 +387,6 @@ def rigid(top: Mat) -> Mat:
     return Mat.vstack(Mat(top), Mat([[0, 0, 0, 1]]))
 
 
-def rot_z_rigid(angle: sp.Expr) -> Mat:
-    """4x4 rotation about z by ``angle`` (rad), no translation."""
-    return rigid(Mat.hstack(Mat(rot_z(angle)), sp.zeros(3, 1)))
-
-
 @dataclass(frozen=True)
 class PoseInputs:
     """Symbolic inputs of the forward chain of Step 1 (rigid transforms: rows 0-2, mm).
@@ -424,7 +418,7 @@ class PoseForms:
     ``bindings`` ``(symbol, expr)`` in order, each expr reading the inputs and earlier
     bindings; the other attributes are expressions in the inputs and the bindings.
     4x4 results have the constant last row ``0 0 0 1``. The table top, the world sur
-    frame as a 4x4 and the torch tip are constant transforms of these
+    frame (``O_R_part Part_R_sur``) and the torch tip are constant transforms of these
     (``O_T_Tbl = O_T_part inv(Tbl_T_Part)``, ``O_T_tool = O_T_flange inv(tool_T_flange)``),
     left to the run time.
     """
@@ -432,7 +426,6 @@ class PoseForms:
     bindings: tuple[tuple[sp.Symbol, sp.Expr], ...]
     O_T_part: Mat
     world_point: Mat
-    O_R_sur: Mat
     psi: sp.Expr
     downhand_error: sp.Expr
     O_T_flange: Mat
@@ -513,7 +506,6 @@ def derive_pose(inp: PoseInputs) -> PoseForms:
         bindings=tuple(b.bindings),
         O_T_part=rigid(part),
         world_point=weld,
-        O_R_sur=sur,
         psi=psi,
         downhand_error=downhand,
         O_T_flange=flange,
@@ -548,6 +540,18 @@ class TableConstants:
     b: int
 
 
+def _variable_joints(
+    dh_rows: Sequence[Sequence[float]], q_fixed: Sequence[float | None]
+) -> tuple[int, int]:
+    """The 0-based indices ``a < b`` of the two variable joints (ValueError otherwise)."""
+    if len(dh_rows) != len(q_fixed):
+        raise ValueError(f"{len(dh_rows)} DH rows but {len(q_fixed)} joint entries")
+    free = [i for i, q in enumerate(q_fixed) if q is None]
+    if len(free) != 2:
+        raise ValueError(f"the down-hand table needs exactly two variable joints, got {len(free)}")
+    return free[0], free[1]
+
+
 def table_constants(
     dh_rows: Sequence[Sequence[float]], q_fixed: Sequence[float | None]
 ) -> TableConstants:
@@ -575,12 +579,7 @@ def table_constants(
     ValueError
         If the lengths differ or the number of variable joints is not two.
     """
-    if len(dh_rows) != len(q_fixed):
-        raise ValueError(f"{len(dh_rows)} DH rows but {len(q_fixed)} joint entries")
-    free = [i for i, q in enumerate(q_fixed) if q is None]
-    if len(free) != 2:
-        raise ValueError(f"the down-hand table needs exactly two variable joints, got {len(free)}")
-    a, b = free
+    a, b = _variable_joints(dh_rows, q_fixed)
     mats = [np.eye(3), np.eye(3), np.eye(3)]
     seg = 0
     for (alpha, _a, _d, offset), q in zip(dh_rows, q_fixed, strict=True):
@@ -599,13 +598,19 @@ def _rz4(t: float) -> FloatArray:
     return T
 
 
-def _link4(theta: float, alpha: float, a: float, d: float) -> FloatArray:
-    """``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (4x4, mm) in closed form."""
+def _dh_matrix(theta: float, d: float, a: float, alpha: float) -> FloatArray:
+    """The textbook closed form of the standard DH link ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``
+    (4x4, mm): the links of :func:`table_transforms`, and of the numeric check (which is
+    so independent of ``C0, C1, C2``)."""
     ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
     return np.array(
-        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
-         [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
-    )  # fmt: skip
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -638,21 +643,17 @@ def table_transforms(
     so ``prod_i A_i = T0 Rz(q_a) T1 Rz(q_b) T2`` with ``q_a, q_b`` the joint values
     (offsets excluded). Arguments and errors as :func:`table_constants`.
     """
-    if len(dh_rows) != len(q_fixed):
-        raise ValueError(f"{len(dh_rows)} DH rows but {len(q_fixed)} joint entries")
-    free = [i for i, q in enumerate(q_fixed) if q is None]
-    if len(free) != 2:
-        raise ValueError(f"the down-hand table needs exactly two variable joints, got {len(free)}")
+    ia, ib = _variable_joints(dh_rows, q_fixed)
     mats = [np.eye(4), np.eye(4), np.eye(4)]
     seg = 0
     for (alpha, a, d, offset), q in zip(dh_rows, q_fixed, strict=True):
         if q is None:  # a variable joint closes one factor and opens the next
             mats[seg] = mats[seg] @ _rz4(offset)
             seg += 1
-            mats[seg] = mats[seg] @ _link4(0.0, alpha, a, d)
+            mats[seg] = mats[seg] @ _dh_matrix(0.0, d, a, alpha)
         else:
-            mats[seg] = mats[seg] @ _link4(float(q) + offset, alpha, a, d)
-    return TableTransforms(mats[0], mats[1], mats[2], free[0], free[1])
+            mats[seg] = mats[seg] @ _dh_matrix(float(q) + offset, d, a, alpha)
+    return TableTransforms(mats[0], mats[1], mats[2], ia, ib)
 
 
 def full_joint_vector(
@@ -673,19 +674,6 @@ def full_joint_vector(
 
 
 # ------------------------------------------------------------------ numeric check
-
-
-def _dh_matrix(theta: float, d: float, a: float, alpha: float) -> FloatArray:
-    """The textbook closed form of the standard DH link (independent of C0, C1, C2)."""
-    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0.0, sa, ca, d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
 
 
 def _chain(dh_rows: Sequence[Sequence[float]], q: Sequence[float]) -> FloatArray:

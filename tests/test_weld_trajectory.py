@@ -178,13 +178,15 @@ def test_flange_pose_is_the_tool_pose_less_the_robot_tool(traj, spiral_cell):
     tool = np.asarray(spiral_cell.robot.tool, dtype=float)
     F = traj.O_T_flange
     assert F.shape == (traj.n_samples, 4, 4) and not F.flags.writeable
-    assert np.abs(F @ tool - traj.O_T_tool).max() <= 1e-9
-    assert np.abs(F - traj.O_T_tool @ np.linalg.inv(tool)).max() <= 1e-9
-    # and from the table joints alone, with the tests' own DH chain
+    # against the tip from the table joints alone (the tests' own DH chain and Sph; the
+    # property traj.O_T_tool is itself F @ tool)
     T = O_T_part(spiral_cell, traj.table_q)
     O_T_sur = np.broadcast_to(np.eye(4), T.shape).copy()
     O_T_sur[:, :3, :3] = T[:, :3, :3] @ traj.part_R_sur
     O_T_sur[:, :3, 3] = np.einsum("nij,nj->ni", T[:, :3, :3], traj.part_point) + T[:, :3, 3]
+    tip = O_T_sur @ _sph(spiral_cell)
+    assert np.abs(F @ tool - tip).max() <= 1e-9
+    assert np.abs(F - tip @ np.linalg.inv(tool)).max() <= 1e-9
     tip_in_sur = np.linalg.inv(O_T_sur) @ traj.O_T_tool
     assert np.abs(tip_in_sur - tip_in_sur[0]).max() <= 1e-9  # one constant Sph transform
     assert np.abs(O_T_sur @ tip_in_sur[0] @ np.linalg.inv(tool) - F).max() <= 1e-9
@@ -235,7 +237,8 @@ def test_lazy_frames_are_the_tests_own_chain_cached_and_read_only(traj, spiral_c
     ref = _lazy_frames_reference(spiral_cell, traj)
     assert np.abs(traj.O_R_sur - ref["O_R_sur"]).max() <= 1e-12
     assert np.abs(traj.O_T_tool - ref["O_T_tool"]).max() <= 1e-9
-    assert np.abs(traj.O_T_tool - traj.O_T_flange @ ref["tool"]).max() <= 1e-9
+    # the stored flange (O_T_tool is made from it) against the tests' own tip
+    assert np.abs(traj.O_T_flange @ ref["tool"] - ref["O_T_tool"]).max() <= 1e-9
 
 
 def test_lazy_frames_of_a_sliced_trajectory_are_the_slices(spiral_cell):

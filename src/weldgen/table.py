@@ -2,10 +2,12 @@
 
 For every sample the table turns the part so that the outward surface normal at the
 weld point points up (world ``+z``, down-hand welding).  The closed forms are the
-generated kernels of group ``table`` (``derive/table.py``): ``table_downhand`` gives
-both branches (``table_branches``: the part the continuity rule reads), ``table_free_qb``
-the free-angle variant, ``table_psi`` the remaining rotation ``psi`` of the sur frame
-about world z, ``table_pose`` the forward chain of the chosen joints.
+generated kernels of group ``table`` (``derive/table.py``); the run time calls three:
+``table_branches`` (both branches of the joints and what the continuity rule reads,
+the part of ``table_downhand`` without ``psi`` and the reach flags), ``table_free_qb``
+(the free-angle variant) and ``table_pose`` (the forward chain of the chosen joints,
+``psi`` included).  ``table_downhand`` and ``table_psi`` are the derivation's full
+forms, judged by its checks and the tests.
 
 Branch and continuity rule (docs/conventions.md, "Table branch and continuity")
 ------------------------------------------------------------------------------
@@ -67,7 +69,6 @@ __all__ = [
     "TableMotion",
     "TablePose",
     "TableTransforms",
-    "downhand_error",
     "joint_cos_sin",
     "q_fixed_of",
     "rigid_inverse",
@@ -184,7 +185,7 @@ class TableMotion:
     psi : (N,)
         Rotation of the sur frame about world z (eq. 14), rad, in ``(-pi, pi]``.
     branch : (N,) int8
-        ``0``: branch ``sigma = +1`` of ``table_downhand``; ``1``: ``sigma = -1``;
+        ``0``: branch ``sigma = +1`` of ``table_branches``; ``1``: ``sigma = -1``;
         ``-1``: the previous ``q_b`` was kept (free angle, or no roll needed).
     cs : (N, 4)
         ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints, as the kernel
@@ -239,8 +240,9 @@ class TablePose:
         The sur frames the pose was computed for, in the part frame.
     Tbl_T_Part : (4, 4)
         Part frame in the table-top frame (the cell's ``[table] part``).
-    flange_T_tool : (4, 4)
-        The torch tip in the flange frame (the inverse of the given ``tool_T_flange``).
+    tool_T_flange : (4, 4)
+        The flange in the tool frame the pose was computed for (the inverse of the
+        robot's tool).
     """
 
     O_T_part: FloatArray
@@ -251,7 +253,7 @@ class TablePose:
     rz_error: FloatArray
     part_R_sur: FloatArray
     Tbl_T_Part: FloatArray
-    flange_T_tool: FloatArray
+    tool_T_flange: FloatArray
 
     @cached_property
     def O_T_Tbl(self) -> FloatArray:
@@ -268,9 +270,9 @@ class TablePose:
     @cached_property
     def O_T_tool(self) -> FloatArray:
         """(N, 4, 4) torch tip, ``O_T_sur sur_T_tool`` (``O_T_sur = [O_R_sur,
-        world_point]``); computed on first access as ``O_T_flange flange_T_tool``,
+        world_point]``); computed on first access as ``O_T_flange inv(tool_T_flange)``,
         read-only."""
-        return _frozen_product(self.O_T_flange, self.flange_T_tool)
+        return _frozen_product(self.O_T_flange, rigid_inverse(self.tool_T_flange))
 
 
 def joint_cos_sin(qa: FloatArray, qb: FloatArray) -> FloatArray:
@@ -320,7 +322,9 @@ def table_pose(
     t = table_transforms(table)
     q = np.asarray(q, dtype=float)
     cs = joint_cos_sin(q[:, t.a], q[:, t.b])
-    return table_pose_from_cs(table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange)
+    return table_pose_from_cs(
+        table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange, transforms=t
+    )
 
 
 def table_pose_from_cs(
@@ -331,20 +335,25 @@ def table_pose_from_cs(
     point: FloatArray | None = None,
     sur_T_tool: FloatArray | None = None,
     tool_T_flange: FloatArray | None = None,
+    *,
+    transforms: TableTransforms | None = None,
 ) -> TablePose:
     """The forward chain for the joints with cosines and sines ``cs``, one kernel call.
 
     ``cs`` (N, 4) is ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints
-    (e.g. :attr:`TableMotion.cs`); the other arguments as :func:`table_pose`. The
-    constant products ``O_T_Torg T0``, ``T2 Tbl_T_Part`` and ``sur_T_tool tool_T_flange``
-    are folded here, once per call.
+    (e.g. :attr:`TableMotion.cs`); the other arguments as :func:`table_pose`.
+    ``transforms``: :func:`table_transforms` of ``table`` if the caller has it (they
+    depend on the DH rows and the fixed joints only, e.g. the same for every layout
+    candidate of one table); folded here otherwise. The constant products
+    ``O_T_Torg T0``, ``T2 Tbl_T_Part`` and ``sur_T_tool tool_T_flange`` are folded here,
+    once per call.
 
     Raises
     ------
     TableError
         Not exactly two free joints.
     """
-    t = table_transforms(table)
+    t = table_transforms(table) if transforms is None else transforms
     eye = np.eye(4)
     part = np.asarray(table.part, dtype=float)
     sur_T = eye if sur_T_tool is None else np.asarray(sur_T_tool, dtype=float)
@@ -361,7 +370,7 @@ def table_pose_from_cs(
         O_T_part=_frozen(O_T_part), world_point=_frozen(world), psi=_frozen(psi),
         downhand_error=_frozen(down), O_T_flange=_frozen(flange), rz_error=_frozen(rz),
         part_R_sur=_read_only_view(R_part_sur), Tbl_T_Part=_frozen(part.copy()),
-        flange_T_tool=_frozen(rigid_inverse(tool_T)),
+        tool_T_flange=_frozen(tool_T.copy()),
     )  # fmt: skip
 
 
@@ -767,12 +776,6 @@ def _ranges(idx: NDArray[np.intp], limit: int = 3) -> str:
     return text + (", ..." if len(runs) > limit else "")
 
 
-def downhand_error(O_R_Part: FloatArray, normal_part: FloatArray) -> FloatArray:
-    """Angle (rad) between the world normal ``O_R_Part a`` and world +z, shape (N,)."""
-    a = np.einsum("nij,nj->ni", O_R_Part, normal_part)
-    return np.arctan2(np.hypot(a[:, 0], a[:, 1]), a[:, 2])
-
-
 def solve_table(
     table: Table, R_part_sur: FloatArray, lib: KernelLibrary, *, lam: FloatArray | None = None
 ) -> TableMotion:
@@ -846,7 +849,8 @@ def solve_table_pose(
     R_part_sur = np.ascontiguousarray(R_part_sur, dtype=float)
     joints = _continuous_joints(lib, shared, R_part_sur)
     n = R_part_sur.shape[0]
-    q = _full_joint_vector(q_fixed_of(table), joints.qa, joints.qb)
+    q_fixed = q_fixed_of(table)
+    q = _full_joint_vector(q_fixed, joints.qa, joints.qb)
     cs = joints.cos_sin()
     pose = table_pose_from_cs(table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange)
     miss = pose.downhand_error
@@ -862,7 +866,7 @@ def solve_table_pose(
             miss=float(np.nanmax(miss[bad])),
         )
     motion = TableMotion(
-        q=_frozen(_wrapped_joints(q, q_fixed_of(table))),
+        q=_frozen(_wrapped_joints(q, q_fixed)),
         q_unwrapped=_frozen(q),
         psi=pose.psi,
         branch=_frozen_int(joints.branch),

@@ -8,7 +8,7 @@ and the world pose of the torch tip ``Sph(beta1, beta2, r_stk)``.
 
 Pipeline: :func:`weldgen.seam_kernels.seam_library` (per-cell kernels, cached),
 :func:`weldgen.seam.sample_seam`, :func:`weldgen.table.solve_table_pose` (the joints by
-``table_downhand`` and the continuity rule, then everything after them, the part frame,
+``table_branches`` and the continuity rule, then everything after them, the part frame,
 the world weld point and the flange, in one pass of the generated kernel ``table_pose``;
 the torch is :func:`weldgen.torch.sur_T_tool`).  The world sur frame and the torch tip,
 constant transforms of those, are computed when first asked for
@@ -29,7 +29,14 @@ from .cell import Cell
 from .kernels import KernelLibrary, library
 from .seam import SeamSamples, sample_seam
 from .seam_kernels import seam_library
-from .table import TableMotion, TablePose, solve_table_pose, table_pose_from_cs
+from .table import (
+    TableMotion,
+    TablePose,
+    TableTransforms,
+    rigid_inverse,
+    solve_table_pose,
+    table_pose_from_cs,
+)
 from .torch import sur_T_tool
 
 __all__ = [
@@ -178,15 +185,10 @@ def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory
 
 def _tool_frames(cell: Cell) -> tuple[FloatArray, FloatArray]:
     """``sur_T_tool`` (Sph(beta1, beta2, r_stk)) and ``tool_T_flange = inv(robot.tool)``
-    (rigid inverse ``[R^T, -R^T p]``), 4x4, mm."""
+    (:func:`weldgen.table.rigid_inverse`), 4x4, mm."""
     torch = cell.torch
-    tool = np.asarray(cell.robot.tool, dtype=float)
-    R, p = tool[:3, :3], tool[:3, 3]
-    inv = np.zeros((4, 4))
-    inv[:3, :3] = R.T
-    inv[:3, 3] = -np.einsum("ji,j->i", R, p)
-    inv[3, 3] = 1.0
-    return sur_T_tool(torch.beta1, torch.beta2, torch.stickout), inv
+    tool_T_flange = rigid_inverse(cell.robot.tool)
+    return sur_T_tool(torch.beta1, torch.beta2, torch.stickout), tool_T_flange
 
 
 def step1_table(cell: Cell, seam: SeamSamples, lib: KernelLibrary) -> tuple[TableMotion, TablePose]:
@@ -206,16 +208,24 @@ def step1_table(cell: Cell, seam: SeamSamples, lib: KernelLibrary) -> tuple[Tabl
 
 
 def step1_table_pose(
-    cell: Cell, seam: SeamSamples, motion: TableMotion, lib: KernelLibrary
+    cell: Cell,
+    seam: SeamSamples,
+    motion: TableMotion,
+    lib: KernelLibrary,
+    *,
+    transforms: TableTransforms | None = None,
 ) -> TablePose:
     """The forward chain of ``cell`` for joints already solved (``motion``, e.g. of a
     layout candidate with the same table rotations but another base position, part
     position or torch): one ``table_pose`` pass from the joints' cosines and sines
-    ``motion.cs`` (the values :func:`step1_table` used), no down-hand check."""
+    ``motion.cs`` (the values :func:`step1_table` used), no down-hand check.
+    ``transforms``: :func:`weldgen.table.table_transforms` of ``cell.table``, if the
+    caller keeps it (see :func:`weldgen.table.table_pose_from_cs`)."""
     sur_T, tool_T_flange = _tool_frames(cell)
     return table_pose_from_cs(
-        cell.table, lib, motion.cs, seam.R_part_sur, seam.point, sur_T, tool_T_flange
-    )
+        cell.table, lib, motion.cs, seam.R_part_sur, seam.point, sur_T, tool_T_flange,
+        transforms=transforms,
+    )  # fmt: skip
 
 
 def assemble_weld_trajectory(

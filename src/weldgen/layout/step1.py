@@ -7,7 +7,8 @@ table's down-hand joints (eqs. 14-15) depend on the rotations of ``[table] base`
 stay the same; a moved table base or part, or another torch, only changes the forward
 chain of the same joints, one pass of the kernel ``table_pose`` from the joints'
 cosines and sines kept with them (:func:`weldgen.weld_trajectory.step1_table_pose`: part
-frame, world weld points, flange), recomputed for every candidate.
+frame, world weld points, flange), recomputed for every candidate (the constant factors
+of the table's DH chain, :func:`weldgen.table.table_transforms`, folded once per table).
 
 :meth:`SharedStep1.weld` assembles the :class:`~weldgen.weld_trajectory.WeldTrajectory`
 of a candidate with :func:`weldgen.weld_trajectory.assemble_weld_trajectory`, the same
@@ -25,7 +26,7 @@ from ..cell import Cell, Table
 from ..kernels import library
 from ..seam import SeamSamples, sample_seam
 from ..seam_kernels import seam_library
-from ..table import TableMotion, TablePose
+from ..table import TableMotion, TablePose, TableTransforms, table_transforms
 from ..weld_trajectory import (
     WeldTrajectory,
     assemble_weld_trajectory,
@@ -49,6 +50,9 @@ class _TableEntry:
     key: tuple[bytes, ...]
     motion: TableMotion | None
     error: Exception | None
+    #: table_transforms of the key's table (DH rows and fixed joints are in the key),
+    #: folded on the first reuse and kept for the next candidates
+    transforms: TableTransforms | None = None
 
 
 class SharedStep1:
@@ -88,7 +92,12 @@ class SharedStep1:
         if entry.error is not None:
             raise entry.error
         assert entry.motion is not None
-        return entry.motion, step1_table_pose(cell, self.seam, entry.motion, self.builtin)
+        if entry.transforms is None:
+            entry.transforms = table_transforms(cell.table)
+        pose = step1_table_pose(
+            cell, self.seam, entry.motion, self.builtin, transforms=entry.transforms
+        )
+        return entry.motion, pose
 
     def weld(self, cell: Cell) -> WeldTrajectory:
         """Step 1 of candidate ``cell``: world weld points, sur frames, table, torch.
