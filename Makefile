@@ -17,11 +17,11 @@ setup: $(STAMP)
 
 ## derive: re-derive everything with SymPy and rewrite generated/, REPORT.md included (about 60 s)
 derive: $(STAMP)
-	$(BIN)/python -m derive
+	$(BIN)/python -m weldgen_derive
 
 ## derive-check: fail if generated/ is not what `make derive` would write
 derive-check: $(STAMP)
-	$(BIN)/python -m derive --check
+	$(BIN)/python -m weldgen_derive --check
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -32,7 +32,7 @@ test: $(STAMP) lint
 
 ## demo: the main job: plan the paper's skewed-pipe example into out/skewed_pipe
 demo: $(STAMP)
-	$(BIN)/python -m derive --check 2>/dev/null || $(BIN)/python -m derive
+	$(BIN)/python -m weldgen_derive --check 2>/dev/null || $(BIN)/python -m weldgen_derive
 	$(BIN)/weldgen plan examples/skewed_pipe.toml -o out/skewed_pipe --force
 	@echo "see out/skewed_pipe/: trajectory.csv, cell.json, report.json, fig*.png"
 

@@ -1,10 +1,10 @@
-"""``python -m derive [--out DIR] [--check]``: derive, verify and emit ``generated/``.
+"""``python -m weldgen_derive [--out DIR] [--check]``: derive, verify and emit ``generated/``.
 
 Writes, for every kernel group, ``wg_<group>.c``, ``wg_<group>.h`` and
 ``wg_<group>.py``, plus ``weldgen_kernels.h`` (includes every group header),
 ``kernels.json`` (the manifest the runtime loads: arguments, shapes, op counts),
 ``__init__.py``, and the derivation report ``REPORT.md`` / ``report.json``
-(:mod:`derive.report`). With ``--check`` nothing is written: the exit status is 1
+(:mod:`weldgen_derive.report`). With ``--check`` nothing is written: the exit status is 1
 when ``DIR`` differs from what would be written (a stale ``generated/``).
 """
 
@@ -82,7 +82,7 @@ def _stale(out: Path, files: dict[str, str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m derive", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m weldgen_derive", description=__doc__)
     ap.add_argument("--out", type=Path, default=ROOT / "generated")
     ap.add_argument("--check", action="store_true", help="only report whether --out is stale")
     args = ap.parse_args(argv)

@@ -1,6 +1,6 @@
 """Kernel group ``arm``: the WV15's FK, all-branch IK and singularity measures.
 
-Specs built from :mod:`derive.arm` (Table 1 lengths substituted at emission) and
+Specs built from :mod:`weldgen_derive.arm` (Table 1 lengths substituted at emission) and
 the numeric check run on the emitted NumPy text by ``make derive``.
 """
 

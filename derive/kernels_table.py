@@ -1,7 +1,7 @@
-"""Kernel group ``table``: the down-hand positioner IK of :mod:`derive.table` (eqs. 14-15).
+"""Kernel group ``table``: the down-hand positioner IK of :mod:`weldgen_derive.table` (eqs. 14-15).
 
 One set of kernels serves every two-joint table: the constant rotations of a cell
-(``O_R_Torg``, ``C0``, ``C1``, ``C2`` of :func:`derive.table.table_constants`,
+(``O_R_Torg``, ``C0``, ``C1``, ``C2`` of :func:`weldgen_derive.table.table_constants`,
 ``Tbl_R_Part``) are inputs shared by the batch, the sur frame ``Part_R_sur`` is per
 sample.
 
@@ -13,16 +13,16 @@ sample.
   (both branches of the joints, ``A, B, D``, ``v_x^2 + v_y^2``): the same expressions,
   without ``psi`` (two ``atan2`` and a chain of products per branch) and the reach flags;
   and per branch ``cs = (cos q_a, sin q_a, cos q_b, sin q_b)``, algebraic
-  (:func:`derive.table.cos_sin_qb`, ``cos(atan2(y, x)) = x / hypot(x, y)``), for
+  (:func:`weldgen_derive.table.cos_sin_qb`, ``cos(atan2(y, x)) = x / hypot(x, y)``), for
   ``table_pose``. Both kernels form ``Rz(q_b)`` from these (no ``cos``/``sin`` call).
 * ``table_free_qb``: the free-angle variant, ``q_a`` and ``psi`` for a given ``q_b``
   (the previous sample's, kept through the table singularity) and the eq. 15
   residual of that ``q_b``.
 * ``table_psi``: ``psi`` for given ``(q_a, q_b)`` (both kept when ``q_a`` is free too).
 * ``table_pose``: everything after the joints are known, in one pass
-  (:func:`derive.table.derive_pose`), from their cosines and sines (no library call):
+  (:func:`weldgen_derive.table.derive_pose`), from their cosines and sines (no library call):
   the part frame ``O_T_part = O_T0 Rz(q_a) T1 Rz(q_b) T2_Part`` (``O_T0 = O_T_Torg T0``,
-  ``T2_Part = T2 Tbl_T_Part``, :func:`derive.table.table_transforms`), the world weld
+  ``T2_Part = T2 Tbl_T_Part``, :func:`weldgen_derive.table.table_transforms`), the world weld
   point, ``psi`` and the down-hand error of the world sur frame, ``|R_F - Rz(psi)|_F``
   and the flange (``sur_T_flange = sur_T_tool tool_T_flange``). The table top, the world
   sur frame and the torch tip are constant transforms of these: the run time forms them
@@ -175,7 +175,7 @@ _RIGID = "rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, 
 
 
 def _pose_kernel() -> Kernel:
-    """``table_pose``: the forward chain of :func:`derive.table.derive_pose` in one pass."""
+    """``table_pose``: the forward chain of :func:`weldgen_derive.table.derive_pose` in one pass."""
     docs = {
         "O_T0": "O_T_Torg T0: the table base in the world with the constant DH factor before "
         "joint a (derive/table.py:table_transforms)",

@@ -1,6 +1,6 @@
 """Kernel group ``track``: redundancy resolution of the linear track (eqs. 25-49).
 
-Specs built from :mod:`derive.track` (the WV15's ``d1`` substituted at emission) and
+Specs built from :mod:`weldgen_derive.track` (the WV15's ``d1`` substituted at emission) and
 the numeric check run on the emitted NumPy text by ``make derive``: an independent
 NumPy computation (4x4 track transforms inverted numerically, world-frame projection
 for ``d_tb``, scipy's bounded minimiser, and a numeric IK + DH forward kinematics for

@@ -7,7 +7,7 @@ reading by reading, the op-count budget against the paper's Computational Issues
 ``benchmarks/report_timing.json`` (written by ``make bench``; never measured here, so
 the report is deterministic for given inputs).
 
-:func:`render_report` is called by ``python -m derive`` (:func:`derive.__main__.render_all`)
+:func:`render_report` is called by ``python -m weldgen_derive`` (:func:`weldgen_derive.__main__.render_all`)
 with the manifest of the emitted kernels; the JSON holds the same rows, machine-readable
 (``tests/test_report.py`` checks every "agrees" is backed by a residual <= 1e-9 and every
 same-work op count is at or below the paper's).

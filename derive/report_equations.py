@@ -3,11 +3,11 @@
 The findings were worked out in the derivation modules and are collected here, not
 redone: :mod:`.seam` (eqs. 6-13, 51-54), :mod:`.table` (eqs. 14-15, Section V),
 :mod:`.arm` (eqs. 16-24, 48, appendix), :mod:`.track` (eqs. 25-49, 56-58). Each
-section function returns :class:`~derive.report_evidence.Row` objects: the printed
-form (a key of :data:`derive.paper_text.PRINTED`), the derived form
+section function returns :class:`~weldgen_derive.report_evidence.Row` objects: the printed
+form (a key of :data:`weldgen_derive.paper_text.PRINTED`), the derived form
 (``sympy.latex`` of the expression used), a verdict and the evidence (the residual of
 the print as it reads against the derivation and, for a typo or a convention, of the
-corrected print; bucketed by :class:`~derive.report_evidence.Evidence`).
+corrected print; bucketed by :class:`~weldgen_derive.report_evidence.Evidence`).
 
 Residuals are relative (``|printed - derived| / max(1, |derived|)``) unless the row
 states a unit; angles are compared wrapped to ``(-pi, pi]``.
@@ -81,7 +81,7 @@ def _seam_eval(exprs: list[sp.Expr], lam: np.ndarray) -> np.ndarray:
 
 def _eq8_residuals(n: int) -> tuple[np.ndarray, np.ndarray]:
     """``|eq8 - a_sur|`` and ``|eq8 - sign a_sur|`` on the pipe (both graph branches),
-    as :func:`derive.seam.check_eq8_pipe` samples them."""
+    as :func:`weldgen_derive.seam.check_eq8_pipe` samples them."""
     forms = _paper_forms()
     rng = np.random.default_rng(SEED)
     lam = rng.uniform(0.0, 2000.0, 4 * n)
@@ -784,20 +784,20 @@ def arm_rows() -> list[Row]:
 
 # ------------------------------------------------------------------------ the track
 
-#: The seed and sample count of :func:`derive.track.paper_track_special_case`.
+#: The seed and sample count of :func:`weldgen_derive.track.paper_track_special_case`.
 TRACK_SEED, TRACK_N = 20261213, 2000
 _TRACK_OVER = "seeded samples of θz, a_q, x_w, y_w, z_w, d1, C, δ1"
 
 
 @cache
 def track_findings(sigma: int = 1) -> dict[str, tr.PaperFinding]:
-    """The findings of :func:`derive.track.paper_track_special_case` (cached per reading)."""
+    """The findings of :func:`weldgen_derive.track.paper_track_special_case` (cached per reading)."""
     return tr.paper_track_special_case(TRACK_SEED, TRACK_N, sigma)
 
 
 @cache
 def _paper_samples() -> tuple[tr.PaperSymbols, list[sp.Symbol], np.ndarray]:
-    """The very samples of :func:`derive.track.paper_track_special_case` (same seed)."""
+    """The very samples of :func:`weldgen_derive.track.paper_track_special_case` (same seed)."""
     ps = tr.PaperSymbols.make()
     symbols, samples = tr._paper_samples(ps, np.random.default_rng(TRACK_SEED), TRACK_N)
     return ps, symbols, samples
@@ -848,7 +848,7 @@ def _track_roundtrip(n: int) -> dict[str, np.ndarray]:
 
 
 def _cos5_along_track(ts, R_o, o, u, O_T_w, d, q) -> np.ndarray:
-    """``cos theta5(d)`` of :func:`derive.track.cos_theta5_along_track` on the branch of
+    """``cos theta5(d)`` of :func:`weldgen_derive.track.cos_theta5_along_track` on the branch of
     the generating configuration, minus ``cos q5`` of that configuration."""
     forms = tr.cos_theta5_along_track(ts)
     args = [*ts.R_o, *ts.o, *ts.u, *ts.P_w, *ts.a_w, ts.d, ts.eps_len]

@@ -116,7 +116,7 @@ def _numeric_text(b: float, n: int, unit: str, over: str, nonreal: int) -> str:
 class Row:
     """One equation of the paper, judged.
 
-    ``printed`` is a key of :data:`derive.paper_text.PRINTED` (the quoted LaTeX) or
+    ``printed`` is a key of :data:`weldgen_derive.paper_text.PRINTED` (the quoted LaTeX) or
     ``""`` for an equation absent from the paper file; ``derived`` the LaTeX of the
     expression used; ``printed_ev`` compares the print (as it reads) with the
     derivation, ``fixed_ev`` the print after the stated correction or convention

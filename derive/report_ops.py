@@ -1,10 +1,10 @@
 """The op-count budget: the paper's Steps 1-7 against our kernels, counted after CSE.
 
-Counts are read off emitted C by :func:`derive.codegen.opcount.count_c_ops`, from two
+Counts are read off emitted C by :func:`weldgen_derive.codegen.opcount.count_c_ops`, from two
 sources:
 
 * the shipped kernels of ``generated/`` (their manifest entries), and the per-cell
-  seam kernels of the paper's spiral, emitted here with :func:`derive.cell_kernels.seam_group`
+  seam kernels of the paper's spiral, emitted here with :func:`weldgen_derive.cell_kernels.seam_group`
   exactly as the runtime emits them for ``examples/skewed_pipe.toml``;
 * report-only kernels, emitted here with the same CSE and counter but never written to
   ``generated/``: the work a step does on the paper's own cell (the track of Section V

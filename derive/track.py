@@ -54,7 +54,7 @@ the track is horizontal in B.
 
 The wrist constraint (eqs. 48-49)
 ---------------------------------
-``cos theta5(d)`` is the arm's own closed form (:func:`derive.arm.arm_ik`,
+``cos theta5(d)`` is the arm's own closed form (:func:`weldgen_derive.arm.arm_ik`,
 ``ArmIK.cos_q5``, a function of the wrist centre and approach only) evaluated at
 ``p = p(d)``, ``a = a_B``; one expression per shoulder/elbow branch ``(s1, s3)``. It is
 solved numerically (Brent) by the coordinator, as in the paper.

@@ -10,8 +10,8 @@ import sympy as sp
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from derive import seam, torch
-from derive.seam import LAM, R, Z
+from weldgen_derive import seam, torch
+from weldgen_derive.seam import LAM, R, Z
 
 FD_TOL = 1e-8  # fourth-order central differences: truncation + round-off
 

@@ -14,9 +14,9 @@ import sympy as sp
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from derive import kernels_track as kt
-from derive import track as tr
-from derive.dh import rot_z
+from weldgen_derive import kernels_track as kt
+from weldgen_derive import track as tr
+from weldgen_derive.dh import rot_z
 
 D1 = 1000.0
 EPS_LEN = 1e-9

@@ -22,7 +22,7 @@ def test_generated_is_what_derive_produces(tmp_path):
     env = {**os.environ, "PYTHONHASHSEED": "0"}
     out = tmp_path / "gen"
     subprocess.run(
-        [sys.executable, "-m", "derive", "--out", str(out)], cwd=ROOT, env=env, check=True,
+        [sys.executable, "-m", "weldgen_derive", "--out", str(out)], cwd=ROOT, env=env, check=True,
         capture_output=True, text=True,
     )  # fmt: skip
     want = sorted(p.name for p in out.iterdir())

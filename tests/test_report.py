@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from derive.report import heading
-from derive.report_evidence import VERDICTS, bucket
-from derive.report_ops import CATEGORIES, PAPER_K, PAPER_STEPS, paper_total
+from weldgen_derive.report import heading
+from weldgen_derive.report_evidence import VERDICTS, bucket
+from weldgen_derive.report_ops import CATEGORIES, PAPER_K, PAPER_STEPS, paper_total
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"

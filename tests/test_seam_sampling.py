@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
-from derive import seam
+from weldgen_derive import seam
 from weldgen.seam_sampling import (
     ArcLength,
     SeamSpeedError,
