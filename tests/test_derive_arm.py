@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from dh_reference import WV15_DH, chain, wrap
-from weldgen_derive import arm
+from weldgen_derive.derivations import arm
 
 BRANCHES = arm.BRANCHES
 EPS = (1e-9, 1e-12)

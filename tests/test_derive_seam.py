@@ -1,4 +1,4 @@
-"""Seam and torch derivations (derive/seam.py, derive/torch.py): numeric verification."""
+"""Seam and torch derivations (weldgen_derive.derivations.seam, .torch_frame): numeric checks."""
 
 from __future__ import annotations
 
@@ -9,9 +9,8 @@ import pytest
 import sympy as sp
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-
-from weldgen_derive import seam, torch
-from weldgen_derive.seam import LAM, R, Z
+from weldgen_derive.derivations import seam, torch_frame
+from weldgen_derive.derivations.seam import LAM, R, Z
 
 FD_TOL = 1e-8  # fourth-order central differences: truncation + round-off
 
@@ -172,18 +171,18 @@ def test_random_cone_seams(r0, slope, turns, rise):
 
 
 def test_torch_checks():
-    assert torch.check_torch(seed=7, n=1000) <= 1e-12
+    assert torch_frame.check_torch(seed=7, n=1000) <= 1e-12
 
 
 def test_torch_straight_into_the_surface():
-    T = torch.sur_T_tool(0, 0, torch.STICKOUT)
+    T = torch_frame.sur_T_tool(0, 0, torch_frame.STICKOUT)
     assert T[:3, 2] == sp.Matrix([0, 0, -1])  # z_tool = -a_sur
-    assert T[:3, 3] == sp.Matrix([0, 0, torch.STICKOUT])  # tip above the weld point
+    assert T[:3, 3] == sp.Matrix([0, 0, torch_frame.STICKOUT])  # tip above the weld point
 
 
 def test_torch_tilt_is_a_drag_angle():
     b1 = sp.pi / 6
-    T = torch.sur_T_tool(b1, 0, 15)
+    T = torch_frame.sur_T_tool(b1, 0, 15)
     tip = np.array(T[:3, 3], dtype=float).ravel()
     z_tool = np.array(T[:3, 2], dtype=float).ravel()
     assert tip[1] > 0 and tip[2] > 0  # ahead along +o_sur, above the surface
@@ -192,7 +191,7 @@ def test_torch_tilt_is_a_drag_angle():
 
 
 def test_torch_axis_closed_form():
-    z_tool = torch.sur_R_tool()[:, 2]
-    b1, b2 = torch.BETA1, torch.BETA2
+    z_tool = torch_frame.sur_R_tool()[:, 2]
+    b1, b2 = torch_frame.BETA1, torch_frame.BETA2
     expected = sp.Matrix([sp.sin(b1) * sp.sin(b2), -sp.sin(b1) * sp.cos(b2), -sp.cos(b1)])
     assert sp.simplify(z_tool - expected) == sp.zeros(3, 1)

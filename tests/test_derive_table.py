@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
-
-from weldgen_derive import table as tb
-from weldgen_derive.dh import rot_x
+from weldgen_derive.derivations import table as tb
+from weldgen_derive.derivations.dh import rot_x
 
 SECTION_V_DH = [(-np.pi / 2, 0.0, 0.0, 0.0), (np.pi / 2, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)]
 SECTION_V_FIXED: list[float | None] = [0.0, None, None]

@@ -13,10 +13,9 @@ import pytest
 import sympy as sp
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-
-from weldgen_derive import kernels_track as kt
-from weldgen_derive import track as tr
-from weldgen_derive.dh import rot_z
+from weldgen_derive.derivations import track as tr
+from weldgen_derive.derivations.dh import rot_z
+from weldgen_derive.groups import track as kt
 
 D1 = 1000.0
 EPS_LEN = 1e-9

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from weldgen_derive import fastmath
+from weldgen_derive.codegen import fastmath
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 

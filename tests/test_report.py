@@ -14,10 +14,9 @@ import re
 from pathlib import Path
 
 import pytest
-
-from weldgen_derive.report import heading
-from weldgen_derive.report_evidence import VERDICTS, bucket
-from weldgen_derive.report_ops import CATEGORIES, PAPER_K, PAPER_STEPS, paper_total
+from weldgen_derive.audit.evidence import VERDICTS, bucket
+from weldgen_derive.audit.ops import CATEGORIES, PAPER_K, PAPER_STEPS, paper_total
+from weldgen_derive.audit.report import heading
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"

@@ -158,8 +158,8 @@ def bumpy_libs():
 
 
 def test_three_way_c_numpy_sympy(bumpy_libs):
-    """Both backends and the SymPy forms (lambdify of weldgen_derive.seam) agree."""
-    from weldgen_derive import seam
+    """Both backends and the SymPy forms (lambdify of weldgen_derive.derivations.seam) agree."""
+    from weldgen_derive.derivations import seam
 
     cell, libs = bumpy_libs
     forms = seam.derive_seam(cell.part.surface, cell.seam.r, cell.seam.alpha, cell.seam.z)
@@ -199,7 +199,7 @@ def test_emitted_c_uses_no_math_macros(bumpy_libs):
 
 
 def test_literal_constants():
-    from weldgen_derive.cell_kernels import literal_constants
+    from weldgen_derive.groups.cell import literal_constants
 
     x = sp.Symbol("x", real=True)
     e = literal_constants(sp.pi * x / 2 + sp.log(2) + sp.sqrt(2) / 2 * sp.sin(sp.E * x))

@@ -10,8 +10,8 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
+from weldgen_derive.derivations import seam
 
-from weldgen_derive import seam
 from weldgen.seam_sampling import (
     ArcLength,
     SeamSpeedError,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from dh_reference import chain, wrap
-from weldgen_derive import kernels_table
+from weldgen_derive.groups import table as kernels_table
 
 SECTION_V = np.array([[-np.pi / 2, 0, 0, 0], [np.pi / 2, 0, 0, 0], [0, 0, 0, 0]], dtype=float)
 

@@ -12,14 +12,14 @@ from pathlib import Path
 import jinja2
 import sympy as sp
 
-from .. import fastmath
+from . import fastmath
 from .opcount import count_c_ops
 from .printers import CPrinter, NumpyPrinter
-from .spec import Arg, Kernel, KernelGroup
+from .spec import Arg, Kernel, KernelGroup, Output
 
 __all__ = ["EmittedGroup", "emit_group", "kernel_manifest"]
 
-TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+TEMPLATES = Path(__file__).resolve().parent / "templates"
 C_PREFIX = "weldgen_"
 
 
@@ -200,21 +200,25 @@ def _c_context(e: _Emitted) -> dict:
     }
 
 
+def _output_manifest(o: Output) -> dict:
+    entry: dict = {"name": o.name, "shape": list(o.shape), "ctype": o.ctype, "doc": o.doc}
+    if o.bits:
+        entry["bits"] = dict(o.bits)
+    return entry
+
+
 def kernel_manifest(e: _Emitted) -> dict:
     k = e.kernel
     return {
         "name": k.name,
         "doc": k.doc,
-        "source": k.source,
+        "derivations": list(k.derivation_names),
         "equations": k.equations,
         "inputs": [
             {"name": a.name, "shape": list(a.shape), "batched": a.batched, "doc": a.doc}
             for a in k.inputs
         ],
-        "outputs": [
-            {"name": o.name, "shape": list(o.shape), "ctype": o.ctype, "doc": o.doc}
-            for o in k.outputs
-        ],
+        "outputs": [_output_manifest(o) for o in k.outputs],
         "ops": e.ops,
         "temporaries": len(e.temps),
         "c_prototypes": list(c_prototypes(k, restrict=False)),

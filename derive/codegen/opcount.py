@@ -17,7 +17,7 @@ CATEGORIES = ("mul", "add", "div", "sqrt", "call", "neg", "cmp", "select", "minm
 _TRANSCENDENTAL = {
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "pow",
     "sinh", "cosh", "tanh", "log1p", "expm1", "cbrt", "hypot",
-    "weldgen_atan2",  # the emitted atan2 of derive/fastmath.py
+    "weldgen_atan2",  # the emitted atan2 of derive/codegen/fastmath.py
 }  # fmt: skip
 _MINMAX = {"fmax", "fmin", "fabs", "weldgen_max", "weldgen_min"}
 _TOKEN = re.compile(
@@ -56,7 +56,7 @@ def count_c_ops(expressions: Iterable[str]) -> dict[str, int]:
                     counts["call"] += 1
                 elif tok in _MINMAX:
                     counts["minmax"] += 1
-                elif tok == "weldgen_pick":  # derive/fastmath.py: a branch-free c ? a : b
+                elif tok == "weldgen_pick":  # derive/codegen/fastmath.py: a branch-free c ? a : b
                     counts["select"] += 1
             elif tok == "*":
                 counts["mul"] += 1

@@ -72,7 +72,7 @@ class CPrinter(C99CodePrinter):
         return f"pow({self._print(base)}, {self._print(exp)})"
 
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:
-        # weldgen_pick (derive/fastmath.py) evaluates both values and chooses on the
+        # weldgen_pick (derive/codegen/fastmath.py) evaluates both values and chooses on the
         # bits: no data-dependent branch; a discarded value may be NaN, never trapped.
         *pairs, (last_val, last_cond) = expr.args
         if last_cond != sp.true:
@@ -96,7 +96,7 @@ class CPrinter(C99CodePrinter):
         return text
 
     def _print_atan2(self, expr: sp.atan2) -> str:
-        # derive/fastmath.py: emitted with the kernels, a few ulp from the C library's
+        # derive/codegen/fastmath.py: emitted with the kernels, a few ulp from the C library's
         y, x = expr.args
         return f"weldgen_atan2({self._print(y)}, {self._print(x)})"
 

@@ -2,12 +2,31 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from math import prod
+from typing import Any
 
 import sympy as sp
 
-__all__ = ["Arg", "Kernel", "KernelGroup", "Output"]
+__all__ = ["Arg", "Derivation", "Kernel", "KernelGroup", "Output", "derivation_name"]
+
+#: A derivation function (or class) of :mod:`weldgen_derive`, cited by the object itself.
+Derivation = Callable[..., Any]
+
+
+def derivation_name(fn: Derivation) -> str:
+    """``module.qualname`` of a derivation, e.g. ``weldgen_derive.derivations.arm.arm_ik``.
+
+    Raises
+    ------
+    TypeError
+        ``fn`` has no ``__module__`` / ``__qualname__`` (not a function or class).
+    """
+    module, qualname = getattr(fn, "__module__", None), getattr(fn, "__qualname__", None)
+    if not isinstance(module, str) or not isinstance(qualname, str):
+        raise TypeError(f"a derivation must be a function or class, got {fn!r}")
+    return f"{module}.{qualname}"
 
 _CTYPES = ("double", "int")
 
@@ -58,19 +77,39 @@ class Arg:
 
 @dataclass(frozen=True)
 class Output:
-    """A kernel output: ``exprs`` flattened row-major to ``shape``."""
+    """A kernel output: ``exprs`` flattened row-major to ``shape``.
+
+    ``bits`` names the bits of an ``int`` bit-mask output, ``(NAME, value)`` with
+    distinct powers of two (written to the manifest as ``{"NAME": value}``).
+
+    Raises
+    ------
+    ValueError
+        ``exprs`` does not fill ``shape``, an unknown ``ctype``, or ``bits`` on a
+        ``double`` output, repeated or not a distinct power of two.
+    """
 
     name: str
     shape: tuple[int, ...]
     exprs: tuple[sp.Expr, ...]
     ctype: str = "double"
     doc: str = ""
+    bits: tuple[tuple[str, int], ...] = ()
 
     def __post_init__(self) -> None:
         if len(self.exprs) != prod(self.shape):
             raise ValueError(f"output {self.name}: {len(self.exprs)} exprs for shape {self.shape}")
         if self.ctype not in _CTYPES:
             raise ValueError(f"output {self.name}: ctype {self.ctype!r} not in {_CTYPES}")
+        if self.bits:
+            names = [n for n, _ in self.bits]
+            values = [v for _, v in self.bits]
+            if self.ctype != "int":
+                raise ValueError(f"output {self.name}: bits on a {self.ctype} output")
+            if len(set(names)) != len(names) or len(set(values)) != len(values):
+                raise ValueError(f"output {self.name}: repeated bits {self.bits}")
+            if any(v <= 0 or v & (v - 1) for v in values):
+                raise ValueError(f"output {self.name}: bit values {values} not powers of two")
 
     @property
     def size(self) -> int:
@@ -81,13 +120,15 @@ class Output:
 class Kernel:
     """One generated function: ``outputs = f(inputs)``.
 
-    ``source`` names the derivation (``derive/<module>.py:<function>``) for the
-    file header; ``equations`` the paper's equation numbers it implements.
+    ``derivations`` are the functions whose expressions the kernel emits (the objects,
+    rendered by :func:`derivation_name` in the file headers and the manifest; empty
+    only for the audit's count-only kernels); ``equations`` the paper's equation
+    numbers it implements.
     """
 
     name: str
     doc: str
-    source: str
+    derivations: tuple[Derivation, ...]
     inputs: tuple[Arg, ...]
     outputs: tuple[Output, ...]
     equations: str = ""
@@ -97,7 +138,19 @@ class Kernel:
     #: and SymPy never has to fold a Piecewise whose condition holds another.
     bindings: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
 
+    @property
+    def derivation_names(self) -> tuple[str, ...]:
+        """``module.qualname`` of each derivation, in the order given."""
+        return tuple(derivation_name(fn) for fn in self.derivations)
+
+    @property
+    def source(self) -> str:
+        """The derivations as one line of text (file headers)."""
+        return ", ".join(self.derivation_names)
+
     def __post_init__(self) -> None:
+        for fn in self.derivations:
+            derivation_name(fn)  # raises TypeError for anything but a function or class
         names = [a.name for a in self.inputs] + [o.name for o in self.outputs]
         if len(set(names)) != len(names):
             raise ValueError(f"kernel {self.name}: duplicate argument names {names}")

@@ -1,7 +1,7 @@
 """Per-cell seam kernels: the user's seam and surface, derived once and cached on disk.
 
 The surface ``surf(r, alpha, z)`` and the seam ``r(lam), alpha(lam), z(lam)`` of a
-cell are derived by SymPy (``weldgen_derive.cell_kernels``, from ``derive/seam.py``:
+cell are derived by SymPy (``weldgen_derive.groups.cell``, from ``derive/seam.py``:
 weld point eq. 6, sur frame eqs. 8-11, ``ds/dlam`` eq. 54, the on-surface residual,
 ``F`` and ``grad F`` for the weave projection), emitted as C and NumPy kernels by
 ``weldgen_derive.codegen`` and loaded as a :class:`~weldgen.kernels.KernelLibrary` with
@@ -99,10 +99,9 @@ def _derive_root() -> Path:
 
 
 def _derivation_sources() -> list[Path]:
-    root = _derive_root()
-    files = [root / "seam.py", root / "cell_kernels.py", root / "fastmath.py"]
-    files += sorted((root / "codegen").glob("*.py")) + sorted((root / "templates").glob("*.j2"))
-    return files
+    from weldgen_derive import seam_sources
+
+    return seam_sources()
 
 
 def double_safe(expr: sp.Expr) -> sp.Expr:
@@ -183,8 +182,8 @@ def _derive_files(surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr) -> d
         finite real number (``sqrt`` or ``log`` of a negative number, a pole), or a
         number does not fit a double.
     """
-    from weldgen_derive.cell_kernels import GROUP, seam_group
-    from weldgen_derive.codegen import emit_group
+    from weldgen_derive import SEAM_GROUP_NAME as GROUP
+    from weldgen_derive import emit_group, seam_group
 
     try:
         emitted = emit_group(seam_group(surface, r, alpha, z))

@@ -38,7 +38,7 @@ frame and the torch tip are constant transforms of the kernel's outputs, compute
 first access (:class:`TablePose`).  A sample whose normal misses world ``+z`` by more
 than ``DOWNHAND_TOL`` (the normal cannot be made vertical) is an error naming the
 samples and the angle.  NumPy around the kernels (the table constants come from the
-NumPy helpers of ``weldgen_derive.table``).
+NumPy helpers of ``weldgen_derive.derivations.table``).
 """
 
 from __future__ import annotations
@@ -50,10 +50,10 @@ from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
-from weldgen_derive.table import TableConstants, TableTransforms
-from weldgen_derive.table import full_joint_vector as _full_joint_vector
-from weldgen_derive.table import table_constants as _derived_constants
-from weldgen_derive.table import table_transforms as _derived_transforms
+from weldgen_derive.derivations.table import TableConstants, TableTransforms
+from weldgen_derive.derivations.table import full_joint_vector as _full_joint_vector
+from weldgen_derive.derivations.table import table_constants as _derived_constants
+from weldgen_derive.derivations.table import table_transforms as _derived_transforms
 
 from .angles import wrap_angle
 from .cell import Table
@@ -117,7 +117,7 @@ def _two_free(table: Table) -> tuple[float | None, ...]:
 def table_constants(table: Table) -> TableConstants:
     """``C0, C1, C2`` of ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (3x3 each).
 
-    NumPy, from :func:`weldgen_derive.table.table_constants` (``a < b`` are the 0-based
+    NumPy, from :func:`weldgen_derive.derivations.table.table_constants` (``a < b`` are the 0-based
     indices of the two free joints).
 
     Raises
@@ -131,7 +131,7 @@ def table_constants(table: Table) -> TableConstants:
 def table_transforms(table: Table) -> TableTransforms:
     """``T0, T1, T2`` of ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (rigid 4x4 each, mm).
 
-    NumPy, from :func:`weldgen_derive.table.table_transforms`: the fixed joints and the
+    NumPy, from :func:`weldgen_derive.derivations.table.table_transforms`: the fixed joints and the
     DH offsets folded in, ``q_a, q_b`` the values of the two free joints (eqs. 14-15).
 
     Raises

@@ -4,8 +4,9 @@ Counts are read off emitted C by :func:`weldgen_derive.codegen.opcount.count_c_o
 sources:
 
 * the shipped kernels of ``generated/`` (their manifest entries), and the per-cell
-  seam kernels of the paper's spiral, emitted here with :func:`weldgen_derive.cell_kernels.seam_group`
-  exactly as the runtime emits them for ``examples/skewed_pipe.toml``;
+  seam kernels of the paper's spiral, emitted here with
+  :func:`weldgen_derive.groups.cell.seam_group` exactly as the runtime emits them for
+  ``examples/skewed_pipe.toml``;
 * report-only kernels, emitted here with the same CSE and counter but never written to
   ``generated/``: the work a step does on the paper's own cell (the track of Section V
   item 9 under the adopted reading of eq. 28, one (shoulder, elbow) branch), the one-branch
@@ -23,10 +24,10 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from . import arm, seam
-from . import track as tr
-from .cell_kernels import seam_group
-from .codegen import Arg, Kernel, KernelGroup, Output, emit_group
+from ..codegen import Arg, Kernel, KernelGroup, Output, emit_group
+from ..derivations import arm, seam
+from ..derivations import track as tr
+from ..groups.cell import seam_group
 
 __all__ = [
     "CATEGORIES",
@@ -131,7 +132,7 @@ def _count(kernels: list[Kernel]) -> dict[str, dict[str, int]]:
 
 
 def _kernel(name: str, inputs: list[Arg], outputs: list[Output], doc: str) -> Kernel:
-    return Kernel(name, doc, "derive/report_ops.py", tuple(inputs), tuple(outputs))
+    return Kernel(name, doc, (), tuple(inputs), tuple(outputs))
 
 
 def _out(name: str, exprs: list[sp.Expr], shape: tuple[int, ...] | None = None) -> Output:

@@ -30,6 +30,7 @@ from itertools import product
 import sympy as sp
 
 from .dh import DHRow, dh_chain
+from .status import StatusBits, status_mask
 
 __all__ = [
     "BRANCHES",
@@ -134,19 +135,30 @@ class ArmIK:
     parts: dict[str, sp.Expr] = field(default_factory=dict, compare=False)
 
 
-def _flag(cond: sp.Basic, bit: int) -> sp.Expr:
-    return sp.Piecewise((bit, cond), (0, True))
+#: The bits of the IK status mask of :class:`ArmIK` (kernels ``arm_ik``,
+#: ``arm_ik_on_track``): out of reach (eq. 19 violated), shoulder singular
+#: (``rho < eps_len``, theta1 free), wrist singular (``|sin theta5| < eps_ang``, theta4
+#: free), elbow folded (wrist centre on the shoulder, ``H < eps_len``).
+IK_STATUS_BITS: StatusBits = (
+    ("OUT_OF_REACH", 1),
+    ("SHOULDER_SINGULAR", 2),
+    ("WRIST_SINGULAR", 4),
+    ("ELBOW_FOLDED", 8),
+)
 
 
 def _status(
     sym: ArmSymbols, cos3_sq: sp.Expr, rho_sq: sp.Expr, wrist_sq: sp.Expr, Hsq: sp.Expr
 ) -> sp.Expr:
-    """The bit mask of :class:`ArmIK` from the squares it compares."""
-    return (
-        _flag(cos3_sq < 0, 1)
-        + _flag(rho_sq < sym.eps_len**2, 2)
-        + _flag(wrist_sq < sym.eps_ang**2, 4)
-        + _flag(Hsq < sym.eps_len**2, 8)
+    """The bit mask of :class:`ArmIK` (:data:`IK_STATUS_BITS`) from the squares it compares."""
+    return status_mask(
+        IK_STATUS_BITS,
+        {
+            "OUT_OF_REACH": cos3_sq < 0,
+            "SHOULDER_SINGULAR": rho_sq < sym.eps_len**2,
+            "WRIST_SINGULAR": wrist_sq < sym.eps_ang**2,
+            "ELBOW_FOLDED": Hsq < sym.eps_len**2,
+        },
     )
 
 

@@ -1,7 +1,8 @@
-"""Kernel group ``table``: the down-hand positioner IK of :mod:`weldgen_derive.table` (eqs. 14-15).
+"""Kernel group ``table``: the down-hand positioner IK of :mod:`~weldgen_derive.derivations.table`
+(eqs. 14-15).
 
 One set of kernels serves every two-joint table: the constant rotations of a cell
-(``O_R_Torg``, ``C0``, ``C1``, ``C2`` of :func:`weldgen_derive.table.table_constants`,
+(``O_R_Torg``, ``C0``, ``C1``, ``C2`` of :func:`weldgen_derive.derivations.table.table_constants`,
 ``Tbl_R_Part``) are inputs shared by the batch, the sur frame ``Part_R_sur`` is per
 sample.
 
@@ -13,16 +14,18 @@ sample.
   (both branches of the joints, ``A, B, D``, ``v_x^2 + v_y^2``): the same expressions,
   without ``psi`` (two ``atan2`` and a chain of products per branch) and the reach flags;
   and per branch ``cs = (cos q_a, sin q_a, cos q_b, sin q_b)``, algebraic
-  (:func:`weldgen_derive.table.cos_sin_qb`, ``cos(atan2(y, x)) = x / hypot(x, y)``), for
+  (:func:`weldgen_derive.derivations.table.cos_sin_qb`, ``cos(atan2(y, x)) = x / hypot(x, y)``), for
   ``table_pose``. Both kernels form ``Rz(q_b)`` from these (no ``cos``/``sin`` call).
 * ``table_free_qb``: the free-angle variant, ``q_a`` and ``psi`` for a given ``q_b``
   (the previous sample's, kept through the table singularity) and the eq. 15
   residual of that ``q_b``.
 * ``table_psi``: ``psi`` for given ``(q_a, q_b)`` (both kept when ``q_a`` is free too).
 * ``table_pose``: everything after the joints are known, in one pass
-  (:func:`weldgen_derive.table.derive_pose`), from their cosines and sines (no library call):
+  (:func:`~weldgen_derive.derivations.table.derive_pose`), from their cosines and sines
+  (no library call):
   the part frame ``O_T_part = O_T0 Rz(q_a) T1 Rz(q_b) T2_Part`` (``O_T0 = O_T_Torg T0``,
-  ``T2_Part = T2 Tbl_T_Part``, :func:`weldgen_derive.table.table_transforms`), the world weld
+  ``T2_Part = T2 Tbl_T_Part``, :func:`~weldgen_derive.derivations.table.table_transforms`),
+  the world weld
   point, ``psi`` and the down-hand error of the world sur frame, ``|R_F - Rz(psi)|_F``
   and the flange (``sur_T_flange = sur_T_tool tool_T_flange``). The table top, the world
   sur frame and the torch tip are constant transforms of these: the run time forms them
@@ -46,9 +49,9 @@ from collections.abc import Sequence
 import numpy as np
 import sympy as sp
 
-from . import table as tb
-from .codegen import Arg, Kernel, KernelGroup, Output
-from .verify import random_rotation, wrap_angle
+from ..codegen import Arg, Kernel, KernelGroup, Output
+from ..derivations import table as tb
+from ..derivations.verify import random_rotation, wrap_angle
 
 #: Emission order of the discovered groups (lower first).
 ORDER = 20
@@ -57,7 +60,7 @@ TOLERANCE = 1e-9
 N_SAMPLES = 1000
 SEED = 20261214
 
-_SOURCE = "derive/table.py:derive_downhand"
+_DERIVATIONS = (tb.derive_downhand,)
 _EQS = "eqs. 14-15"
 _SHARED = (
     ("O_R_Torg", "rotation of the table base Torg in the world O (cell constant)"),
@@ -90,7 +93,7 @@ def group() -> KernelGroup:
         name="table_downhand",
         doc="down-hand joints of a two-joint table, both branches (sigma = +1, -1), "
         "and the singularity/reach flags",
-        source=_SOURCE,
+        derivations=_DERIVATIONS,
         equations=_EQS,
         inputs=args,
         outputs=(
@@ -115,7 +118,7 @@ def group() -> KernelGroup:
         doc="what the run-time continuity rule reads of table_downhand: both branches of "
         "the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines "
         "and sines of the joints for table_pose",
-        source=_SOURCE,
+        derivations=_DERIVATIONS,
         equations=_EQS,
         inputs=args,
         outputs=(
@@ -133,7 +136,7 @@ def group() -> KernelGroup:
         name="table_free_qb",
         doc="joint a and psi for a given joint b (the free angle kept by continuity), "
         "with the eq. 15 residual of that q_b",
-        source=_SOURCE,
+        derivations=_DERIVATIONS,
         equations=_EQS,
         inputs=(*args, qb_arg),
         outputs=(
@@ -158,7 +161,7 @@ def group() -> KernelGroup:
     psi = Kernel(
         name="table_psi",
         doc="psi = atan2(R_F[1, 0], R_F[0, 0]) for given joints a and b",
-        source="derive/table.py:solve_psi",
+        derivations=(tb.solve_psi,),
         equations="eq. 14",
         inputs=(*args, qa_arg, qb_arg),
         outputs=(Output("psi", (), (f.psi_of_q.xreplace(q_sub),), doc="psi (rad)"),),
@@ -175,7 +178,8 @@ _RIGID = "rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, 
 
 
 def _pose_kernel() -> Kernel:
-    """``table_pose``: the forward chain of :func:`weldgen_derive.table.derive_pose` in one pass."""
+    """``table_pose``: the forward chain of
+    :func:`~weldgen_derive.derivations.table.derive_pose` in one pass."""
     docs = {
         "O_T0": "O_T_Torg T0: the table base in the world with the constant DH factor before "
         "joint a (derive/table.py:table_transforms)",
@@ -209,7 +213,7 @@ def _pose_kernel() -> Kernel:
         name="table_pose",
         doc="part frame, world weld point, psi, down-hand error, flange pose and the eq. 14 "
         "check for given cosines and sines of the table joints, in one pass",
-        source="derive/table.py:derive_pose, table_transforms",
+        derivations=(tb.derive_pose, tb.table_transforms),
         equations="eqs. 14-15",
         inputs=(*shared, *per_sample),
         bindings=f.bindings,

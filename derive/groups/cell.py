@@ -4,7 +4,7 @@ Unlike the ``kernels_*`` groups (cell-independent, emitted into ``generated/`` b
 ``make derive``), this group depends on the user's expressions, so the runtime
 (:mod:`weldgen.seam_kernels`) derives it per cell and caches the emitted files.
 
-Kernels (part frame, mm, rad; see :mod:`.seam` for the conventions):
+Kernels (part frame, mm, rad; see :mod:`..derivations.seam` for the conventions):
 
 * ``seam_speed(lam)``: ``ds/dlam`` (eq. 54 corrected), for the arc-length quadrature;
 * ``seam_frame(lam)``: ``(r, alpha, z)``, the weld point (eq. 6), the sur frame
@@ -20,8 +20,8 @@ from collections.abc import Iterable
 
 import sympy as sp
 
-from . import seam
-from .codegen import Arg, Kernel, KernelGroup, Output
+from ..codegen import Arg, Kernel, KernelGroup, Output
+from ..derivations import seam
 
 __all__ = ["GROUP", "literal_constants", "seam_group"]
 
@@ -83,7 +83,7 @@ def seam_group(
     seam_speed = Kernel(
         name="seam_speed",
         doc="arc-length integrand ds/dlam = sqrt(r'^2 + r^2 alpha'^2 + z'^2)",
-        source="derive/seam.py:derive_seam",
+        derivations=(seam.derive_seam,),
         equations="eq. 54",
         inputs=(lam,),
         outputs=(speed,),
@@ -91,7 +91,7 @@ def seam_group(
     seam_frame = Kernel(
         name="seam_frame",
         doc="weld point, sur frame [n o a] and fault measures of the seam at lam",
-        source="derive/seam.py:derive_seam",
+        derivations=(seam.derive_seam,),
         equations="eqs. 6, 8-11, 54",
         inputs=(lam,),
         outputs=(
@@ -121,7 +121,7 @@ def seam_group(
     surface_F = Kernel(
         name="surface_F",
         doc="surface F(x, y, z) (surf < 0 inside the material) and its gradient",
-        source="derive/seam.py:surface_forms",
+        derivations=(seam.surface_forms,),
         equations="eqs. 7, 13",
         inputs=(p, alpha_ref),
         outputs=(

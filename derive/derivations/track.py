@@ -54,7 +54,7 @@ the track is horizontal in B.
 
 The wrist constraint (eqs. 48-49)
 ---------------------------------
-``cos theta5(d)`` is the arm's own closed form (:func:`weldgen_derive.arm.arm_ik`,
+``cos theta5(d)`` is the arm's own closed form (:func:`weldgen_derive.derivations.arm.arm_ik`,
 ``ArmIK.cos_q5``, a function of the wrist centre and approach only) evaluated at
 ``p = p(d)``, ``a = a_B``; one expression per shoulder/elbow branch ``(s1, s3)``. It is
 solved numerically (Brent) by the coordinator, as in the paper.
@@ -122,6 +122,7 @@ import sympy as sp
 
 from . import arm
 from .dh import homogeneous, rot_x, rot_z
+from .status import StatusBits, status_mask
 from .verify import random_rotation
 
 __all__ = [
@@ -507,8 +508,16 @@ def on_track(expr: sp.Expr, ls: LineSymbols, alpha: Mat, beta: Mat) -> sp.Expr:
 # -------------------------------------------------------------- guarded kernel forms
 
 
-def _flag(cond: sp.Basic, bit: int) -> sp.Expr:
-    return sp.Piecewise((bit, cond), (0, True))
+#: The bits of :attr:`GuardedSolution.status` (kernel ``track_solve``): ``H = C`` out of
+#: the track's reach (``Delta < 0``), ``rho > delta1`` along the whole track
+#: (``disc1 < 0``), the track along the arm's z axis (``rho`` constant), a degenerate
+#: track axis (``|u|^2 < AXIS_EPS``).
+SOLVE_STATUS_BITS: StatusBits = (
+    ("H_OUT_OF_REACH", 1),
+    ("RHO_OUT_OF_REACH", 2),
+    ("AXIS_ALONG_Z", 4),
+    ("AXIS_DEGENERATE", 8),
+)
 
 
 class GuardedSolution(NamedTuple):
@@ -549,11 +558,14 @@ def guarded_solution(forms: TrackForms) -> GuardedSolution:
     root1 = sp.sqrt(sp.Max(0, t1.disc1)) / A_xy_safe
     centre1 = -t1.B_xy / A_xy_safe
     d_t1 = tuple(sp.Piecewise((centre1 + s * root1, xy_ok), (d_tb, True)) for s in (-1, 1))
-    status = (
-        _flag(Delta < 0, 1)
-        + _flag(t1.disc1 < 0, 2)
-        + _flag(t1.A_xy < eps_xy, 4)
-        + _flag(A < AXIS_EPS, 8)
+    status = status_mask(
+        SOLVE_STATUS_BITS,
+        {
+            "H_OUT_OF_REACH": Delta < 0,
+            "RHO_OUT_OF_REACH": t1.disc1 < 0,
+            "AXIS_ALONG_Z": t1.A_xy < eps_xy,
+            "AXIS_DEGENERATE": A < AXIS_EPS,
+        },
     )
     return GuardedSolution(
         d_tb, Delta, (d_tb - root, d_tb + root), sp.sqrt(H_min_sq), t1.disc1, d_t1, status

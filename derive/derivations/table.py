@@ -395,7 +395,7 @@ class PoseInputs:
     (the table base with the constant DH factor before joint ``a``), ``T1``,
     ``T2_Part = T2 Tbl_T_Part`` (the factor after joint ``b`` with the part mounting;
     ``T0, T1, T2`` of :func:`table_transforms`) and ``sur_T_flange = sur_T_tool
-    tool_T_flange`` (the torch ``Sph(beta1, beta2, r_stk)``, :mod:`.torch`, then the
+    tool_T_flange`` (the torch ``Sph(beta1, beta2, r_stk)``, :mod:`.torch_frame`, then the
     inverse of the robot's flange-to-tool transform). Per sample: ``cs = (cos q_a,
     sin q_a, cos q_b, sin q_b)`` of the joints (4x1; from the IK's algebraic forms,
     :attr:`DownhandForms.cos_qa` ..., no trigonometric call here), the sur frame

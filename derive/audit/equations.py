@@ -1,13 +1,14 @@
 """Every numbered equation the method uses (eqs. 6-58, appendix), re-derived and judged.
 
 The findings were worked out in the derivation modules and are collected here, not
-redone: :mod:`.seam` (eqs. 6-13, 51-54), :mod:`.table` (eqs. 14-15, Section V),
-:mod:`.arm` (eqs. 16-24, 48, appendix), :mod:`.track` (eqs. 25-49, 56-58). Each
-section function returns :class:`~weldgen_derive.report_evidence.Row` objects: the printed
-form (a key of :data:`weldgen_derive.paper_text.PRINTED`), the derived form
+redone, from :mod:`weldgen_derive.derivations`: ``seam`` (eqs. 6-13, 51-54), ``table``
+(eqs. 14-15, Section V), ``arm`` (eqs. 16-24, 48, appendix), ``track`` (eqs. 25-49,
+56-58). Each section function returns :class:`~weldgen_derive.audit.evidence.Row`
+objects: the printed form (a key of :data:`weldgen_derive.audit.paper_text.PRINTED`), the
+derived form
 (``sympy.latex`` of the expression used), a verdict and the evidence (the residual of
 the print as it reads against the derivation and, for a typo or a convention, of the
-corrected print; bucketed by :class:`~weldgen_derive.report_evidence.Evidence`).
+corrected print; bucketed by :class:`~weldgen_derive.audit.evidence.Evidence`).
 
 Residuals are relative (``|printed - derived| / max(1, |derived|)``) unless the row
 states a unit; angles are compared wrapped to ``(-pi, pi]``.
@@ -20,12 +21,12 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import arm, seam, table
-from . import track as tr
-from .dh import homogeneous, rot_x, rot_z
-from .kernels_arm import dh_fk_numeric, wv15_rows
-from .report_evidence import Evidence, Row, is_identity
-from .verify import random_rotation, wrap_angle
+from ..derivations import arm, seam, table
+from ..derivations import track as tr
+from ..derivations.dh import homogeneous, rot_x, rot_z
+from ..derivations.verify import random_rotation, wrap_angle
+from ..groups.arm import dh_fk_numeric, wv15_rows
+from .evidence import Evidence, Row, is_identity
 
 __all__ = ["SEED", "all_rows", "arm_rows", "seam_rows", "table_rows", "track_rows"]
 
@@ -81,7 +82,7 @@ def _seam_eval(exprs: list[sp.Expr], lam: np.ndarray) -> np.ndarray:
 
 def _eq8_residuals(n: int) -> tuple[np.ndarray, np.ndarray]:
     """``|eq8 - a_sur|`` and ``|eq8 - sign a_sur|`` on the pipe (both graph branches),
-    as :func:`weldgen_derive.seam.check_eq8_pipe` samples them."""
+    as :func:`weldgen_derive.derivations.seam.check_eq8_pipe` samples them."""
     forms = _paper_forms()
     rng = np.random.default_rng(SEED)
     lam = rng.uniform(0.0, 2000.0, 4 * n)
@@ -158,7 +159,7 @@ def seam_rows() -> list[Row]:
             Evidence.identity(
                 sp.Matrix([r * sp.cos(al), r * sp.sin(al), z]) - seam.weld_point(r, al, z)
             ),
-            source="derive/seam.py:weld_point",
+            derivations=(seam.weld_point,),
         ),
         Row(
             "7",
@@ -172,7 +173,7 @@ def seam_rows() -> list[Row]:
             None,
             Evidence.identity(forms.surf_on_seam),
             "surf(r(λ), α(λ), z(λ)) of eqs. 51-53",
-            "derive/seam.py:derive_seam",
+            (seam.derive_seam,),
         ),
         Row(
             "8",
@@ -188,7 +189,7 @@ def seam_rows() -> list[Row]:
             Evidence.numeric(raw8, "absolute, unit vectors", spiral),
             Evidence.numeric(signed8, "absolute, unit vectors", spiral),
             "eq. 8 times the branch's orientation sign (+1 upper, -1 lower)",
-            "derive/seam.py:eq8_normal, check_eq8_pipe",
+            (seam.eq8_normal, seam.check_eq8_pipe),
         ),
         Row(
             "9",
@@ -199,7 +200,7 @@ def seam_rows() -> list[Row]:
             "The curve parameter λ replaces the time t of the print; constant weld speed "
             "(Section V item 6) comes from sampling λ at equal arc length (eq. 54), t = s/V.",
             None,
-            source="derive/seam.py:derive_seam",
+            derivations=(seam.derive_seam,),
         ),
         Row(
             "10",
@@ -218,7 +219,7 @@ def seam_rows() -> list[Row]:
                 spiral,
             ),
             "b_0 = |dP/dt| (exponent 1/2)",
-            "derive/seam.py:weld_point_derivative, arc_length_speed",
+            (seam.weld_point_derivative, seam.arc_length_speed),
         ),
         Row(
             "11",
@@ -235,7 +236,7 @@ def seam_rows() -> list[Row]:
                 "max of |RᵀR - I|, |det R - 1|, |n - o_fd × a_fd|",
                 spiral,
             ),
-            source="derive/seam.py:derive_seam",
+            derivations=(seam.derive_seam,),
         ),
         Row(
             "12",
@@ -245,7 +246,7 @@ def seam_rows() -> list[Row]:
             "agrees",
             "With the travelled arc length s = V_p t.",
             Evidence.identity(x_w - seam.weave_offset().subs(seam.S, V_p * t)),
-            source="derive/seam.py:weave_offset",
+            derivations=(seam.weave_offset,),
         ),
         Row(
             "13",
@@ -266,7 +267,7 @@ def seam_rows() -> list[Row]:
                 "seeded points, δ_w = 3 mm, l_w = 10 mm",
             ),
             "P_weld = P_sur + x_w n_sur",
-            "derive/seam.py:weave_point",
+            (seam.weave_point,),
         ),
         Row(
             "51",
@@ -276,7 +277,7 @@ def seam_rows() -> list[Row]:
             "agrees",
             "Used as printed (example cell examples/skewed_pipe.toml).",
             Evidence.identity(forms.surface - (r - (z - 1000) ** 2 / 100**2 - 100)),
-            source="derive/seam.py:paper_seam",
+            derivations=(seam.paper_seam,),
         ),
         Row(
             "52-53",
@@ -287,7 +288,7 @@ def seam_rows() -> list[Row]:
             "k = 2π/2000, λ ∈ [0, 2000]: one turn, α ∈ [0, 2π]. The spiral lies on the pipe "
             "of eq. 51 identically (evidence).",
             Evidence.identity(forms.surf_on_seam),
-            source="derive/seam.py:paper_seam",
+            derivations=(seam.paper_seam,),
         ),
         Row(
             "54",
@@ -309,7 +310,7 @@ def seam_rows() -> list[Row]:
                 "quadrature against the 4e5-chord length of eq. 6",
             ),
             "k² → r² k² in the integrand: $" + _tex(printed54) + r" \to " + _tex(forms.speed) + "$",
-            "derive/seam.py:arc_length_speed, arc_length_comparison",
+            (seam.arc_length_speed, seam.arc_length_comparison),
         ),
     ]
 
@@ -402,7 +403,7 @@ def table_rows() -> list[Row]:
                 "absolute, entries of R_F - Rz(ψ)",
                 "random 2-5-row tables, bases, mountings and reachable normals, both branches",
             ),
-            source="derive/table.py:derive_downhand",
+            derivations=(table.derive_downhand,),
         ),
         Row(
             "15",
@@ -426,7 +427,7 @@ def table_rows() -> list[Row]:
                 "Section V tables with random mountings and sur frames, both branches",
             ),
             "([u] Rz(ψ) [q])_23 = 0 on the Section V table, ψ derived",
-            "derive/table.py:triangular_coefficients, solve_psi",
+            (table.triangular_coefficients, table.solve_psi),
         ),
         Row(
             "50",
@@ -444,7 +445,7 @@ def table_rows() -> list[Row]:
             None,
             Evidence.identity(sp.Matrix(ident50), "Section V reduction"),
             "general down-hand forms, specialised to the Section V table",
-            "derive/table.py:derive_downhand",
+            (table.derive_downhand,),
         ),
     ]
 
@@ -606,7 +607,7 @@ def arm_rows() -> list[Row]:
             Evidence.numeric(
                 fk_res, "relative, entries of B_T_6", "seeded q against the DH product"
             ),
-            source="derive/arm.py:forward_kinematics",
+            derivations=(arm.forward_kinematics,),
         ),
         Row(
             "17",
@@ -620,7 +621,7 @@ def arm_rows() -> list[Row]:
             Evidence.numeric(
                 wrap_angle(np.arctan2(Tn[:, 1, 3], Tn[:, 0, 3]) - theta1[1]), "rad", poses
             ),
-            source="derive/arm.py:arm_ik",
+            derivations=(arm.arm_ik,),
         ),
         Row(
             "18",
@@ -636,7 +637,7 @@ def arm_rows() -> list[Row]:
             Evidence.numeric(np.concatenate(res18), "rad", _PAIRS2),
             Evidence.numeric(np.concatenate(res18_all), "rad", _PAIRS4),
             "sgn3 on the square root (both elbow branches)",
-            "derive/arm.py:arm_ik",
+            (arm.arm_ik,),
         ),
         Row(
             "19",
@@ -650,7 +651,7 @@ def arm_rows() -> list[Row]:
             Evidence.identity(
                 4 * d4**2 * H_sym**2 - (a2**2 - d4**2 - H_sym**2) ** 2 - 4 * a2**2 * d4**2 * cos3_sq
             ),
-            source="derive/arm.py:arm_ik",
+            derivations=(arm.arm_ik,),
         ),
         Row(
             "20",
@@ -666,7 +667,7 @@ def arm_rows() -> list[Row]:
                 Hsq_fk - (a2**2 + d4**2 - 2 * a2 * d4 * sp.sin(sym.q[2])), "H^2 of theta3"
             ),
             "H² = a2² + d4² - 2 a2 d4 sin θ3 from the DH chain",
-            "derive/arm.py:arm_ik",
+            (arm.arm_ik,),
         ),
         Row(
             "21",
@@ -679,7 +680,7 @@ def arm_rows() -> list[Row]:
             "(ω < -1 or ω > 1) is out of reach too; H = a2 + d4 is the θ3 singularity "
             "(cos θ3 = 0).",
             Evidence.identity(omega - 1 - omega_m1),
-            source="derive/arm.py:arm_ik",
+            derivations=(arm.arm_ik,),
         ),
         Row(
             "22",
@@ -690,7 +691,7 @@ def arm_rows() -> list[Row]:
             "With Table 1 (a2 = d4) sin θ3 = 1/2: θ3 = 30° on the elbow branch s3 = +1 "
             "(150° on the other), as Section V states. For a2 ≠ d4 it is not 30°.",
             Evidence.identity(sin3.subs(H_sym, C).subs(wv) - sp.Rational(1, 2)),
-            source="derive/arm.py:arm_ik",
+            derivations=(arm.arm_ik,),
         ),
         Row(
             "23",
@@ -701,7 +702,7 @@ def arm_rows() -> list[Row]:
             "δ1 → δ1²: p_x² + p_y² is an area (mm²) and δ1 a length; eqs. 35, 43 and 46 "
             "write δ1². The kernels compare ρ with δ1.",
             None,
-            source="derive/track.py:rho_squared",
+            derivations=(tr.rho_squared,),
         ),
         Row(
             "24",
@@ -716,7 +717,7 @@ def arm_rows() -> list[Row]:
             Evidence.numeric(wrist_printed, "fraction of configurations that disagree", "θ5, δ5"),
             Evidence.numeric(wrist_fixed, "fraction of configurations that disagree", "θ5, δ5"),
             "δ5' = cos δ5 in the cosine form",
-            "derive/track.py, weldgen/track.py",
+            (tr.cos_theta5_along_track,),
         ),
         Row(
             "48",
@@ -743,7 +744,7 @@ def arm_rows() -> list[Row]:
                 _PAIRS4,
             ),
             "(-ξ1 η23 + a_z ξ23 H1)/(2 d4 H1 H²) (the appendix), with η_D's H → H²",
-            "derive/arm.py:cos_theta5_appendix, arm_ik",
+            (arm.cos_theta5_appendix, arm.arm_ik),
         ),
         Row(
             "appendix",
@@ -762,7 +763,7 @@ def arm_rows() -> list[Row]:
                 _PAIRS4,
             ),
             "H → H² in η_D",
-            "derive/arm.py:cos_theta5_appendix",
+            (arm.cos_theta5_appendix,),
         ),
         Row(
             "appendix",
@@ -777,27 +778,29 @@ def arm_rows() -> list[Row]:
                 "absolute",
                 _PAIRS4,
             ),
-            source="derive/arm.py:cos_theta5_appendix",
+            derivations=(arm.cos_theta5_appendix,),
         ),
     ]
 
 
 # ------------------------------------------------------------------------ the track
 
-#: The seed and sample count of :func:`weldgen_derive.track.paper_track_special_case`.
+#: The seed and sample count of :func:`weldgen_derive.derivations.track.paper_track_special_case`.
 TRACK_SEED, TRACK_N = 20261213, 2000
 _TRACK_OVER = "seeded samples of θz, a_q, x_w, y_w, z_w, d1, C, δ1"
 
 
 @cache
 def track_findings(sigma: int = 1) -> dict[str, tr.PaperFinding]:
-    """The findings of :func:`weldgen_derive.track.paper_track_special_case` (cached per reading)."""
+    """The findings of :func:`~weldgen_derive.derivations.track.paper_track_special_case`,
+    cached per reading."""
     return tr.paper_track_special_case(TRACK_SEED, TRACK_N, sigma)
 
 
 @cache
 def _paper_samples() -> tuple[tr.PaperSymbols, list[sp.Symbol], np.ndarray]:
-    """The very samples of :func:`weldgen_derive.track.paper_track_special_case` (same seed)."""
+    """The very samples of
+    :func:`~weldgen_derive.derivations.track.paper_track_special_case` (same seed)."""
     ps = tr.PaperSymbols.make()
     symbols, samples = tr._paper_samples(ps, np.random.default_rng(TRACK_SEED), TRACK_N)
     return ps, symbols, samples
@@ -848,8 +851,8 @@ def _track_roundtrip(n: int) -> dict[str, np.ndarray]:
 
 
 def _cos5_along_track(ts, R_o, o, u, O_T_w, d, q) -> np.ndarray:
-    """``cos theta5(d)`` of :func:`weldgen_derive.track.cos_theta5_along_track` on the branch of
-    the generating configuration, minus ``cos q5`` of that configuration."""
+    """``cos theta5(d)`` of :func:`~weldgen_derive.derivations.track.cos_theta5_along_track`
+    on the branch of the generating configuration, minus ``cos q5`` of that configuration."""
     forms = tr.cos_theta5_along_track(ts)
     args = [*ts.R_o, *ts.o, *ts.u, *ts.P_w, *ts.a_w, ts.d, ts.eps_len]
     cols = [R_o[:, i, j] for i in range(3) for j in range(3)]
@@ -909,7 +912,7 @@ def track_rows() -> list[Row]:
             "The track moves the base along a line: O_T_B(d) = [R_o, o + u d] (the general "
             "track of the cell file); the paper's Z A0 is a special case (eqs. 28-30).",
             Evidence.numeric(rt["25"], "relative, O_T_B(d)^-1 O_T_w - B_T_6", tracks),
-            source="derive/track.py:track_pose",
+            derivations=(tr.track_pose,),
         ),
         Row(
             "26",
@@ -919,7 +922,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "The track only translates: the orientation is the arm's.",
             Evidence.numeric(rt["26"], "absolute, rotation entries", tracks),
-            source="derive/track.py:approach_in_base",
+            derivations=(tr.approach_in_base,),
         ),
         Row(
             "27",
@@ -930,7 +933,7 @@ def track_rows() -> list[Row]:
             "The file's subscripts are garbled ({\\underset{\\sim}{B}}_{B}^{P}); it reads "
             "B_p = (O_R_track)^t (O_P_w - O_P_track).",
             Evidence.numeric(rt["27"], "relative", tracks),
-            source="derive/track.py:wrist_in_base",
+            derivations=(tr.wrist_in_base,),
         ),
         Row(
             "28",
@@ -946,7 +949,7 @@ def track_rows() -> list[Row]:
             _finding_ev(f["eq28 literal"]),
             _finding_ev(f["eq56"]),
             "the x'-twist in Z (adopted reading, σ = +1), judged by eq. 56",
-            "derive/track.py:paper_frames, paper_frames_literal",
+            (tr.paper_frames, tr.paper_frames_literal),
         ),
         Row(
             "29",
@@ -956,7 +959,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "P_track = P_z + R_z e3 d_t is the translation of the product Z A0.",
             _finding_ev(f["eq29"]),
-            source="derive/track.py:paper_frames",
+            derivations=(tr.paper_frames,),
         ),
         Row(
             "30",
@@ -966,7 +969,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "p = (R_z R_0)^t (P_w - P_z - R_z e3 d_t) under the adopted reading.",
             _finding_ev(f["eq30"]),
-            source="derive/track.py:affine_wrist",
+            derivations=(tr.affine_wrist,),
         ),
         Row(
             "31",
@@ -977,7 +980,7 @@ def track_rows() -> list[Row]:
             "H² is a quadratic in d along the track: A d² + 2 B d + G with A = β·β, "
             "B = β·(α - d1 e3), G = |α - d1 e3|².",
             Evidence.identity(phi_printed.xreplace(on_line) - phi_d),
-            source="derive/track.py:phi, h_squared_coefficients",
+            derivations=(tr.phi, tr.h_squared_coefficients),
         ),
         Row(
             "32",
@@ -987,7 +990,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "The paper's 'minimize f(x) = ½ φ(x)²' (after eq. 31, untagged).",
             Evidence.identity((phi_printed**2 / 2).xreplace(on_line) - tr.objective(ls)),
-            source="derive/track.py:objective",
+            derivations=(tr.objective,),
         ),
         Row(
             "33",
@@ -998,7 +1001,7 @@ def track_rows() -> list[Row]:
             "The orientation part of h is the arm's (text after eq. 35), so h reduces to the "
             "position: the wrist centre on the line p = α + β d.",
             line_identity,
-            source="derive/track.py:affine_wrist",
+            derivations=(tr.affine_wrist,),
         ),
         Row(
             "34",
@@ -1022,7 +1025,7 @@ def track_rows() -> list[Row]:
             Evidence.identity(
                 (ls.delta1**2 - (p_vec[0] ** 2 + p_vec[1] ** 2)).xreplace(on_line) - g1
             ),
-            source="derive/track.py:rho_squared",
+            derivations=(tr.rho_squared,),
         ),
         Row(
             "36",
@@ -1033,7 +1036,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "L = f + λ·h with x = (p, d): dL/dp = 0 gives λ, and dL/dd on h = 0 is f'(d).",
             Evidence.identity(forms.fonc.dL_dd - sp.diff(tr.objective(ls), d)),
-            source="derive/track.py:lagrange_fonc",
+            derivations=(tr.lagrange_fonc,),
         ),
         Row(
             "37",
@@ -1046,7 +1049,7 @@ def track_rows() -> list[Row]:
             Evidence.differs("printed = 2 × derived (symbolic)"),
             Evidence.identity(lam + 2 * (H2_p - ls.C**2) * (p_sym - ls.d1 * tr.E3)),
             "-4 → -2",
-            "derive/track.py:lagrange_fonc",
+            (tr.lagrange_fonc,),
         ),
         Row(
             "38",
@@ -1059,7 +1062,7 @@ def track_rows() -> list[Row]:
             _finding_ev(f["eq38b"]),
             Evidence.identity(sp.Matrix([kkt["phi(d_ta[0])"], kkt["phi(d_ta[1])"]])),
             "(a): φ(d_ta) = 0 for both roots",
-            "derive/track.py:lagrange_fonc, kkt_identities",
+            (tr.lagrange_fonc, tr.kkt_identities),
         ),
         Row(
             "39",
@@ -1070,7 +1073,7 @@ def track_rows() -> list[Row]:
             "-B/A with A = |u|² = 1: for any constant R_z, R_0 (the paper: 'can be any "
             "constant matrices'), checked over random rotation pairs.",
             Evidence.max_of(f["eq39"].residual, 500, "relative", "random rotation pairs R_z, R_0"),
-            source="derive/track.py:solve_tb",
+            derivations=(tr.solve_tb,),
         ),
         Row(
             "40",
@@ -1088,7 +1091,7 @@ def track_rows() -> list[Row]:
             Evidence.max_of(eq40_all, TRACK_N, "relative", _TRACK_OVER),
             _finding_ev(f["eq57 corrected"]),
             "sqrt(x_w² + y_w² - d_tb²) → x_w cos θz + y_w sin θz (= eq. 57 corrected)",
-            "derive/track.py:solve_ta",
+            (tr.solve_ta,),
         ),
         Row(
             "41",
@@ -1102,7 +1105,7 @@ def track_rows() -> list[Row]:
             Evidence.identity(
                 sp.Matrix([tr.reduce_root(v - c, root_ta) for v, c in second.values()])
             ),
-            source="derive/track.py:second_order",
+            derivations=(tr.second_order,),
         ),
         Row(
             "42",
@@ -1112,7 +1115,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "On M, dp = -R_0(3, :)^T dd_t = β dd_t, and |β| = 1.",
             _finding_ev(f["eq42"]),
-            source="derive/track.py:affine_wrist",
+            derivations=(tr.affine_wrist,),
         ),
         Row(
             "43",
@@ -1124,7 +1127,7 @@ def track_rows() -> list[Row]:
             Evidence.identity(
                 (ls.delta1**2 - (p_vec[0] ** 2 + p_vec[1] ** 2)).xreplace(on_line) - g1
             ),
-            source="derive/track.py:rho_squared",
+            derivations=(tr.rho_squared,),
         ),
         Row(
             "44",
@@ -1134,7 +1137,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "α = R_o^T (P_w - o), β = -R_o^T u.",
             line_identity,
-            source="derive/track.py:affine_wrist",
+            derivations=(tr.affine_wrist,),
         ),
         Row(
             "45",
@@ -1147,7 +1150,7 @@ def track_rows() -> list[Row]:
             Evidence.differs("printed α + β d = -p(d) (symbolic)"),
             _finding_ev(f["eq44-45"]),
             "both signs flipped: the print equals -p(d)",
-            "derive/track.py:affine_wrist",
+            (tr.affine_wrist,),
         ),
         Row(
             "46",
@@ -1159,7 +1162,7 @@ def track_rows() -> list[Row]:
             Evidence.identity(
                 sp.Matrix([kkt["rho^2(d_t1[0]) - delta1^2"], kkt["rho^2(d_t1[1]) - delta1^2"]])
             ),
-            source="derive/track.py:solve_t1",
+            derivations=(tr.solve_t1,),
         ),
         Row(
             "47",
@@ -1176,7 +1179,7 @@ def track_rows() -> list[Row]:
             "The derivation writes the discriminant by Lagrange's identity, A_xy δ1² - "
             "(α_x β_y - α_y β_x)², free of cancellation; the same roots.",
             _finding_ev(f["eq47"]),
-            source="derive/track.py:solve_t1",
+            derivations=(tr.solve_t1,),
         ),
         Row(
             "49",
@@ -1189,7 +1192,7 @@ def track_rows() -> list[Row]:
             "bracketing on a grid. Evidence: cos θ5(d) on the branch of the generating "
             "configuration equals its cos q5.",
             Evidence.numeric(rt["49"], "absolute", tracks),
-            source="derive/track.py:cos_theta5_along_track",
+            derivations=(tr.cos_theta5_along_track,),
         ),
         Row(
             "55",
@@ -1209,7 +1212,7 @@ def track_rows() -> list[Row]:
             "agrees",
             "Independent of a_q, as the paper notes.",
             _finding_ev(f["eq56"]),
-            source="derive/track.py:paper_track_special_case",
+            derivations=(tr.paper_track_special_case,),
         ),
         Row(
             "57",
@@ -1221,7 +1224,7 @@ def track_rows() -> list[Row]:
             _finding_ev(f["eq57"]),
             _finding_ev(f["eq57 corrected"]),
             "the first y_w → x_w",
-            "derive/track.py:paper_track_special_case",
+            (tr.paper_track_special_case,),
         ),
         Row(
             "58",
@@ -1239,7 +1242,7 @@ def track_rows() -> list[Row]:
             _finding_ev(f["eq58 centre"]),
             Evidence.identity(f["eq58 centre"].derived - f["eq56"].printed),
             "centre x_w sin θz - y_w cos θz → -x_w sin θz + y_w cos θz",
-            "derive/track.py:paper_track_special_case",
+            (tr.paper_track_special_case,),
         ),
         Row(
             "58",
@@ -1255,7 +1258,7 @@ def track_rows() -> list[Row]:
             _finding_ev(f["eq58 radicand"]),
             _finding_ev(f["eq58 radicand corrected"]),
             "(x_w cos θz - y_w sin θz)² → (x_w cos θz + y_w sin θz - a_q)²",
-            "derive/track.py:paper_track_special_case",
+            (tr.paper_track_special_case,),
         ),
     ]
 

@@ -148,7 +148,7 @@ def c_source() -> str:
         "    return weldgen_pick(b < a || a != a, b, a);",
         "}",
         "",
-        "/* atan2(y, x) for finite y, x within a few ulp: derive/fastmath.py */",
+        "/* atan2(y, x) for finite y, x within a few ulp: derive/codegen/fastmath.py */",
         "static inline double weldgen_atan2(double y, double x)",
         "{",
         "    const double ax = fabs(x), ay = fabs(y);",

@@ -1,6 +1,7 @@
 """Kernel group ``track``: redundancy resolution of the linear track (eqs. 25-49).
 
-Specs built from :mod:`weldgen_derive.track` (the WV15's ``d1`` substituted at emission) and
+Specs built from :mod:`weldgen_derive.derivations.track` (the WV15's ``d1`` substituted
+at emission) and
 the numeric check run on the emitted NumPy text by ``make derive``: an independent
 NumPy computation (4x4 track transforms inverted numerically, world-frame projection
 for ``d_tb``, scipy's bounded minimiser, and a numeric IK + DH forward kinematics for
@@ -16,11 +17,11 @@ import numpy as np
 import sympy as sp
 from scipy.optimize import minimize_scalar
 
-from . import arm
-from . import track as tr
-from .codegen import Arg, Kernel, KernelGroup, Output
-from .kernels_arm import dh_fk_numeric, wv15_rows
-from .verify import random_rotation
+from ..codegen import Arg, Kernel, KernelGroup, Output
+from ..derivations import arm
+from ..derivations import track as tr
+from ..derivations.verify import random_rotation
+from .arm import dh_fk_numeric, wv15_rows
 
 #: Emission order of the discovered groups (lower first).
 ORDER = 30
@@ -123,13 +124,14 @@ def _solve_kernel(args: dict[str, Arg], d1: int) -> Kernel:
             "2 disc1 < 0 (rho > delta1 on the whole track; "
             "d_t1 = argmin rho), 4 track along the arm's z axis (rho constant; d_t1 = d_tb), "
             "8 degenerate axis |u|^2 < 1e-12",
+            bits=tr.SOLVE_STATUS_BITS,
         ),
     )
     return Kernel(
         name="track_solve",
         doc="closed-form track positions for one wrist centre: d_tb (H minimal), d_ta (H = C), "
         "d_t1 (rho = delta1), with the line p(d) = alpha + beta d and the approach in B",
-        source="derive/track.py:guarded_solution",
+        derivations=(tr.guarded_solution,),
         equations="eqs. 25-47",
         inputs=tuple(args[k] for k in ("P_w", "a_w", "R_o", "o", "u", "C", "delta1")),
         outputs=outputs,
@@ -178,7 +180,7 @@ def _eval_kernel(args: dict[str, Arg], dims: dict[str, int]) -> Kernel:
         name="track_eval",
         doc="the arm's singularity measures at track position d: wrist centre in B, H, rho and "
         "cos theta5 per shoulder/elbow branch (the function Brent's method solves on)",
-        source="derive/track.py:cos_theta5_along_track",
+        derivations=(tr.cos_theta5_along_track,),
         equations="eqs. 27-31, 43, 48-49",
         inputs=tuple(args[k] for k in ("P_w", "a_w", "d", "R_o", "o", "u", "eps_len")),
         outputs=outputs,

@@ -1,6 +1,7 @@
 """Shared helpers for the numeric checks run on emitted kernels by ``make derive``.
 
-Each ``derive/kernels_<group>.py`` defines ``check(module) -> {name: residual}``;
+Each kernel-group module of :mod:`weldgen_derive.groups` defines
+``check(module) -> {name: residual}``;
 the driver loads the just-emitted NumPy text with :func:`load_module` and fails
 when a residual exceeds the group's ``TOLERANCE``.
 """

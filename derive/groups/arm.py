@@ -1,6 +1,6 @@
 """Kernel group ``arm``: the WV15's FK, all-branch IK and singularity measures.
 
-Specs built from :mod:`weldgen_derive.arm` (Table 1 lengths substituted at emission) and
+Specs built from :mod:`weldgen_derive.derivations.arm` (Table 1 lengths substituted at emission) and
 the numeric check run on the emitted NumPy text by ``make derive``.
 """
 
@@ -11,9 +11,9 @@ import types
 import numpy as np
 import sympy as sp
 
-from . import arm, fastmath
-from .codegen import Arg, Kernel, KernelGroup, Output
-from .verify import random_rotation, wrap_angle
+from ..codegen import Arg, Kernel, KernelGroup, Output, fastmath
+from ..derivations import arm
+from ..derivations.verify import random_rotation, wrap_angle
 
 #: Emission order of the discovered groups (lower first).
 ORDER = 10
@@ -43,7 +43,7 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
     fk = Kernel(
         name="arm_fk",
         doc="forward kinematics B_T_6(q) of the WV15 arm (Table 1, standard DH)",
-        source="derive/arm.py:forward_kinematics",
+        derivations=(arm.forward_kinematics,),
         equations="eq. 16",
         inputs=(q,),
         outputs=(Output("T", (4, 4), tuple(T06), doc=_T_DOC),),
@@ -63,7 +63,7 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
         name="arm_ik",
         doc="all eight closed-form IK branches of the WV15, branch b = (shoulder, elbow, wrist) "
         "signs in the order +++ ++- +-+ +-- -++ -+- --+ ---",
-        source="derive/arm.py:arm_ik, ik_branches",
+        derivations=(arm.arm_ik, arm.ik_branches),
         equations="eqs. 17-24",
         inputs=(T, eps_len, eps_ang),
         bindings=bindings,
@@ -76,6 +76,7 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
                 ctype="int",
                 doc="bit mask per branch: 1 out of reach, 2 shoulder singular (theta1 free), "
                 "4 wrist singular (theta4 free), 8 wrist centre on the shoulder",
+                bits=arm.IK_STATUS_BITS,
             ),
         ),
     )
@@ -95,7 +96,7 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
         name="arm_measures",
         doc="singularity measures from the wrist centre p and approach a alone: "
         "H (shoulder to wrist centre), rho = sqrt(px^2 + py^2), cos theta5 per (shoulder, elbow)",
-        source="derive/arm.py:arm_ik",
+        derivations=(arm.arm_ik,),
         equations="eqs. 18-24, 48",
         inputs=(p, a, eps_len),
         outputs=(
@@ -153,13 +154,20 @@ def _ik_on_track_kernel(
         name="arm_ik_on_track",
         doc="the shoulder '+', elbow '+' IK branches (wrist + and -) of the WV15 carried by "
         "the track at d, from the world flange pose, with H and rho",
-        source="derive/arm.py:arm_ik, ik_branches; derive/kernels_arm.py",
+        derivations=(arm.arm_ik, arm.ik_branches, _ik_on_track_kernel),
         equations="eqs. 17-24, 44",
         inputs=(T, d, R_o, o, u, eps_len, eps_ang),
         bindings=(*pose, *ik_b),  # the emitter drops those of the other elbow
         outputs=(
             Output("q", (2, 6), tuple(q_exprs), doc="theta1..theta6 of +++ and ++-, rad"),
-            Output("status", (2,), tuple(status), ctype="int", doc="bit mask as arm_ik's"),
+            Output(
+                "status",
+                (2,),
+                tuple(status),
+                ctype="int",
+                doc="bit mask as arm_ik's",
+                bits=arm.IK_STATUS_BITS,
+            ),
             Output("H", (), (H,), doc="shoulder to wrist centre, mm (eq. 18)"),
             Output("rho", (), (rho,), doc="wrist centre off the z0 axis, mm (eq. 23)"),
         ),

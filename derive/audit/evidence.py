@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from ..codegen.spec import Derivation, derivation_name
+
 __all__ = ["VERDICTS", "Evidence", "Row", "bucket", "is_identity"]
 
 #: The four verdicts of the report, in the order the summary counts them.
@@ -116,7 +118,9 @@ def _numeric_text(b: float, n: int, unit: str, over: str, nonreal: int) -> str:
 class Row:
     """One equation of the paper, judged.
 
-    ``printed`` is a key of :data:`weldgen_derive.paper_text.PRINTED` (the quoted LaTeX) or
+    ``derivations`` are the functions that derive it (the objects; rendered as
+    ``module.qualname``). ``printed`` is a key of
+    :data:`weldgen_derive.audit.paper_text.PRINTED` (the quoted LaTeX) or
     ``""`` for an equation absent from the paper file; ``derived`` the LaTeX of the
     expression used; ``printed_ev`` compares the print (as it reads) with the
     derivation, ``fixed_ev`` the print after the stated correction or convention
@@ -132,11 +136,16 @@ class Row:
     printed_ev: Evidence | None
     fixed_ev: Evidence | None = None
     fixed_what: str = ""
-    source: str = ""
+    derivations: tuple[Derivation, ...] = ()
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
             raise ValueError(f"eq. {self.eq}: unknown verdict {self.verdict!r}")
+
+    @property
+    def derivation_names(self) -> tuple[str, ...]:
+        """``module.qualname`` of each derivation, in the order given."""
+        return tuple(derivation_name(fn) for fn in self.derivations)
 
     def to_json(self) -> dict:
         return {
@@ -149,5 +158,5 @@ class Row:
             "printed_vs_derived": self.printed_ev.to_json() if self.printed_ev else None,
             "corrected_vs_derived": self.fixed_ev.to_json() if self.fixed_ev else None,
             "correction": self.fixed_what,
-            "source": self.source,
+            "derivations": list(self.derivation_names),
         }
