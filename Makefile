@@ -42,8 +42,8 @@ $(BENCH_STAMP): $(STAMP) pyproject.toml
 	touch $(BENCH_STAMP)
 
 ## bench: every timing in one pinned process per script (docs/benchmarks.md): the arm
-## kernels, the coordinator per sample (benchmarks/report_timing.json, quoted by
-## generated/REPORT.md: `make derive` after), weldgen against the pseudoinverse method
+## kernels, the coordinator per sample (benchmarks/report_timing.json, quoted in
+## docs/benchmarks.md), weldgen against the pseudoinverse method
 ## (RMRC), the Robotics Toolbox and Pinocchio with the scaling sweep
 ## (benchmarks/results.json), and the layout search (benchmarks/results_layout.json)
 bench: $(BENCH_STAMP)

@@ -1,8 +1,8 @@
-"""Timings for the derivation report: the whole coordinator per sample, and batch arm IK.
+"""Time per sample against the paper's: the whole coordinator per sample, and batch arm IK.
 
-Run with ``make bench``; writes ``benchmarks/report_timing.json`` (checked in), which
-``make derive`` reads to put the figures beside the paper's "about 4 ms on a 16 MHz
-68020" in ``generated/REPORT.md``. Nothing is timed during ``make derive`` itself.
+Run with ``make bench``; writes ``benchmarks/report_timing.json`` (checked in), the
+figures ``docs/benchmarks.md`` sets beside the paper's "about 4 ms on a 16 MHz 68020".
+The derivation package (``generated/``) never reads it.
 
 * ``plan``: :func:`weldgen.coordinator.plan` on ``examples/skewed_pipe.toml`` with the C
   kernels, after one warm-up run (which derives or loads the per-cell seam kernels and
@@ -42,7 +42,7 @@ PLAN_REPEATS = 21
 
 
 def _sig(x: float) -> float:
-    """Three significant digits (the JSON is for people and for REPORT.md)."""
+    """Three significant digits (the JSON is for people and for docs/benchmarks.md)."""
     return float(f"{x:.3g}")
 
 

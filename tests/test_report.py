@@ -86,7 +86,7 @@ def test_evidence_is_bucketed(report):
 def test_markdown_has_a_section_per_row(markdown, report):
     for e in report["equations"]:
         assert f"### {heading(e['eq'])}: {e['topic']} ({e['verdict']})" in markdown
-    for section in ("## The track model as printed", "## Operation counts", "## Time per sample"):
+    for section in ("## The track model as printed", "## Operation counts"):
         assert section in markdown
 
 
@@ -111,12 +111,13 @@ def test_paper_counts_are_the_papers():
     assert total["sqrt"] == 13  # the print says 10: a typo the report states
 
 
-def test_timing_is_read_from_the_benchmark_json(report):
-    path = ROOT / "benchmarks" / "report_timing.json"
-    if path.is_file():
-        assert report["timing"] == json.loads(path.read_text())
-    else:
-        assert report["timing"] is None
+def test_report_is_computed_from_the_derivations_alone(markdown, report):
+    """No benchmark figure in generated/: the derivation package never reads benchmarks/."""
+    assert "timing" not in report
+    assert "report_timing" not in markdown
+    for path in sorted((ROOT / "derive").rglob("*.py")):
+        assert "benchmarks/" not in path.read_text(), path
+        assert '"benchmarks"' not in path.read_text(), path
 
 
 def test_bucket():

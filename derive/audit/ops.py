@@ -302,10 +302,8 @@ def _split(all_ops: dict[str, int]) -> tuple[Ops, dict[str, int]]:
     return ours, extra
 
 
-def op_rows(shipped: dict[str, dict[str, int]], k_ours: float | None = None) -> list[OpRow]:
-    """The op-count table. ``shipped``: manifest ops of the generated kernels by name;
-    ``k_ours``: measured ``track_eval`` evaluations per sample with an active wrist
-    constraint (from the benchmark JSON), or None."""
+def op_rows(shipped: dict[str, dict[str, int]]) -> list[OpRow]:
+    """The op-count table. ``shipped``: manifest ops of the generated kernels by name."""
     rep = report_kernel_ops()
     allk = {**shipped, **rep}
 
@@ -422,12 +420,6 @@ def op_rows(shipped: dict[str, dict[str, int]], k_ours: float | None = None) -> 
             "Same work, with the paper's k.",
         )
     )
-    k_text = (
-        f"measured k = {k_ours:.0f} track_eval evaluations per sample where the wrist "
-        "constraint is active (examples/wrist_singularity.toml; benchmarks/report_timing.json)"
-        if k_ours is not None
-        else "k not measured (run `make bench`)"
-    )
     row(
         "6 (shipped)",
         "wrist iteration: one track_eval evaluation",
@@ -436,7 +428,8 @@ def op_rows(shipped: dict[str, dict[str, int]], k_ours: float | None = None) -> 
         False,
         "Different work: the roots of |cos θ5(d)| = δ5 are bracketed on a 257-point grid "
         "over the whole track (so that every root is found, not only a nearby one) and "
-        f"refined by Brent's method; per evaluation as shown, {k_text}. Only samples with an "
+        "refined by Brent's method; per evaluation as shown (how many evaluations a sample "
+        "makes is counted by `make bench`, docs/benchmarks.md). Only samples with an "
         "active wrist constraint iterate (none on the skewed pipe).",
     )
     row(
