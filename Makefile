@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-## derive: re-derive everything with SymPy and rewrite generated/, REPORT.md included (about 60 s)
+## derive: re-derive everything with SymPy and rewrite generated/, REPORT.md and EQUATIONS.md included (about 60 s)
 derive: $(STAMP)
 	$(BIN)/python -m weldgen_derive
 

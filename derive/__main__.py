@@ -3,9 +3,11 @@
 Writes, for every kernel group, ``wg_<group>.c``, ``wg_<group>.h`` and
 ``wg_<group>.py``, plus ``weldgen_kernels.h`` (includes every group header),
 ``kernels.json`` (the manifest the runtime loads: arguments, shapes, op counts),
-``__init__.py``, and the derivation report ``REPORT.md`` / ``report.json``
-(:mod:`weldgen_derive.audit.report`). With ``--check`` nothing is written: the exit status is 1
-when ``DIR`` differs from what would be written (a stale ``generated/``).
+``__init__.py``, the derivation report ``REPORT.md`` / ``report.json``
+(:mod:`weldgen_derive.audit.report`) and the equation index ``EQUATIONS.md`` /
+``equations.json`` (:mod:`weldgen_derive.audit.index`). With ``--check`` nothing is
+written: the exit status is 1 when ``DIR`` differs from what would be written (a stale
+``generated/``).
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from .audit.equations import all_rows
+from .audit.index import RUNTIME_SOURCE, render_index
 from .audit.report import render_report
 from .build import group_modules
 from .codegen import emit_group
@@ -66,8 +70,17 @@ def render_all() -> dict[str, str]:
         f'{HEADER_NOTE}\n"""\n'
     )
     t0 = time.perf_counter()
-    files.update(render_report(manifest))
+    rows = all_rows()
+    files.update(render_report(manifest, rows))
     _log(f"report: REPORT.md, report.json in {time.perf_counter() - t0:.1f} s")
+    t0 = time.perf_counter()
+    if not RUNTIME_SOURCE.is_dir():
+        _log(
+            f"note: the runtime source {RUNTIME_SOURCE} is not there (an installed package?): "
+            "EQUATIONS.md lists no runtime callers"
+        )
+    files.update(render_index(manifest, rows))
+    _log(f"index: EQUATIONS.md, equations.json in {time.perf_counter() - t0:.1f} s")
     return files
 
 

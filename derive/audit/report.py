@@ -213,10 +213,11 @@ def _ops_section(rows: list[ro.OpRow], totals: dict[str, ro.Ops]) -> list[str]:
     return lines
 
 
-def render_report(manifest: dict) -> dict[str, str]:
+def render_report(manifest: dict, rows: list[Row] | None = None) -> dict[str, str]:
     """``{"REPORT.md": ..., "report.json": ...}`` for ``generated/``, from ``manifest``
-    (the ``kernels.json`` data of the emitted groups) and the derivations alone."""
-    rows = all_rows()
+    (the ``kernels.json`` data of the emitted groups) and the derivations alone;
+    ``rows`` are :func:`.equations.all_rows` (computed when None)."""
+    rows = all_rows() if rows is None else rows
     readings = track_readings()
     shipped = {k["name"]: k["ops"] for g in manifest["groups"] for k in g["kernels"]}
     op_rows = ro.op_rows(shipped)
