@@ -1,4 +1,6 @@
-"""Generated kernels of group ``table`` (derive/kernels_table.py) on both backends."""
+"""Kernels of group ``table`` (weldgen_derive.groups.table): the shipped ones on both
+backends, the reference-only ones (``table_downhand``, ``table_psi``, not shipped) from
+the derivation's own NumPy evaluation."""
 
 from __future__ import annotations
 
@@ -7,6 +9,7 @@ import pytest
 from dh_reference import chain, wrap
 from weldgen_derive.groups import table as kernels_table
 
+REF = kernels_table.reference_kernels()
 SECTION_V = np.array([[-np.pi / 2, 0, 0, 0], [np.pi / 2, 0, 0, 0], [0, 0, 0, 0]], dtype=float)
 
 
@@ -47,7 +50,7 @@ def test_both_branches_downhand_with_a_batch_and_shared_constants(kernels):
     a_part = np.einsum("ji,nkj,k->ni", Tbl_R_Part, R_tbl, O_R_Torg[2])  # reachable normals
     S = _sur_frames(a_part, rng)
     C0, C1, C2 = _constants(dh, q1)
-    qa, qb, psi, abd, ab2, disc, axis = kernels.table_downhand(O_R_Torg, C0, C1, C2, Tbl_R_Part, S)
+    qa, qb, psi, abd, ab2, disc, axis = REF.table_downhand(O_R_Torg, C0, C1, C2, Tbl_R_Part, S)
     assert qa.shape == qb.shape == psi.shape == axis.shape == (n, 2)
     assert abd.shape == (n, 3) and ab2.shape == disc.shape == (n,)
     assert (disc <= 1e-12).all()
@@ -67,7 +70,7 @@ def test_section_v_closed_forms(kernels):
     a /= np.linalg.norm(a, axis=-1, keepdims=True)
     S = _sur_frames(a, rng)
     eye = np.eye(3)
-    qa, qb, _psi, abd, ab2, _disc, _axis = kernels.table_downhand(
+    qa, qb, _psi, abd, ab2, _disc, _axis = REF.table_downhand(
         eye, *_constants(SECTION_V, 0.0), eye, S
     )
     mx, my, mz = a.T
@@ -85,13 +88,13 @@ def test_free_roll_through_the_table_singularity(kernels):
     consts = _constants(SECTION_V, 0.0)
     S = _sur_frames(np.array([[0.0, 0.0, 1.0]] * 50 + [[0.0, 0.0, -1.0]] * 50), rng)
     qb = rng.uniform(-np.pi, np.pi, 100)
-    _qa, _qb, _psi, _abd, ab2, *_ = kernels.table_downhand(eye, *consts, eye, S)
+    _qa, _qb, _psi, _abd, ab2, *_ = REF.table_downhand(eye, *consts, eye, S)
     assert np.abs(ab2).max() <= 1e-30
     qa, psi, axis, residual = kernels.table_free_qb(eye, *consts, eye, S, qb)
     assert np.abs(residual).max() <= 1e-15
     R_F = chain(np.column_stack([np.zeros(100), qa, qb]), SECTION_V)[:, :3, :3] @ S
     assert np.abs(R_F[:, :, 2] - [0, 0, 1]).max() <= 1e-15
-    (psi2,) = kernels.table_psi(eye, *consts, eye, S, qa, qb)
+    (psi2,) = REF.table_psi(eye, *consts, eye, S, qa, qb)
     assert np.abs(wrap(psi2 - psi)).max() <= 1e-15
     assert np.abs(np.arctan2(R_F[:, 1, 0], R_F[:, 0, 0]) - psi).max() <= 1e-14
     assert (axis > 0.5).all()
@@ -106,16 +109,21 @@ def test_backends_agree():
     O, T = _rot(rng, 2)
     args = (O, *_constants(SECTION_V, 0.3), T, S)
     c, py = library("c"), library("numpy")
-    for x, y in zip(c.table_downhand(*args), py.table_downhand(*args), strict=True):
+    for x, y in zip(c.table_branches(*args), py.table_branches(*args), strict=True):
         assert np.allclose(x, y, rtol=0, atol=1e-12, equal_nan=True)
     qb = rng.uniform(-4, 4, 500)
     for x, y in zip(c.table_free_qb(*args, qb), py.table_free_qb(*args, qb), strict=True):
         assert np.abs(x - y).max() <= 1e-12
-    assert np.abs(c.table_psi(*args, qb, -qb)[0] - py.table_psi(*args, qb, -qb)[0]).max() <= 1e-12
+
+
+def test_reference_only_kernels_are_not_shipped(kernels):
+    for name in kernels_table.REFERENCE_ONLY:
+        assert name not in kernels.manifest.kernels
+        assert hasattr(REF, name)
 
 
 @pytest.mark.parametrize(
-    "name", ["table_downhand", "table_branches", "table_free_qb", "table_psi", "table_pose"]
+    "name", ["table_branches", "table_free_qb", "table_pose"]
 )
 def test_manifest_records_op_counts(kernels, name):
     spec = kernels.manifest.kernels[name]

@@ -16,12 +16,15 @@ import pytest
 from dh_reference import chain, wrap
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from weldgen_derive.groups.table import reference_kernels
 
 from weldgen import table as tb
 from weldgen.cell import Table
 from weldgen.kernels import library
 
 TURN = 2 * np.pi
+#: table_downhand, judged but not shipped: the derivation's own NumPy evaluation.
+REF = reference_kernels()
 
 
 # ------------------------------------------------------------------------ fixtures
@@ -157,7 +160,7 @@ def test_pose_at_the_downhand_joints_is_downhand_and_rz_psi(kernels):
         S = np.stack([np.cross(o, a), o, a], axis=-1)
         consts = tb.table_constants(table)
         shared = [table.base[:3, :3], consts.C0, consts.C1, consts.C2, table.part[:3, :3]]
-        qa2, qb2, psi2, *_ = kernels.table_downhand(*shared, S)
+        qa2, qb2, psi2, *_ = REF.table_downhand(*shared, S)
         for k in (0, 1):
             q = _joints(table, qa2[:, k], qb2[:, k])
             pose = tb.table_pose(table, kernels, q, S, rng.uniform(-300, 300, (n, 3)),
@@ -168,7 +171,8 @@ def test_pose_at_the_downhand_joints_is_downhand_and_rz_psi(kernels):
 
 
 def test_branches_kernel_is_table_downhand_without_psi(kernels):
-    """table_branches gives exactly table_downhand's joints and flags (same expressions),
+    """table_branches gives table_downhand's joints and flags (same expressions; the
+    reference is NumPy, so the C backend agrees to rounding),
     and per branch the cos and sin of those joints, algebraically (no library call)."""
     rng = np.random.default_rng(13)
     worst = 0.0
@@ -177,10 +181,10 @@ def test_branches_kernel_is_table_downhand_without_psi(kernels):
         consts = tb.table_constants(table)
         shared = [table.base[:3, :3], consts.C0, consts.C1, consts.C2, table.part[:3, :3]]
         S = _rotation(rng, 3000)  # reachable normals and unreachable ones (acos clamped)
-        qa, qb, _psi, abd, _ab2, _disc, axis = kernels.table_downhand(*shared, S)
+        qa, qb, _psi, abd, _ab2, _disc, axis = REF.table_downhand(*shared, S)
         *lean, cs = kernels.table_branches(*shared, S)
         for got, want in zip(lean, (qa, qb, abd, axis), strict=True):
-            assert np.array_equal(got, want, equal_nan=True)
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)  # C: not bit for bit
         assert cs.shape == (3000, 2, 4)
         trig = np.stack([np.cos(qa), np.sin(qa), np.cos(qb), np.sin(qb)], axis=-1)
         assert np.isfinite(cs).all() and np.isfinite(trig).all()

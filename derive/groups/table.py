@@ -6,7 +6,8 @@ One set of kernels serves every two-joint table: the constant rotations of a cel
 ``Tbl_R_Part``) are inputs shared by the batch, the sur frame ``Part_R_sur`` is per
 sample.
 
-* ``table_downhand``: both branches (``sigma = +1, -1``) of ``(q_a, q_b, psi)`` and
+* ``table_downhand`` (reference only, :data:`REFERENCE_ONLY`: judged here, not shipped):
+  both branches (``sigma = +1, -1``) of ``(q_a, q_b, psi)`` and
   the flags ``A, B, D`` (eq. 15's ``A cos q_b + B sin q_b + D = 0``), ``A^2 + B^2``
   (zero: ``q_b`` free), ``D^2 - A^2 - B^2`` (positive: unreachable) and
   ``v_x^2 + v_y^2`` per branch (zero: ``q_a`` free).
@@ -19,7 +20,7 @@ sample.
 * ``table_free_qb``: the free-angle variant, ``q_a`` and ``psi`` for a given ``q_b``
   (the previous sample's, kept through the table singularity) and the eq. 15
   residual of that ``q_b``.
-* ``table_psi``: ``psi`` for given ``(q_a, q_b)`` (both kept when ``q_a`` is free too).
+* ``table_psi`` (reference only): ``psi`` for given ``(q_a, q_b)``.
 * ``table_pose``: everything after the joints are known, in one pass
   (:func:`~weldgen_derive.derivations.table.derive_pose`), from their cosines and sines
   (no library call):
@@ -45,13 +46,14 @@ from __future__ import annotations
 
 import types
 from collections.abc import Sequence
+from functools import cache
 
 import numpy as np
 import sympy as sp
 
-from ..codegen import Arg, Kernel, KernelGroup, Output
+from ..codegen import Arg, Kernel, KernelGroup, Output, emit_group
 from ..derivations import table as tb
-from ..derivations.verify import random_rotation, wrap_angle
+from ..derivations.verify import load_module, random_rotation, wrap_angle
 
 #: Emission order of the discovered groups (lower first).
 ORDER = 20
@@ -84,8 +86,40 @@ def _branches(expr: sp.Expr, sigma: sp.Symbol) -> tuple[sp.Expr, sp.Expr]:
     return tuple(expr.xreplace({sigma: s}) for s in (sp.Integer(1), sp.Integer(-1)))
 
 
+#: Kernels specified and judged here but not shipped in ``generated/`` (the runtime
+#: calls neither): the full down-hand solution with ``psi`` and the reach flags, and
+#: ``psi`` of given joints. :func:`reference_kernels` evaluates them.
+REFERENCE_ONLY = ("table_downhand", "table_psi")
+
+
 def group() -> KernelGroup:
-    """Down-hand table IK: both branches, flags, and the free-angle variants."""
+    """The shipped kernels: both branches with the flags the continuity rule reads, the
+    free-angle variant and the forward chain (not :data:`REFERENCE_ONLY`)."""
+    specs = _specs()
+    return KernelGroup(
+        "table",
+        "Down-hand positioner table: IK (both branches), the free-angle variant, and the "
+        "forward chain from the joints to the torch and flange",
+        tuple(k for k in specs if k.name not in REFERENCE_ONLY),
+    )
+
+
+@cache
+def reference_kernels() -> types.ModuleType:
+    """The :data:`REFERENCE_ONLY` kernels as a NumPy module (the emitted NumPy text of
+    their specs, with the shipped kernels' CSE and printer, held in memory only).
+
+    Same call signatures and batch rules as a group module of ``generated/``:
+    ``table_downhand(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur) -> (qa, qb, psi, abd,
+    ab2, disc, axis_a_norm2)`` and ``table_psi(..., Part_R_sur, qa, qb) -> (psi,)``.
+    """
+    kernels = tuple(k for k in _specs() if k.name in REFERENCE_ONLY)
+    emitted = emit_group(KernelGroup("table_reference", "reference-only table kernels", kernels))
+    return load_module("wg_table_reference", emitted.files["wg_table_reference.py"])
+
+
+def _specs() -> tuple[Kernel, ...]:
+    """Every table kernel spec, shipped or :data:`REFERENCE_ONLY`."""
     args, inp = _inputs()
     f = tb.derive_downhand(inp)
     sig = inp.sigma
@@ -166,12 +200,7 @@ def group() -> KernelGroup:
         inputs=(*args, qa_arg, qb_arg),
         outputs=(Output("psi", (), (f.psi_of_q.xreplace(q_sub),), doc="psi (rad)"),),
     )
-    return KernelGroup(
-        "table",
-        "Down-hand positioner table: IK (both branches), free-angle variants, psi, "
-        "and the forward chain from the joints to the torch and flange",
-        (downhand, branches, free_qb, psi, _pose_kernel()),
-    )
+    return (downhand, branches, free_qb, psi, _pose_kernel())
 
 
 _RIGID = "rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)"
@@ -346,8 +375,9 @@ def check(mod: types.ModuleType) -> dict[str, float]:
          "branches_vs_downhand", "branches_cos_sin", "pose_at_downhand"),
         0.0,
     )  # fmt: skip
+    ref = reference_kernels()
     for c, args in zip(cases, inputs, strict=True):
-        qa, qb, psi, abd, ab2, disc, axis = mod.table_downhand(*args)
+        qa, qb, psi, abd, ab2, disc, axis = ref.table_downhand(*args)
         *lean, cs = mod.table_branches(*args)
         res["branches_vs_downhand"] = max(
             res["branches_vs_downhand"],
@@ -389,13 +419,13 @@ def check(mod: types.ModuleType) -> dict[str, float]:
         )
         # psi of arbitrary joints
         qa_any = rng.uniform(-np.pi, np.pi)
-        (p,) = mod.table_psi(*args, qa_any, qb_any)
+        (p,) = ref.table_psi(*args, qa_any, qb_any)
         R_F = _R_F(c, tb.full_joint_vector(c.q_fixed, qa_any, qb_any))
         res["psi"] = max(res["psi"], abs(float(wrap_angle(p - np.arctan2(R_F[1, 0], R_F[0, 0])))))
         # through the singularity: any kept q_b with qa from table_free_qb is down-hand
         s = _singular_case(c, rng)
         s_args = [s.O_R_Torg, *args[1:5], s.Part_R_sur]
-        s_ab2 = mod.table_downhand(*s_args)[4]
+        s_ab2 = ref.table_downhand(*s_args)[4]
         fqa, fpsi, _faxis, fres = mod.table_free_qb(*s_args, qb_any)
         R_F = _R_F(s, tb.full_joint_vector(s.q_fixed, fqa, qb_any))
         res["free_qb_singular_downhand"] = max(
