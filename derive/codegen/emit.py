@@ -7,6 +7,7 @@ order, sorted manifests, no timestamps); the driver also fixes PYTHONHASHSEED.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -65,17 +66,6 @@ def _environment() -> jinja2.Environment:
     return env
 
 
-def _c_slots(args: tuple[Arg, ...]) -> dict[sp.Symbol, str]:
-    slots: dict[sp.Symbol, str] = {}
-    for a in args:
-        syms = a.symbols()
-        if not a.shape:
-            slots[syms[0]] = a.name
-        else:
-            slots.update({s: f"{a.name}[{i}]" for i, s in enumerate(syms)})
-    return slots
-
-
 def _py_index(shape: tuple[int, ...], flat: int) -> str:
     idx = []
     for n in reversed(shape):
@@ -84,17 +74,29 @@ def _py_index(shape: tuple[int, ...], flat: int) -> str:
     return ", ".join(str(i) for i in reversed(idx))
 
 
-def _py_slots(args: tuple[Arg, ...]) -> dict[sp.Symbol, str]:
+def _slots(args: tuple[Arg, ...], entry: Callable[[Arg, int], str]) -> dict[sp.Symbol, str]:
+    """Each input symbol's text: a scalar's name, or ``entry(arg, flat index)``."""
     slots: dict[sp.Symbol, str] = {}
     for a in args:
         syms = a.symbols()
         if not a.shape:
             slots[syms[0]] = a.name
-            continue
-        lead = "..., " if a.batched else ""
-        for i, s in enumerate(syms):
-            slots[s] = f"{a.name}[{lead}{_py_index(a.shape, i)}]"
+        else:
+            slots.update({s: entry(a, i) for i, s in enumerate(syms)})
     return slots
+
+
+def _c_slots(args: tuple[Arg, ...]) -> dict[sp.Symbol, str]:
+    """C reads the flat per-sample block: ``name[i]``."""
+    return _slots(args, lambda a, i: f"{a.name}[{i}]")
+
+
+def _py_slots(args: tuple[Arg, ...]) -> dict[sp.Symbol, str]:
+    """NumPy indexes the shaped array, after the batch axes of a batched input."""
+    return _slots(
+        args,
+        lambda a, i: f"{a.name}[{'..., ' if a.batched else ''}{_py_index(a.shape, i)}]",
+    )
 
 
 def _ordered(

@@ -8,13 +8,13 @@ print ``Piecewise`` as a conditional (ternary in C, ``numpy.where`` in NumPy).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
-__all__ = ["CPrinter", "NumpyPrinter", "float_literal"]
+__all__ = ["CPrinter", "NumpyPrinter", "float_literal", "fold_piecewise"]
 
 _MAX_EXPANDED_POWER = 4
 
@@ -24,6 +24,23 @@ def float_literal(value: sp.Rational | float) -> str:
     text = repr(float(value))
     if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
         text += ".0"
+    return text
+
+
+def fold_piecewise(print_: Callable[[sp.Basic], str], expr: sp.Piecewise, select: str) -> str:
+    """``select(c1, v1, select(c2, v2, ... v_last))``: a Piecewise as nested selects.
+
+    Raises
+    ------
+    ValueError
+        The last condition is not ``True`` (the expression has no value everywhere).
+    """
+    *pairs, (last_val, last_cond) = expr.args
+    if last_cond != sp.true:
+        raise ValueError("Piecewise without a final True branch has no value everywhere")
+    text = print_(last_val)
+    for val, cond in reversed(pairs):
+        text = f"{select}({print_(cond)}, {print_(val)}, {text})"
     return text
 
 
@@ -74,13 +91,7 @@ class CPrinter(C99CodePrinter):
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:
         # weldgen_pick (derive/codegen/fastmath.py) evaluates both values and chooses on the
         # bits: no data-dependent branch; a discarded value may be NaN, never trapped.
-        *pairs, (last_val, last_cond) = expr.args
-        if last_cond != sp.true:
-            raise ValueError("Piecewise without a final True branch has no C value")
-        text = self._print(last_val)
-        for val, cond in reversed(pairs):
-            text = f"weldgen_pick({self._print(cond)}, {self._print(val)}, {text})"
-        return text
+        return fold_piecewise(self._print, expr, "weldgen_pick")
 
     def _print_Max(self, expr: sp.Max) -> str:
         return self._minmax("weldgen_max", expr.args)
@@ -124,13 +135,7 @@ class NumpyPrinter(NumPyPrinter):
         return float_literal(expr)
 
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:
-        *pairs, (last_val, last_cond) = expr.args
-        if last_cond != sp.true:
-            raise ValueError("Piecewise without a final True branch cannot be vectorised")
-        text = self._print(last_val)
-        for val, cond in reversed(pairs):
-            text = f"numpy.where({self._print(cond)}, {self._print(val)}, {text})"
-        return text
+        return fold_piecewise(self._print, expr, "numpy.where")
 
     def _print_Pow(self, expr: sp.Pow) -> str:
         if expr.exp == -1:
