@@ -424,7 +424,7 @@ def ik_branches(sym: ArmSymbols, ik: ArmIK) -> ArmIKBranches:
 
 @cache
 def derived_ik() -> tuple[ArmSymbols, ArmIK]:
-    """The WV15 IK derived once per process (``arm_ik`` takes about 25 s), with its symbols."""
+    """The WV15 IK, derived once per process and cached, with its symbols."""
     sym = ArmSymbols.make()
     return sym, arm_ik(sym)
 

@@ -1,6 +1,6 @@
 """Standard (distal) Denavit-Hartenberg transforms, symbolically.
 
-Convention (CONTRACT.md, docs/conventions.md): link ``i`` is
+Convention (docs/conventions.md): link ``i`` is
 ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, and a chain is the
 ordered product ``A_1 A_2 ... A_n`` (eq. 16 of the paper for the arm).
 Lengths in mm, angles in rad.

@@ -6,7 +6,7 @@ angles in rad. Every closed form is *derived* here by SymPy (solving the first-o
 conditions and the quadratics) and asserted as an identity on the way; the print is
 only compared against, in :func:`paper_track_special_case`.
 
-The general track (CONTRACT.md, ``[track]``)
+The general track (docs/cell-file.md, ``[track]``)
 --------------------------------------------
 ``O_T_B(d) = [R_o, o + u d]``: ``R_o`` the rotation of ``origin``, ``o`` its position,
 ``u`` the axis (a unit vector in O). For a world wrist centre ``P_w`` the wrist centre in

@@ -122,7 +122,7 @@ def _ik_on_track_kernel(
     """Steps 7-8 fused: the '++' pair of IK branches from the world flange pose.
 
     ``B_T_6 = O_T_B(d)^-1 O_T_6`` with ``O_T_B(d) = [O_R_B, o + u d]`` (eq. 44, the
-    track of CONTRACT.md), written as bindings the IK reads, so the transform, the two
+    the cell's ``[track]``), written as bindings the IK reads, so the transform, the two
     wrist branches of shoulder '+' and elbow '+' and the measures H, rho (eqs. 18, 23)
     are one pass; the branches of the other shoulder and elbow are not computed (their
     bindings are read by no output, and the emitter drops them).
