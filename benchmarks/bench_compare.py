@@ -5,7 +5,7 @@ Everything is measured on the same chain (``[track]`` + WV15 + ``[robot] tool`` 
 ``examples/skewed_pipe.toml``, :mod:`chain`) and the same target poses:
 
 * seam: the world torch-tip poses ``O_T_tool`` along the skewed-pipe seam (Step 1,
-  :func:`weldgen.weld_trajectory.weld_trajectory`), in seam order (tracking: the previous
+  :func:`weldgen.planning.weld_trajectory.weld_trajectory`), in seam order (tracking: the previous
   solution seeds the next);
 * cold: FK of seeded random joint vectors (track uniform in its limits, arm joints in
   (-pi, pi)), solved from seeded random seeds.
@@ -60,9 +60,9 @@ from timing import repeat_ns  # noqa: E402
 import weldgen  # noqa: E402
 import weldgen.arm as arm  # noqa: E402
 from weldgen.cell import load_cell, loads_cell  # noqa: E402
-from weldgen.coordinator import Plan, plan  # noqa: E402
 from weldgen.kernels import library  # noqa: E402
-from weldgen.weld_trajectory import WeldTrajectory  # noqa: E402
+from weldgen.planning.coordinator import Plan, plan  # noqa: E402
+from weldgen.planning.weld_trajectory import WeldTrajectory  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 CELL = ROOT / "examples" / "skewed_pipe.toml"

@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 from timing import repeat_ns
 
-from weldgen.coordinator import plan
 from weldgen.layout import LayoutProblem, measure, objective, parse_vary
 from weldgen.layout.executors import DaskMap, PoolMap, SerialMap
-from weldgen.layout.step1 import SharedStep1
-from weldgen.weld_trajectory import weld_trajectory
+from weldgen.layout.shared_trajectory import SharedWeldTrajectory
+from weldgen.planning.coordinator import plan
+from weldgen.planning.weld_trajectory import weld_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 POOR = ROOT / "examples" / "skewed_pipe_poor_layout.toml"
@@ -137,7 +137,7 @@ def _sharing() -> dict[str, float]:
     problem = _problem()
     cell = problem.cell([1000.0, 0.0, 900.0])
     other = problem.cell([1100.0, 50.0, 850.0])
-    shared = SharedStep1(cell)
+    shared = SharedWeldTrajectory(cell)
     shared.weld(cell)
     full = _median(lambda: weld_trajectory(other), 15) * 1e3
     reuse = _median(lambda: shared.weld(other), 15) * 1e3

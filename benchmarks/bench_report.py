@@ -4,7 +4,7 @@ Run with ``make bench``; writes ``benchmarks/report_timing.json`` (checked in), 
 ``make derive`` reads to put the figures beside the paper's "about 4 ms on a 16 MHz
 68020" in ``generated/REPORT.md``. Nothing is timed during ``make derive`` itself.
 
-* ``plan``: :func:`weldgen.coordinator.plan` on ``examples/skewed_pipe.toml`` with the C
+* ``plan``: :func:`weldgen.planning.coordinator.plan` on ``examples/skewed_pipe.toml`` with the C
   kernels, after one warm-up run (which derives or loads the per-cell seam kernels and
   builds the C library: Step 1's one-time work, excluded); median over repeated runs of
   the total and of each stage of ``Plan.timings``, per sample.
@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 
 from weldgen.cell import load_cell
-from weldgen.coordinator import plan
 from weldgen.kernels import library
-from weldgen.track import CASES, resolve_track
-from weldgen.weld_trajectory import weld_trajectory
+from weldgen.planning.coordinator import plan
+from weldgen.planning.track import CASES, resolve_track
+from weldgen.planning.weld_trajectory import weld_trajectory
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = Path(__file__).with_name("report_timing.json")

@@ -4,7 +4,7 @@ The skewed-pipe cell (``examples/skewed_pipe.toml``) is planned with ``[process]
 chosen to give N = 1e2 ... 1e6 samples, each N in a fresh subprocess so that its peak
 memory is its own:
 
-* time: ``weldgen.coordinator.plan`` wall time (``time.perf_counter_ns``), after a warm-up
+* time: ``weldgen.planning.coordinator.plan`` wall time (``time.perf_counter_ns``), after a warm-up
   plan of the same seam at 100 samples in the same process (seam kernels and the C library
   loaded: one-time work, excluded), and the stage times of ``Plan.timings``;
 * memory: the peak resident set during the plan minus the resident set just before it (the
@@ -91,7 +91,7 @@ def _peak_since_reset() -> tuple[int, int, str]:
 def child(n: int, length: float, backend: str) -> dict:
     """Plan the seam at ``n`` samples in this (fresh) process; time and memory."""
     from weldgen.cell import loads_cell
-    from weldgen.coordinator import plan
+    from weldgen.planning.coordinator import plan
 
     plan(loads_cell(cell_text(spacing_for(length, 100)), str(CELL)), backend=backend)
     cell = loads_cell(cell_text(spacing_for(length, n)), str(CELL))
@@ -124,7 +124,7 @@ def child(n: int, length: float, backend: str) -> dict:
 def seam_length() -> float:
     """Nominal length of the skewed-pipe seam (mm), by Step 1 at the default spacing."""
     from weldgen.cell import load_cell
-    from weldgen.weld_trajectory import weld_trajectory
+    from weldgen.planning.weld_trajectory import weld_trajectory
 
     return float(weld_trajectory(load_cell(CELL)).length)
 

@@ -1,4 +1,4 @@
-"""weldgen.angles against direct readings of their definitions (rad)."""
+"""weldgen.geometry.angles against direct readings of their definitions (rad)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from weldgen.angles import unwrap, wrap_angle, wrapped_step
+from weldgen.geometry.angles import unwrap, wrap_angle, wrapped_step
 
 
 def _unwrap_direct(x: np.ndarray, ref: float | None) -> np.ndarray:

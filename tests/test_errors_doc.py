@@ -6,25 +6,13 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-import weldgen.coordinator
 import weldgen.errors
-import weldgen.export.errors
-import weldgen.geometry_errors
-import weldgen.layout.errors
-import weldgen.plan_output
 from weldgen.cell import MESSAGES
 from weldgen.errors import Interrupted, WeldgenError
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 TEXT = (DOCS / "errors.md").read_text(encoding="utf-8")
-MODULES = (
-    weldgen.errors,
-    weldgen.geometry_errors,
-    weldgen.coordinator,
-    weldgen.plan_output,
-    weldgen.export.errors,
-    weldgen.layout.errors,
-)
+MODULES = (weldgen.errors,)
 
 
 def _all_subclasses(cls: type) -> set[type]:

@@ -83,7 +83,7 @@ def test_an_interrupt_swallowed_by_library_code_still_stops_the_rename(
     import os
 
     from weldgen.errors import Interrupted
-    from weldgen.plan_output import write_plan_dir
+    from weldgen.io.atomic import write_plan_dir
 
     def swallowing_figures(folder: Path) -> None:
         (folder / "figure.png").write_bytes(b"png")
@@ -108,8 +108,8 @@ def test_a_swallowed_interrupt_stops_the_rename_of_a_one_file_output(
     previous file stays, and the temporary file is removed."""
     import os
 
-    from weldgen import plan_output
     from weldgen.errors import Interrupted
+    from weldgen.io import atomic as plan_output
 
     target = tmp_path / "out.urdf"
     target.write_text("the previous export")

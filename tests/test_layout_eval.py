@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from dh_reference import WV15_DH, chain
 
-from weldgen.coordinator import plan
 from weldgen.layout import LayoutProblem, Weights, parse_vary
-from weldgen.layout.step1 import SharedStep1
-from weldgen.weld_trajectory import weld_trajectory
+from weldgen.layout.shared_trajectory import SharedWeldTrajectory
+from weldgen.planning.coordinator import plan
+from weldgen.planning.weld_trajectory import weld_trajectory
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 POOR = EXAMPLES / "skewed_pipe_poor_layout.toml"
@@ -44,7 +44,7 @@ def test_shared_step1_is_the_coordinators_step1_bit_for_bit(vary: slice) -> None
     keys = ALL_KEYS[vary]
     problem = LayoutProblem(_doc(spacing=10.0), "poor", keys)
     rng = np.random.default_rng(7)
-    shared = SharedStep1(problem.cell([k.lo for k in keys]))
+    shared = SharedWeldTrajectory(problem.cell([k.lo for k in keys]))
     for _ in range(4):
         cell = problem.cell([rng.uniform(k.lo, k.hi) for k in keys])
         mine, ref = shared.weld(cell), weld_trajectory(cell)

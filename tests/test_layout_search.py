@@ -18,7 +18,6 @@ from plan_check import load as load_plan
 
 from weldgen.cell import load_cell
 from weldgen.cli import main
-from weldgen.coordinator import plan
 from weldgen.layout import (
     LayoutProblem,
     SearchSettings,
@@ -27,7 +26,8 @@ from weldgen.layout import (
     parse_vary,
     search_layout,
 )
-from weldgen.track import CASES
+from weldgen.planning.coordinator import plan
+from weldgen.planning.track import CASES
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 POOR = EXAMPLES / "skewed_pipe_poor_layout.toml"

@@ -19,7 +19,7 @@ from plan_check import check_plan, load
 
 from weldgen.cell import load_cell
 from weldgen.cli import main
-from weldgen.weld_trajectory import weld_trajectory
+from weldgen.planning.weld_trajectory import weld_trajectory
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 DELTA5 = 0.3  # the wrist cell's |cos q5| cannot get this low over a stretch of its arc

@@ -1,5 +1,5 @@
-"""The checks of the seam kernels' frames (weldgen.seam.check_seam_frames) and their
-block-wise screen in sample_seam (weldgen.seam._checked_frames): the same errors, with
+"""The checks of the seam kernels' frames (weldgen.planning.seam.check_seam_frames) and their
+block-wise screen in sample_seam (weldgen.planning.seam._checked_frames): the same errors, with
 the same messages, as the full check of every sample."""
 
 from __future__ import annotations
@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import weldgen.seam as seam
-from weldgen.geometry_errors import GeometryError
-from weldgen.seam import FRAME_TOL, SURFACE_TOL, check_seam_frames
+import weldgen.planning.seam as seam
+from weldgen.errors import GeometryError
+from weldgen.planning.seam import FRAME_TOL, SURFACE_TOL, check_seam_frames
 
 
 def helix_frame(lam: np.ndarray) -> tuple[np.ndarray, ...]:

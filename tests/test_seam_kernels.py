@@ -1,4 +1,5 @@
-"""Per-cell seam kernels (weldgen.seam_kernels): derivation, the disk cache, three-way checks."""
+"""Per-cell seam kernels (weldgen.kernels.cell_kernels): derivation, the disk cache,
+three-way checks."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 import sympy as sp
 from step1_support import SPIRAL, cell_cache, make_cell
 
-from weldgen import seam_kernels as sk
+from weldgen.kernels import cell_kernels as sk
 from weldgen.kernels import library
 
 LAM = sp.Symbol("lam", real=True)
@@ -86,7 +87,7 @@ def test_corrupted_entry_is_rebuilt(fresh_cache, damage):
 
 _C_RUN = (
     "import numpy as np\nfrom step1_support import make_cell\n"
-    "from weldgen import seam_kernels as sk\n"
+    "from weldgen.kernels import cell_kernels as sk\n"
     "lib = sk.seam_library(make_cell(), backend='c')\n"
     "print(lib.backend, repr(float(lib.seam_frame(np.array([3.0]))[1][0, 0])))\n"
 )
@@ -121,7 +122,7 @@ def test_c_extension_is_cached_in_the_entry_and_rebuilt_when_broken(fresh_cache,
 
 def test_key_is_independent_of_the_hash_seed_and_of_spacing():
     code = (
-        "from step1_support import make_cell\nfrom weldgen.seam_kernels import cell_key\n"
+        "from step1_support import make_cell\nfrom weldgen.kernels.cell_kernels import cell_key\n"
         "c = make_cell()\nprint(cell_key(c.part.surface, c.seam.r, c.seam.alpha, c.seam.z))"
     )
     keys = {

@@ -1,4 +1,4 @@
-"""Equal arc-length sampling (src/weldgen/seam_sampling.py) and weave projection."""
+"""Equal arc-length sampling (src/weldgen/planning/arc_length.py) and weave projection."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from scipy import integrate
 
 from derive import seam
-from weldgen.seam_sampling import (
+from weldgen.planning.arc_length import (
     ArcLength,
     SeamSpeedError,
     arc_length,

@@ -1,5 +1,5 @@
-"""The table's forward chain (kernel ``table_pose``, weldgen.table.table_pose) and the
-branch scan (weldgen.table._choose_branches), judged with the tests' own code.
+"""The table's forward chain (kernel ``table_pose``, weldgen.planning.table.table_pose) and the
+branch scan (weldgen.planning.table._choose_branches), judged with the tests' own code.
 
 The reference kinematics is tests/dh_reference.py (textbook DH links as products of
 elementary matrices, plain 4x4 products); the branch scan is compared bit for bit with a
@@ -17,9 +17,9 @@ from dh_reference import chain, wrap
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from weldgen import table as tb
 from weldgen.cell import Table
 from weldgen.kernels import library
+from weldgen.planning import table as tb
 
 TURN = 2 * np.pi
 
@@ -273,7 +273,7 @@ def _wrapped_step(x):
 
 
 def _scan_reference(qa2, qb2, abd, axis2, ref):
-    """Step 2 of the continuity rule (weldgen.table's docstring) one sample at a time:
+    """Step 2 of the continuity rule (weldgen.planning.table's docstring) one sample at a time:
     the branch nearest the previous choice, whole turns added so each step is within
     half a turn; stops before an irregular sample (a branch not finite, q_a free) or one
     where the previous q_b still solves eq. 15 (step 1)."""
@@ -327,7 +327,7 @@ def _tracks(rng: np.random.Generator, n: int):
 
 
 def test_branch_scan_is_the_sample_by_sample_rule_bit_for_bit():
-    """weldgen.table._choose_branches (vectorised, in stretches; with or without the
+    """weldgen.planning.table._choose_branches (vectorised, in stretches; with or without the
     cos/sin pre-test of step 1) against the loop: the same stop and the same bits in
     every sample before it, over runs that end early (a kept q_b, an irregular sample)
     or not, across the stretch boundaries."""

@@ -1,4 +1,4 @@
-"""Step 1 (weldgen.weld_trajectory): seam geometry, weave, torch and the down-hand table.
+"""Step 1 (weldgen.planning.weld_trajectory): seam geometry, weave, torch and the down-hand table.
 
 Every judgement recomputes from the cell's own numbers with the tests' NumPy code
 (tests/dh_reference.py, tests/step1_support.py), not with the runtime's kinematics.
@@ -26,16 +26,16 @@ from step1_support import (
     surface_fn,
 )
 
-from weldgen.errors import WeldgenError
-from weldgen.geometry_errors import (
+from weldgen.errors import (
     SeamOffSurfaceError,
     SeamStopsError,
     SurfaceGradientError,
     TableError,
     TableUnreachableError,
+    WeldgenError,
 )
 from weldgen.kernels import library
-from weldgen.weld_trajectory import weld_trajectory
+from weldgen.planning.weld_trajectory import weld_trajectory
 
 K = 2 * np.pi / 2000
 
@@ -287,7 +287,7 @@ def test_the_output_check_catches_non_finite_and_non_downhand_frames(spiral_cell
     Rz(psi), is an internal error."""
     import dataclasses
 
-    from weldgen.weld_trajectory import _check_outputs
+    from weldgen.planning.weld_trajectory import _check_outputs
 
     traj = weld_trajectory(spiral_cell)
     rz = np.zeros(traj.n_samples)
@@ -542,7 +542,7 @@ def test_subnormal_coefficient_does_not_turn_the_normal_by_180_deg(slope, backen
     table misses +z by 180 deg at every sample. The exact rational 11125369292536007 /
     10**324 made the derivation emit 1/sqrt(1 + c^2) as two constant factors outside
     the double range (1e-324 and 1e324); printed separately they gave a_sur = (0, 0, -c).
-    The seam kernels now derive such rationals as Floats (weldgen.seam_kernels)."""
+    The seam kernels now derive such rationals as Floats (weldgen.kernels.cell_kernels)."""
     z = "0.0*lam + 0.0*sin(3*lam)"
     seam = _seam(f"r - 60.0 - {slope}*z", f"60.0 + {slope}*({z})", "2*pi*1.0*lam", z, "[0, 1]")
     cell = make_cell(seam, table=f"part = {_pose((0, 0, 100), (0, 0, 0))}")
@@ -557,10 +557,10 @@ def test_subnormal_coefficient_does_not_turn_the_normal_by_180_deg(slope, backen
 
 
 def test_a_sur_frame_that_lost_a_constant_is_an_error_not_a_table_miss():
-    """The last check of the seam kernels' frames (weldgen.seam.check_seam_frames): a
+    """The last check of the seam kernels' frames (weldgen.planning.seam.check_seam_frames): a
     normal that is not a unit vector (as the subnormal bug gave) names the lam."""
-    from weldgen.geometry_errors import SeamKernelError
-    from weldgen.seam import check_seam_frames
+    from weldgen.errors import SeamKernelError
+    from weldgen.planning.seam import check_seam_frames
 
     lam = np.array([0.0, 0.5, 1.0])
     R = np.broadcast_to(np.eye(3), (3, 3, 3)).copy()

@@ -1,6 +1,6 @@
 """The coordinator's wrist-branch rule against a direct reading of it.
 
-The rule (weldgen.coordinator): at every sample keep the wrist branch whose joints are
+The rule (weldgen.planning.coordinator): at every sample keep the wrist branch whose joints are
 nearest (least sum of wrapped steps) the branch kept at the previous sample; start with
 the smaller ``|q4|``. The direct version below follows it sample by sample.
 """
@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from weldgen.coordinator import _wrist_continuity
+from weldgen.planning.coordinator import _wrist_continuity
 
 
 def _wrap(x: float) -> float:

@@ -1,26 +1,25 @@
-"""The arm: forward and inverse kinematics of the Cybotech WV15 (Table 1).
+"""The public arm API (README): FK, IK and singularity measures of the Cybotech WV15.
 
-Thin, validated wrappers over the generated kernels ``arm_fk``, ``arm_ik`` and
-``arm_measures`` (derive/arm.py). Frames: ``B`` is the arm base frame, frame 6
-the flange (standard DH, docs/conventions.md). Lengths in mm, angles in rad.
-
-Branches are numbered ``b = 4 i1 + 2 i3 + i5`` with ``i = 0`` for a ``+`` sign and
-``1`` for ``-``, the signs being (shoulder, elbow, wrist):
-
-* shoulder ``+``: ``theta1 = atan2(py, px)``, the arm faces its wrist centre
-  (``H1 = +rho``); ``-``: ``theta1`` is that plus pi;
-* elbow ``+``: ``cos theta3 >= 0`` (``theta3 = 30 deg`` at ``H = C``); ``-``: the other
-  elbow (``150 deg``);
-* wrist ``+``: ``sin theta5 >= 0``; ``-``: ``sin theta5 <= 0``.
+A thin facade over :mod:`weldgen.planning.arm`, where the functions and their contracts
+(frames, units, branch numbering, status bits) are documented.
 """
 
 from __future__ import annotations
 
-from typing import Final
-
-import numpy as np
-
-from .kernels import library
+from .planning.arm import (
+    BRANCH_LABELS,
+    EPS_ANG,
+    EPS_LEN,
+    STATUS_ELBOW_FOLDED,
+    STATUS_OUT_OF_REACH,
+    STATUS_SHOULDER_SINGULAR,
+    STATUS_WRIST_SINGULAR,
+    PoseIK,
+    fk,
+    ik,
+    ik_status,
+    measures,
+)
 
 __all__ = [
     "BRANCH_LABELS",
@@ -36,152 +35,3 @@ __all__ = [
     "ik_status",
     "measures",
 ]
-
-#: Branch labels (shoulder, elbow, wrist) in kernel order.
-BRANCH_LABELS: Final = ("+++", "++-", "+-+", "+--", "-++", "-+-", "--+", "---")
-STATUS_OUT_OF_REACH: Final = 1
-STATUS_SHOULDER_SINGULAR: Final = 2
-STATUS_WRIST_SINGULAR: Final = 4
-STATUS_ELBOW_FOLDED: Final = 8
-#: Default singularity tolerances: mm for rho and H, unitless for |sin theta5|.
-EPS_LEN: Final = 1e-9
-EPS_ANG: Final = 1e-12
-
-_MODELS: Final = ("wv15",)
-
-
-def _check_model(model: str | None) -> None:
-    if model is not None and model.lower() not in _MODELS:
-        raise ValueError(f"unknown arm model {model!r}; built-in models: {', '.join(_MODELS)}")
-
-
-def _check_tolerances(eps_len: float, eps_ang: float) -> None:
-    if not (eps_len > 0 and eps_ang > 0):
-        raise ValueError(f"tolerances must be positive, got eps_len={eps_len}, eps_ang={eps_ang}")
-
-
-def fk(q: np.ndarray, model: str | None = None) -> np.ndarray:
-    """Forward kinematics ``B_T_6(q)`` (eq. 16).
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 6)
-        Joint angles theta1..theta6, rad.
-    model : str, optional
-        Built-in arm model; default ``"wv15"``.
-
-    Returns
-    -------
-    ndarray, shape (..., 4, 4)
-        Flange pose in the arm base frame B, mm.
-    """
-    _check_model(model)
-    (T,) = library().arm_fk(q)
-    return T
-
-
-def ik_status(
-    T: np.ndarray, model: str | None = None, *, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG
-) -> tuple[np.ndarray, np.ndarray]:
-    """All eight closed-form IK branches with their status bit masks (eqs. 17-24).
-
-    Returns ``q`` of shape ``(..., 8, 6)`` and ``status`` of shape ``(..., 8)``:
-    bit 1 out of reach (eq. 19), 2 shoulder singular (``rho < eps_len``: theta1
-    free, 0 chosen on the ``+`` shoulder and pi on the ``-``), 4 wrist singular
-    (``|sin theta5| < eps_ang``: theta4 free, 0 chosen, theta6 carries the sum),
-    8 wrist centre on the shoulder (``H < eps_len``). The outputs are always finite
-    for finite input; out-of-reach branches hold the fully stretched arm.
-    """
-    _check_model(model)
-    _check_tolerances(eps_len, eps_ang)
-    T = np.asarray(T)
-    shaped = T.ndim >= 2 and T.shape[-2:] == (4, 4) and T.dtype.kind in "biuf"
-    if shaped and not np.isfinite(T).all():
-        raise ValueError("ik: the pose contains NaN or infinity")
-    return library().arm_ik(T, float(eps_len), float(eps_ang))
-
-
-def ik(
-    T: np.ndarray, model: str | None = None, *, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG
-) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse kinematics of ``B_T_6`` poses: ``(q, valid)`` (CONTRACT.md).
-
-    Parameters
-    ----------
-    T : array_like, shape (..., 4, 4)
-        Flange poses in the arm base frame B, mm.
-
-    Returns
-    -------
-    q : ndarray, shape (..., 8, 6)
-        theta1..theta6 of the eight branches (:data:`BRANCH_LABELS` order), rad.
-    valid : ndarray of bool, shape (..., 8)
-        True where the branch reaches the pose (neither out of reach nor with the
-        wrist centre on the shoulder). Singular but reachable branches are valid,
-        with the free angle chosen as documented in :func:`ik_status`.
-    """
-    q, status = ik_status(T, model, eps_len=eps_len, eps_ang=eps_ang)
-    valid = (status & (STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED)) == 0
-    return q, valid
-
-
-def measures(
-    p: np.ndarray, a: np.ndarray, *, eps_len: float = EPS_LEN
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Singularity measures from the wrist centre and the approach vector alone.
-
-    Parameters
-    ----------
-    p : array_like, shape (..., 3)
-        Wrist centre in B, mm.
-    a : array_like, shape (..., 3)
-        Approach vector (z of frame 6) in B.
-
-    Returns
-    -------
-    H : (...,) distance from the shoulder (frame 1 origin) to the wrist centre, mm (eq. 18).
-    rho : (...,) ``sqrt(px^2 + py^2)``, mm (eq. 23).
-    cos_q5 : (..., 4) ``cos theta5`` for (shoulder, elbow) = ``++ +- -+ --`` (eq. 48).
-    """
-    return library().arm_measures(p, a, float(eps_len))
-
-
-class PoseIK:
-    """Inverse kinematics one pose per call, for loops that cannot batch (eqs. 17-24).
-
-    The same kernel and results as :func:`ik`, without its per-call validation,
-    broadcasting and allocation: the buffers are allocated once and the generated scalar
-    C function (``weldgen_arm_ik``) is called directly (the NumPy kernel on that
-    backend). The returned arrays are this object's buffers, overwritten by the next
-    call: copy them to keep them. One object per thread.
-
-    Parameters
-    ----------
-    backend : ``"c"``, ``"numpy"`` or None (the default backend)
-    eps_len, eps_ang : the singularity tolerances of :func:`ik_status`.
-    """
-
-    def __init__(
-        self, *, backend: str | None = None, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG
-    ) -> None:
-        _check_tolerances(eps_len, eps_ang)
-        self._kernel = library(backend).one("arm_ik")
-        self._eps = (float(eps_len), float(eps_ang))
-        self._mask = np.zeros(8, dtype=np.int32)
-        self._valid = np.zeros(8, dtype=bool)
-
-    def __call__(self, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(q, valid)`` for one flange pose ``B_T_6`` (4, 4), mm; as :func:`ik`.
-
-        Raises
-        ------
-        ValueError
-            ``T`` is not a finite (4, 4) array.
-        """
-        T = np.asarray(T, dtype=float)
-        if not np.isfinite(T).all():
-            raise ValueError("ik: the pose contains NaN or infinity")
-        q, status = self._kernel(T, *self._eps)
-        np.bitwise_and(status, STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED, out=self._mask)
-        np.equal(self._mask, 0, out=self._valid)
-        return q, self._valid

@@ -74,7 +74,7 @@ def _builtin_example() -> Path:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from .plan_command import plan_cell_to_dir
+    from .io.plan_command import plan_cell_to_dir
 
     def say(msg: str) -> None:
         if not args.quiet:
@@ -142,7 +142,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     130 after SIGINT (Ctrl-C), 143 after SIGTERM, with the line ``weldgen: interrupted
     (SIGINT)``: output is written atomically, so an interrupted run leaves none.
     """
-    from .plan_output import interrupts_as_errors
+    from .io.atomic import interrupts_as_errors
 
     args = _parser().parse_args(argv)
     try:

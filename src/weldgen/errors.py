@@ -1,8 +1,13 @@
-"""User-facing errors of weldgen.
+"""Every error class of weldgen, in one place (docs/errors.md lists them all).
 
-Every error a user can cause (a bad cell file, a bad expression, ...) is a
-:class:`WeldgenError`; the command line prints its message and exits with
-:attr:`WeldgenError.exit_code`. Anything else escaping the program is a bug.
+Every error a user can cause (a bad cell file, a bad expression, a geometry the table
+cannot make down-hand, an unreachable weld point, an output folder that cannot be
+written, ...) is a :class:`WeldgenError`; the command line prints its message and exits
+with :attr:`WeldgenError.exit_code`. :class:`Interrupted` is a ``KeyboardInterrupt``
+(exit status ``128 + signum``). Anything else escaping the program is a bug.
+
+Geometry errors (Step 1: the seam, its surface and the table) are
+:class:`GeometryError` subclasses, each naming where along the seam it happens.
 """
 
 from __future__ import annotations
@@ -10,8 +15,20 @@ from __future__ import annotations
 __all__ = [
     "CellError",
     "ConfigurationError",
+    "ExportError",
     "ExpressionError",
+    "GeometryError",
     "Interrupted",
+    "LayoutError",
+    "OutputError",
+    "SeamKernelError",
+    "SeamOffSurfaceError",
+    "SeamSpeedError",
+    "SeamStopsError",
+    "SurfaceGradientError",
+    "TableError",
+    "TableUnreachableError",
+    "UnreachableError",
     "WeldgenError",
     "format_key",
     "one_line",
@@ -155,3 +172,141 @@ class ExpressionError(CellError):
     ) -> None:
         super().__init__(key, problem, source=source, code=code)
         self.expression = expression
+
+
+class GeometryError(WeldgenError):
+    """The seam, surface or table of a cell cannot give a down-hand weld trajectory."""
+
+
+class SeamOffSurfaceError(GeometryError):
+    """The seam leaves the part surface.
+
+    Attributes
+    ----------
+    lam : float
+        Seam parameter of the worst point.
+    distance : float
+        ``|surf| / |grad surf|`` there: the (first-order) distance from the surface, mm.
+    """
+
+    def __init__(self, message: str, *, lam: float, distance: float) -> None:
+        super().__init__(message)
+        self.lam = lam
+        self.distance = distance
+
+
+class SurfaceGradientError(GeometryError):
+    """The surface gradient vanishes (or is not finite) on the seam: no normal there.
+
+    Attributes
+    ----------
+    lam : float
+        Seam parameter of the first such point.
+    """
+
+    def __init__(self, message: str, *, lam: float) -> None:
+        super().__init__(message)
+        self.lam = lam
+
+
+class SeamStopsError(GeometryError):
+    """``|dP/dlam|`` vanishes: the seam stops, the tangent (and the weld speed) is undefined.
+
+    Attributes
+    ----------
+    lam : float or None
+        Seam parameter where it stops, when known.
+    """
+
+    def __init__(self, message: str, *, lam: float | None) -> None:
+        super().__init__(message)
+        self.lam = lam
+
+
+class TableError(GeometryError):
+    """The table's DH rows and fixed joints are not a two-joint down-hand positioner."""
+
+
+class TableUnreachableError(GeometryError):
+    """No table joint values make the surface normal vertical at some samples.
+
+    Attributes
+    ----------
+    samples : tuple of int
+        Indices of the samples that miss.
+    miss : float
+        Largest angle between the best reachable normal and world +z, rad.
+    """
+
+    def __init__(self, message: str, *, samples: tuple[int, ...], miss: float) -> None:
+        super().__init__(message)
+        self.samples = samples
+        self.miss = miss
+
+
+class SeamKernelError(GeometryError):
+    """The per-cell seam kernels cannot be built from the cell's expressions, or lose a
+    constant to the range of double precision.
+
+    Raised when the derivation fails on the expressions (the surface is not a finite
+    real number along the whole seam, e.g. ``sqrt(r - 150)`` on a seam ``r = 100``; a
+    number overflows a double), or when the kernels give a sur frame whose axes are not
+    unit vectors. The parser refuses constants above ``1e150`` in magnitude, and exact
+    constants with long numerators or denominators are derived in floating point, so
+    the second case is a last line of defence.
+
+    Attributes
+    ----------
+    lam : float or None
+        Seam parameter of the first bad sample, when known.
+    """
+
+    def __init__(self, message: str, *, lam: float | None = None) -> None:
+        super().__init__(message)
+        self.lam = lam
+
+
+class SeamSpeedError(WeldgenError, ValueError):
+    """``ds/dlam`` is zero, nearly zero or not finite at :attr:`lam` (the seam stops).
+
+    Raised by the arc-length sampling (:mod:`weldgen.planning.arc_length`); the seam
+    sampling reports it as :class:`SeamStopsError` (docs/errors.md).
+
+    Attributes
+    ----------
+    lam : float
+        Seam parameter where the speed fails.
+    """
+
+    def __init__(self, message: str, lam: float) -> None:
+        super().__init__(message)
+        self.lam = lam
+
+
+class UnreachableError(WeldgenError):
+    """No track position within the limits reaches some weld points."""
+
+
+class OutputError(WeldgenError):
+    """The output folder or file cannot be written as asked."""
+
+
+class ExportError(WeldgenError):
+    """A plan folder (``trajectory.csv``, ``cell.json``) or cell that cannot be exported.
+
+    The message is one line naming the file and, where there is one, the key or column:
+    ``out/cell.json: [robot] dh: expected 6 rows of 4 numbers, got 5 row(s)``.
+    """
+
+    def __init__(self, message: str) -> None:
+        super().__init__(one_line(message))
+
+
+class LayoutError(WeldgenError):
+    """A ``weldgen layout`` setting that cannot be used: a ``--vary`` key that is not a
+    layout key, an empty or non-numeric range, an unknown weight, a Dask cluster that
+    cannot be reached or Dask not installed. The message is one line naming the option.
+    """
+
+    def __init__(self, message: str) -> None:
+        super().__init__(one_line(message))

@@ -13,8 +13,8 @@ Inputs: :func:`read_plan` (a plan folder: ``cell.json`` + ``trajectory.csv``) an
 docs/view.md.
 """
 
+from ..errors import ExportError
 from .cell_geometry import CellGeometry, load_geometry
-from .errors import ExportError
 from .names import moving_joint_names
 from .plan_data import PlanData, read_plan
 from .rapid import RapidModule, decimate, rapid_module, rapid_program

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..cell import Cell, Track, load_cell
-from .errors import ExportError
+from ..errors import ExportError
 
 __all__ = ["CellGeometry", "from_cell", "from_cell_json", "load_geometry", "read_cell_json"]
 

@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..plan_output import write_text_file
-from .errors import ExportError
+from ..errors import ExportError
+from ..io.atomic import write_text_file
 
 if TYPE_CHECKING:
     from ..cell import Cell

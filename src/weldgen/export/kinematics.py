@@ -4,15 +4,15 @@ Frames and formulas (CONTRACT.md, docs/conventions.md):
 ``O_T_tool = O_T_B(d) * prod(arm DH)(q) * 6_T_tool`` and
 ``O_T_Part = O_T_Torg * prod(table DH)(tbl_q) * Tbl_T_Part``; mm and rad. The weld point
 lies on the tool z axis at ``stickout`` beyond the tip. Both DH products are the runtime's
-:func:`weldgen.dh.dh_chain`; the table's is taken from ``O_T_Torg`` as
-:func:`weldgen.table.table_fk` takes it, so ``part_pose`` is the plan's ``O_T_Part``.
+:func:`weldgen.geometry.dh.dh_chain`; the table's is taken from ``O_T_Torg`` as
+:func:`weldgen.planning.table.table_fk` takes it, so ``part_pose`` is the plan's ``O_T_Part``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..dh import dh_chain
+from ..geometry.dh import dh_chain
 from .cell_geometry import CellGeometry
 
 __all__ = ["part_pose", "tool_pose", "torch_points_in_part"]

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ExportError
 from .cell_geometry import CellGeometry, read_cell_json
-from .errors import ExportError
 
 __all__ = ["PlanData", "read_plan"]
 

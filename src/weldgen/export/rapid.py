@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import __version__
-from .errors import ExportError
+from ..errors import ExportError
 from .kinematics import torch_points_in_part
 from .names import table_joint_name
 from .plan_data import PlanData

@@ -3,7 +3,7 @@
 Conventions (docs/conventions.md): 4x4 homogeneous matrices ``X_T_Y`` map coordinates in
 ``Y`` to ``X``; standard DH ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``
 with rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad), whose whole chain is
-:func:`weldgen.dh.dh_chain` (the URDF splits each row into its ``Rz`` and the constant
+:func:`weldgen.geometry.dh.dh_chain` (the URDF splits each row into its ``Rz`` and the constant
 :func:`dh_fixed`); roll-pitch-yaw means ``R = Rz(yaw) Ry(pitch) Rx(roll)``, the cell
 file's and URDF's convention alike.
 Lengths are whatever the caller passes (mm inside weldgen); angles are radians.

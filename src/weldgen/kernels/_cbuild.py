@@ -74,7 +74,7 @@ def build_c_module(manifest: Manifest, target_dir: Path | None = None) -> Module
 
     ``manifest.root`` may be any folder holding a manifest, its C sources and a
     ``weldgen_kernels.h`` that includes every group header (``generated/``, or a
-    per-cell folder of :mod:`weldgen.seam_kernels`). The extension is cached in
+    per-cell folder of :mod:`weldgen.kernels.cell_kernels`). The extension is cached in
     ``target_dir`` (default :func:`cache_dir`).
 
     Raises whatever the compiler raises (e.g. ``cffi.VerificationError``) when no

@@ -10,7 +10,7 @@ cell file with a ranking, the plan and plots (:mod:`~weldgen.layout.outputs`).
 See ``docs/layout.md``.
 """
 
-from .errors import LayoutError
+from ..errors import LayoutError
 from .evaluate import Evaluation, LayoutProblem
 from .keys import LAYOUT_KEYS, LayoutKey, apply_values, parse_vary, start_values
 from .objective import Metrics, Weights, measure, objective, parse_weights

@@ -14,8 +14,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..cell import load_cell
-from ..plan_output import check_output_dir
-from .errors import LayoutError
+from ..errors import LayoutError
+from ..io.atomic import check_output_dir
 from .evaluate import LayoutProblem
 from .keys import LAYOUT_KEYS, parse_vary
 from .objective import parse_weights

@@ -4,13 +4,13 @@
 weights; it is small and picklable, so it can be sent to worker processes and Dask
 workers. Evaluating ``x`` (file units: mm, deg) builds the candidate document, validates
 it through :func:`weldgen.cell.parse_cell` (so a candidate is always a valid cell), runs
-Step 1 on the shared seam (:class:`~weldgen.layout.step1.SharedStep1`), then the whole
-coordinator (:func:`weldgen.coordinator.plan`), and reduces the plan to the objective
+Step 1 on the shared seam (:class:`~weldgen.layout.shared_trajectory.SharedWeldTrajectory`), then the whole
+coordinator (:func:`weldgen.planning.coordinator.plan`), and reduces the plan to the objective
 (:mod:`weldgen.layout.objective`). Nothing is written and nothing is random: the same
 ``x`` gives the same ``J`` bit for bit in every process.
 
 Each process keeps the shared Step 1 of the problems it has seen (at most a few), keyed
-by a digest of what Step 1 depends on (:attr:`LayoutProblem.step1_key`: the document,
+by a digest of what Step 1 depends on (:attr:`LayoutProblem.weld_key`: the document,
 the file name and the backend, not the weights or the wrist setting), so a worker
 samples the seam once per search, and the search's exact re-evaluations
 (``exact_wrist=True``) share it too.
@@ -30,15 +30,15 @@ from typing import Any
 import numpy as np
 
 from ..cell import Cell, parse_cell
-from ..coordinator import Plan, plan
-from ..geometry_errors import GeometryError, TableUnreachableError
+from ..errors import GeometryError, TableUnreachableError
+from ..planning.coordinator import Plan, plan
 from .keys import LayoutKey, apply_values
 from .objective import Metrics, Weights, failure_objective, measure, objective
-from .step1 import SharedStep1
+from .shared_trajectory import SharedWeldTrajectory
 
 __all__ = ["Evaluation", "LayoutProblem"]
 
-_CONTEXTS: OrderedDict[str, SharedStep1] = OrderedDict()
+_CONTEXTS: OrderedDict[str, SharedWeldTrajectory] = OrderedDict()
 _MAX_CONTEXTS = 4
 
 
@@ -97,11 +97,11 @@ class LayoutProblem:
     backend: str | None = None
 
     @functools.cached_property
-    def step1_key(self) -> str:
+    def weld_key(self) -> str:
         """A digest of what the shared Step 1 depends on (the per-process cache key).
 
         The start document (its seam, part and process: no layout key changes them; the
-        table's motion is keyed inside :class:`SharedStep1` by the rotations and joints),
+        table's motion is keyed inside :class:`SharedWeldTrajectory` by the rotations and joints),
         the file name (in Step 1's messages) and the backend; not the varied keys, the
         weights or ``exact_wrist``. Computed once per instance (and pickled with it).
         """
@@ -112,7 +112,7 @@ class LayoutProblem:
         """The candidate cell for ``x`` (validated by the cell loader)."""
         return parse_cell(apply_values(self.doc, self.keys, x), source=self.source)
 
-    def prepare(self) -> SharedStep1:
+    def prepare(self) -> SharedWeldTrajectory:
         """Load the start cell and sample its seam in this process.
 
         Raises
@@ -123,11 +123,11 @@ class LayoutProblem:
         """
         return self._shared(parse_cell(self.doc, source=self.source))
 
-    def _shared(self, cell: Cell) -> SharedStep1:
-        key = self.step1_key
+    def _shared(self, cell: Cell) -> SharedWeldTrajectory:
+        key = self.weld_key
         shared = _CONTEXTS.get(key)
         if shared is None:
-            shared = SharedStep1(cell, backend=self.backend)
+            shared = SharedWeldTrajectory(cell, backend=self.backend)
             _CONTEXTS[key] = shared
             while len(_CONTEXTS) > _MAX_CONTEXTS:
                 _CONTEXTS.popitem(last=False)
@@ -138,7 +138,7 @@ class LayoutProblem:
 
         Raises
         ------
-        weldgen.geometry_errors.GeometryError
+        weldgen.errors.GeometryError
             Step 1 fails for this candidate (e.g. the table cannot make it down-hand).
         """
         cell = self.cell(x)
@@ -169,7 +169,7 @@ class LayoutProblem:
         return Evaluation(xs, j, terms, metrics)
 
     def _n_samples(self) -> int:
-        shared = _CONTEXTS.get(self.step1_key)
+        shared = _CONTEXTS.get(self.weld_key)
         return shared.n_samples if shared is not None else 1
 
     def __call__(self, x: Sequence[float]) -> float:

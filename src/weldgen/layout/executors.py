@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable
 from types import TracebackType
 from typing import Any
 
-from .errors import LayoutError
+from ..errors import LayoutError
 
 __all__ = ["DaskMap", "PoolMap", "SerialMap", "make_executor"]
 

@@ -27,7 +27,7 @@ from typing import Any, Final
 
 from ..cell import DEFAULTS, SECTIONS
 from ..cell._schema import POSE_KEYS
-from .errors import LayoutError
+from ..errors import LayoutError
 
 __all__ = ["LAYOUT_KEYS", "LayoutKey", "apply_values", "parse_vary", "start_values"]
 

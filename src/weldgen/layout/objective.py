@@ -1,6 +1,6 @@
 """The layout objective: what makes one placement of table and track better than another.
 
-A candidate's plan (:func:`weldgen.coordinator.plan` over the whole seam) is reduced to
+A candidate's plan (:func:`weldgen.planning.coordinator.plan` over the whole seam) is reduced to
 a few numbers (:func:`measure`, :class:`Metrics`), and those to one objective ``J`` to
 be minimised (:func:`objective`; ``docs/layout.md`` gives the formula):
 
@@ -31,9 +31,9 @@ from typing import Final
 import numpy as np
 
 from ..cell import Cell
-from ..coordinator import Plan
-from ..track import LIMIT, Q5, T1
-from .errors import LayoutError
+from ..errors import LayoutError
+from ..planning.coordinator import Plan
+from ..planning.track import LIMIT, Q5, T1
 
 __all__ = ["Metrics", "Weights", "failure_objective", "measure", "objective", "parse_weights"]
 

@@ -19,8 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from ..plan_command import plan_cell_to_dir
-from ..plan_output import csv_text, write_plan_dir
+from ..io.atomic import csv_text, write_plan_dir
+from ..io.plan_command import plan_cell_to_dir
 from .evaluate import Evaluation, LayoutProblem
 from .keys import LayoutKey, apply_values
 from .objective import Metrics, Weights

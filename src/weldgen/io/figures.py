@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .coordinator import Plan
-from .track import CASES
+from ..planning.coordinator import Plan
+from ..planning.track import CASES
 
 __all__ = ["write_figures"]
 

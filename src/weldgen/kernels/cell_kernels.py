@@ -57,9 +57,9 @@ from typing import Final
 
 import sympy as sp
 
-from .cell import Cell
-from .geometry_errors import SeamKernelError
-from .kernels import KernelLibrary, cache_dir, library, load_library
+from ..cell import Cell
+from ..errors import SeamKernelError
+from . import KernelLibrary, cache_dir, library, load_library
 
 __all__ = [
     "CELLS_SUBDIR",
@@ -84,7 +84,7 @@ _FLOAT_DIGITS: Final = 40
 
 _CHECKSUMS: Final = "checksums.json"
 _REQUIRED: Final = ("kernels.json", "weldgen_kernels.h", "wg_seam.c", "wg_seam.h", "wg_seam.py")
-_NOTE: Final = "Per-cell kernels derived at run time by weldgen.seam_kernels. Do not edit."
+_NOTE: Final = "Per-cell kernels derived at run time by weldgen.kernels.cell_kernels. Do not edit."
 _loaded: dict[tuple[str, str | None], KernelLibrary] = {}
 #: The library of each seam (its expressions, the cache folder and the backend asked for)
 #: once found in this process: planning a seam again skips hashing its expressions and

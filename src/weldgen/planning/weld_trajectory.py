@@ -6,11 +6,11 @@ that make the surface normal point up (eqs. 14-15, branch chosen for continuity)
 rotation ``psi`` of the sur frame about world z, the world weld point and sur frame,
 and the world pose of the torch tip ``Sph(beta1, beta2, r_stk)``.
 
-Pipeline: :func:`weldgen.seam_kernels.seam_library` (per-cell kernels, cached),
-:func:`weldgen.seam.sample_seam`, :func:`weldgen.table.solve_table_pose` (the joints by
+Pipeline: :func:`weldgen.kernels.cell_kernels.seam_library` (per-cell kernels, cached),
+:func:`weldgen.planning.seam.sample_seam`, :func:`weldgen.planning.table.solve_table_pose` (the joints by
 ``table_branches`` and the continuity rule, then everything after them, the part frame,
 the world weld point and the flange, in one pass of the generated kernel ``table_pose``;
-the torch is :func:`weldgen.torch.sur_T_tool`).  The world sur frame and the torch tip,
+the torch is :func:`weldgen.planning.torch_frame.sur_T_tool`).  The world sur frame and the torch tip,
 constant transforms of those, are computed when first asked for
 (:attr:`WeldTrajectory.O_R_sur`, :attr:`WeldTrajectory.O_T_tool`).  Frames and
 conventions: docs/conventions.md.
@@ -25,10 +25,10 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from .cell import Cell
-from .kernels import KernelLibrary, library
+from ..cell import Cell
+from ..kernels import KernelLibrary, library
+from ..kernels.cell_kernels import seam_library
 from .seam import SeamSamples, sample_seam
-from .seam_kernels import seam_library
 from .table import (
     TableMotion,
     TablePose,
@@ -37,13 +37,13 @@ from .table import (
     solve_table_pose,
     table_pose_from_cs,
 )
-from .torch import sur_T_tool
+from .torch_frame import sur_T_tool
 
 __all__ = [
     "WeldTrajectory",
     "assemble_weld_trajectory",
-    "step1_table",
-    "step1_table_pose",
+    "solve_downhand_table",
+    "table_pose_of_motion",
     "weld_trajectory",
 ]
 
@@ -80,7 +80,7 @@ class WeldTrajectory:
         The same, continuous along the seam.
     table_branch : (N,) int8
         ``0`` / ``1``: branch ``sigma = +1`` / ``-1`` of the table IK; ``-1``: previous
-        ``q_b`` kept (see :mod:`weldgen.table`).
+        ``q_b`` kept (see :mod:`weldgen.planning.table`).
     psi : (N,)
         Rotation of the sur frame about world z (eq. 14), rad, ``(-pi, pi]``.
     O_T_part : (N, 4, 4)
@@ -96,7 +96,7 @@ class WeldTrajectory:
         (``dataclasses.fields``, ``dataclasses.replace``) leaves it whole.
     downhand_error : (N,)
         Angle between the world normal and world +z, rad (recomputed by forward
-        kinematics; at most ``weldgen.table.DOWNHAND_TOL``).
+        kinematics; at most ``weldgen.planning.table.DOWNHAND_TOL``).
     backend : str
         Kernel backend used, ``"c"`` (built-in and seam kernels in C) or ``"numpy"``.
     O_R_sur : (N, 3, 3)
@@ -169,14 +169,14 @@ def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory
 
     Raises
     ------
-    weldgen.geometry_errors.GeometryError
+    weldgen.errors.GeometryError
         The seam leaves the surface, the surface has no normal, the seam stops, or the
         table cannot make the normal vertical (the message names where).
     """
     builtin = library(backend)
     seam_kernels = seam_library(cell, backend=backend)
     seam = sample_seam(cell, seam_kernels)
-    motion, pose = step1_table(cell, seam, builtin)
+    motion, pose = solve_downhand_table(cell, seam, builtin)
     both_c = builtin.backend == seam_kernels.backend == "c"
     out = assemble_weld_trajectory(cell, seam, motion, pose, both_c=both_c)
     _check_outputs(out, pose.rz_error)
@@ -185,20 +185,22 @@ def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory
 
 def _tool_frames(cell: Cell) -> tuple[FloatArray, FloatArray]:
     """``sur_T_tool`` (Sph(beta1, beta2, r_stk)) and ``tool_T_flange = inv(robot.tool)``
-    (:func:`weldgen.table.rigid_inverse`), 4x4, mm."""
+    (:func:`weldgen.planning.table.rigid_inverse`), 4x4, mm."""
     torch = cell.torch
     tool_T_flange = rigid_inverse(cell.robot.tool)
     return sur_T_tool(torch.beta1, torch.beta2, torch.stickout), tool_T_flange
 
 
-def step1_table(cell: Cell, seam: SeamSamples, lib: KernelLibrary) -> tuple[TableMotion, TablePose]:
+def solve_downhand_table(
+    cell: Cell, seam: SeamSamples, lib: KernelLibrary
+) -> tuple[TableMotion, TablePose]:
     """The down-hand table joints of ``cell`` along ``seam`` (eqs. 14-15) and the forward
     chain they give (table top, world weld points and sur frames, torch tip, flange).
 
     Raises
     ------
-    weldgen.geometry_errors.TableError, weldgen.geometry_errors.TableUnreachableError
-        See :func:`weldgen.table.solve_table_pose`.
+    weldgen.errors.TableError, weldgen.errors.TableUnreachableError
+        See :func:`weldgen.planning.table.solve_table_pose`.
     """
     sur_T, tool_T_flange = _tool_frames(cell)
     return solve_table_pose(
@@ -207,7 +209,7 @@ def step1_table(cell: Cell, seam: SeamSamples, lib: KernelLibrary) -> tuple[Tabl
     )  # fmt: skip
 
 
-def step1_table_pose(
+def table_pose_of_motion(
     cell: Cell,
     seam: SeamSamples,
     motion: TableMotion,
@@ -218,9 +220,9 @@ def step1_table_pose(
     """The forward chain of ``cell`` for joints already solved (``motion``, e.g. of a
     layout candidate with the same table rotations but another base position, part
     position or torch): one ``table_pose`` pass from the joints' cosines and sines
-    ``motion.cs`` (the values :func:`step1_table` used), no down-hand check.
-    ``transforms``: :func:`weldgen.table.table_transforms` of ``cell.table``, if the
-    caller keeps it (see :func:`weldgen.table.table_pose_from_cs`)."""
+    ``motion.cs`` (the values :func:`solve_downhand_table` used), no down-hand check.
+    ``transforms``: :func:`weldgen.planning.table.table_transforms` of ``cell.table``, if the
+    caller keeps it (see :func:`weldgen.planning.table.table_pose_from_cs`)."""
     sur_T, tool_T_flange = _tool_frames(cell)
     return table_pose_from_cs(
         cell.table, lib, motion.cs, seam.R_part_sur, seam.point, sur_T, tool_T_flange,
@@ -237,7 +239,7 @@ def assemble_weld_trajectory(
     both_c: bool,
 ) -> WeldTrajectory:
     """The :class:`WeldTrajectory` of ``cell`` from its seam samples, table joints and the
-    forward chain of those joints (:func:`step1_table` or :func:`step1_table_pose`).
+    forward chain of those joints (:func:`solve_downhand_table` or :func:`table_pose_of_motion`).
 
     The last part of :func:`weld_trajectory`, shared with the layout search, which
     samples the seam once and reuses the joints between candidates of equal table

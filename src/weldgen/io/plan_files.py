@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
-from .cell import Cell
-from .coordinator import Plan
-from .kernels import library
-from .track import CASES
+from .. import __version__
+from ..cell import Cell
+from ..kernels import library
+from ..planning.coordinator import Plan
+from ..planning.track import CASES
 
 __all__ = ["closure_errors", "report", "trajectory_columns"]
 

@@ -6,13 +6,13 @@ table's down-hand joints (eqs. 14-15) depend on the rotations of ``[table] base`
 ``[table] part`` only (the normal is turned, not moved), so they are reused while those
 stay the same; a moved table base or part, or another torch, only changes the forward
 chain of the same joints, one pass of the kernel ``table_pose`` from the joints'
-cosines and sines kept with them (:func:`weldgen.weld_trajectory.step1_table_pose`: part
+cosines and sines kept with them (:func:`weldgen.planning.weld_trajectory.table_pose_of_motion`: part
 frame, world weld points, flange), recomputed for every candidate (the constant factors
-of the table's DH chain, :func:`weldgen.table.table_transforms`, folded once per table).
+of the table's DH chain, :func:`weldgen.planning.table.table_transforms`, folded once per table).
 
-:meth:`SharedStep1.weld` assembles the :class:`~weldgen.weld_trajectory.WeldTrajectory`
-of a candidate with :func:`weldgen.weld_trajectory.assemble_weld_trajectory`, the same
-code :func:`weldgen.weld_trajectory.weld_trajectory` ends with, so the two are
+:meth:`SharedWeldTrajectory.weld` assembles the :class:`~weldgen.planning.weld_trajectory.WeldTrajectory`
+of a candidate with :func:`weldgen.planning.weld_trajectory.assemble_weld_trajectory`, the same
+code :func:`weldgen.planning.weld_trajectory.weld_trajectory` ends with, so the two are
 bit-identical (a test checks it).
 """
 
@@ -24,17 +24,17 @@ import numpy as np
 
 from ..cell import Cell, Table
 from ..kernels import library
-from ..seam import SeamSamples, sample_seam
-from ..seam_kernels import seam_library
-from ..table import TableMotion, TablePose, TableTransforms, table_transforms
-from ..weld_trajectory import (
+from ..kernels.cell_kernels import seam_library
+from ..planning.seam import SeamSamples, sample_seam
+from ..planning.table import TableMotion, TablePose, TableTransforms, table_transforms
+from ..planning.weld_trajectory import (
     WeldTrajectory,
     assemble_weld_trajectory,
-    step1_table,
-    step1_table_pose,
+    solve_downhand_table,
+    table_pose_of_motion,
 )
 
-__all__ = ["SharedStep1"]
+__all__ = ["SharedWeldTrajectory"]
 
 
 def _rotation_key(table: Table) -> tuple[bytes, ...]:
@@ -55,7 +55,7 @@ class _TableEntry:
     transforms: TableTransforms | None = None
 
 
-class SharedStep1:
+class SharedWeldTrajectory:
     """Step 1 of the candidates of one cell (same part, seam, process, table joints).
 
     Parameters
@@ -63,7 +63,7 @@ class SharedStep1:
     cell
         Any candidate of the layout search (the start cell): its seam is sampled once.
     backend
-        Kernel backend, as for :func:`weldgen.weld_trajectory.weld_trajectory`.
+        Kernel backend, as for :func:`weldgen.planning.weld_trajectory.weld_trajectory`.
     """
 
     def __init__(self, cell: Cell, *, backend: str | None = None) -> None:
@@ -76,14 +76,14 @@ class SharedStep1:
     def n_samples(self) -> int:
         return int(self.seam.lam.shape[0])
 
-    def _step1(self, cell: Cell) -> tuple[TableMotion, TablePose]:
+    def _table_motion(self, cell: Cell) -> tuple[TableMotion, TablePose]:
         """The table joints for ``cell`` (solved, or reused for equal rotations) and their
         forward chain with this candidate's table base, part mounting and torch."""
         key = _rotation_key(cell.table)
         entry = self._table
         if entry is None or entry.key != key:
             try:
-                motion, pose = step1_table(cell, self.seam, self.builtin)
+                motion, pose = solve_downhand_table(cell, self.seam, self.builtin)
             except Exception as exc:  # re-raised for every candidate of this rotation
                 self._table = _TableEntry(key, None, exc)
                 raise
@@ -94,7 +94,7 @@ class SharedStep1:
         assert entry.motion is not None
         if entry.transforms is None:
             entry.transforms = table_transforms(cell.table)
-        pose = step1_table_pose(
+        pose = table_pose_of_motion(
             cell, self.seam, entry.motion, self.builtin, transforms=entry.transforms
         )
         return entry.motion, pose
@@ -104,9 +104,9 @@ class SharedStep1:
 
         Raises
         ------
-        weldgen.geometry_errors.TableUnreachableError
+        weldgen.errors.TableUnreachableError
             The table cannot make the normal vertical with this table base or mounting.
         """
-        motion, pose = self._step1(cell)
+        motion, pose = self._table_motion(cell)
         both_c = self.builtin.backend == self.seam_kernels.backend == "c"
         return assemble_weld_trajectory(cell, self.seam, motion, pose, both_c=both_c)

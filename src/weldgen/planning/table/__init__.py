@@ -55,11 +55,11 @@ from weldgen_derive.table import full_joint_vector as _full_joint_vector
 from weldgen_derive.table import table_constants as _derived_constants
 from weldgen_derive.table import table_transforms as _derived_transforms
 
-from .angles import wrap_angle
-from .cell import Table
-from .dh import dh_chain
-from .geometry_errors import TableError, TableUnreachableError
-from .kernels import KernelLibrary
+from ...cell import Table
+from ...errors import TableError, TableUnreachableError
+from ...geometry.angles import wrap_angle
+from ...geometry.dh import dh_chain
+from ...kernels import KernelLibrary
 
 __all__ = [
     "AXIS_TOL",
@@ -143,7 +143,7 @@ def table_transforms(table: Table) -> TableTransforms:
 
 
 def table_fk(table: Table, q: FloatArray) -> FloatArray:
-    """``O_T_Tbl = O_T_Torg prod_i A_i(q_i)`` (standard DH, :func:`weldgen.dh.dh_chain`),
+    """``O_T_Tbl = O_T_Torg prod_i A_i(q_i)`` (standard DH, :func:`weldgen.geometry.dh.dh_chain`),
     shape ``(..., 4, 4)``, mm; the product is taken left to right from ``O_T_Torg``.
 
     Parameters
@@ -482,7 +482,7 @@ _TURN: Final = 2 * math.pi
 
 
 def _wrapped_square(d: FloatArray, r: FloatArray) -> None:
-    """``d = wrapped_step(d) ** 2`` in place (:func:`weldgen.angles.wrapped_step`: the
+    """``d = wrapped_step(d) ** 2`` in place (:func:`weldgen.geometry.angles.wrapped_step`: the
     same operations, so the same bits); ``r`` a scratch array of ``d``'s shape."""
     np.divide(d, _TURN, out=r)
     np.rint(r, out=r)
@@ -543,7 +543,7 @@ def _scan(first: int, nxt: NDArray[np.bool_]) -> NDArray[np.int8]:
 
 
 def _unwrap_from(x: FloatArray, turns0: float) -> tuple[FloatArray, float]:
-    """:func:`weldgen.angles.unwrap` continued: ``turns0`` whole turns added to ``x[0]``,
+    """:func:`weldgen.geometry.angles.unwrap` continued: ``turns0`` whole turns added to ``x[0]``,
     each next step then within ``[-pi, pi]``; returns the values and the turns of the
     last (the same integers, hence the same bits, as one unwrap of the whole run)."""
     turns = np.empty_like(x)

@@ -7,7 +7,7 @@ and joint ``i`` at value ``q_i`` (rad) contributes
 
 the 4x4 homogeneous transform from DH frame ``i`` to DH frame ``i - 1`` (lengths in mm).
 A chain ``base A_1 A_2 ... A_n`` maps DH frame ``n`` into the frame of ``base``. Used by
-the table's forward kinematics (:func:`weldgen.table.table_fk`) and the exports
+the table's forward kinematics (:func:`weldgen.planning.table.table_fk`) and the exports
 (:mod:`weldgen.export.kinematics`).
 """
 

@@ -1,9 +1,9 @@
 """The weld seam at run time: equal arc-length samples, weave and sur frames (Section II).
 
-From a cell's per-cell kernels (:mod:`weldgen.seam_kernels`) this module
+From a cell's per-cell kernels (:mod:`weldgen.kernels.cell_kernels`) this module
 
 1. screens the seam on a uniform grid of ``lam`` and raises a
-   :class:`~weldgen.geometry_errors.GeometryError` naming the ``lam`` where the seam or
+   :class:`~weldgen.errors.GeometryError` naming the ``lam`` where the seam or
    surface is undefined, the surface gradient vanishes (no normal), the seam leaves the
    surface (``|surf| / |grad surf| > SURFACE_TOL`` mm) or the seam stops
    (``|dP/dlam| = 0``);
@@ -26,16 +26,17 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
-from .cell import Cell
-from .geometry_errors import (
+from ..cell import Cell
+from ..errors import (
     GeometryError,
     SeamKernelError,
     SeamOffSurfaceError,
+    SeamSpeedError,
     SeamStopsError,
     SurfaceGradientError,
 )
-from .kernels import KernelLibrary
-from .seam_sampling import SeamSpeedError, arc_length, project_along_normal
+from ..kernels import KernelLibrary
+from .arc_length import arc_length, project_along_normal
 
 __all__ = [
     "FRAME_TOL",
@@ -361,7 +362,7 @@ def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
         The cell: ``seam.lam``, ``process.speed``, ``process.spacing``,
         ``process.weave``.
     lib
-        Its seam kernels (:func:`weldgen.seam_kernels.seam_library`).
+        Its seam kernels (:func:`weldgen.kernels.cell_kernels.seam_library`).
 
     Returns
     -------

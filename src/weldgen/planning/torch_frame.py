@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .cell import Torch
+from ..cell import Torch
 
 __all__ = ["sur_T_tool", "torch_pose"]
 

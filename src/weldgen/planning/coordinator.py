@@ -1,8 +1,8 @@
 """The paper's per-sample algorithm (Steps 1-8) over a whole seam: ``plan(cell)``.
 
-Step 1 (:func:`weldgen.weld_trajectory.weld_trajectory`): weld point, down-hand
+Step 1 (:func:`weldgen.planning.weld_trajectory.weld_trajectory`): weld point, down-hand
 table, torch pose, and the flange pose ``O_T_6 = O_T_tool tool^-1``; the WV15's
-wrist centre is the flange origin. Steps 2-6 (:func:`weldgen.track.resolve_track`):
+wrist centre is the flange origin. Steps 2-6 (:func:`weldgen.planning.track.resolve_track`):
 the track. Step 7: ``B_T_6 = O_T_B(d)^-1 O_T_6`` and the closed-form IK (kernel
 ``arm_ik_on_track``), solved once at the Stage 2 track positions, whose ``rho`` and
 ``cos q5`` are the measures the shoulder and wrist stages check (eqs. 23, 48), and again
@@ -29,24 +29,20 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from .angles import unwrap, wrapped_step
+from ..cell import ARM_MODELS, Cell, Track
+from ..cell._messages import cell_error, show
+from ..errors import UnreachableError
+from ..geometry.angles import unwrap, wrapped_step
+from ..kernels import library
 from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_WRIST_SINGULAR
-from .cell import ARM_MODELS, Cell, Track
-from .cell._messages import cell_error, show
-from .errors import WeldgenError
-from .kernels import library
 from .track import CASES, TrackResolution, resolve_track
 from .weld_trajectory import WeldTrajectory, weld_trajectory
 
-__all__ = ["Plan", "UnreachableError", "check_arm", "plan"]
+__all__ = ["Plan", "check_arm", "plan"]
 
 FloatArray = NDArray[np.float64]
 PAIR = 0  # (shoulder, elbow) = (+, +): the pair arm_ik_on_track computes
 _REACH_TOL = 1e-9  # mm
-
-
-class UnreachableError(WeldgenError):
-    """No track position within the limits reaches some weld points."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,7 +201,7 @@ def plan(
 
     Raises
     ------
-    weldgen.geometry_errors.GeometryError
+    weldgen.errors.GeometryError
         From Step 1 (seam off the surface, table cannot make it down-hand, ...).
     UnreachableError
         Some weld points cannot be reached from any track position within the

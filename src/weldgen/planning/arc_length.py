@@ -23,9 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import SeamSpeedError
+
 __all__ = [
     "ArcLength",
-    "SeamSpeedError",
     "arc_length",
     "project_along_normal",
     "sample_equal_arc_length",
@@ -49,14 +50,6 @@ _ANCHOR = 64
 _LOBATTO_NODES = np.array([-np.sqrt(3.0 / 7.0), 0.0, np.sqrt(3.0 / 7.0)])
 _RUNNING_SUM = np.triu(np.ones((_ANCHOR, _ANCHOR)))  # x @ it: the running sums of x's rows
 _ONES = np.ones(_ANCHOR)
-
-
-class SeamSpeedError(ValueError):
-    """``ds/dlam`` is zero, nearly zero or not finite at :attr:`lam` (the seam stops)."""
-
-    def __init__(self, message: str, lam: float) -> None:
-        super().__init__(message)
-        self.lam = lam
 
 
 def _raise_bad_speed(lam: FloatArray, v: FloatArray) -> None:

@@ -1,9 +1,9 @@
 """Plan a cell file into an output folder: the work of ``weldgen plan``.
 
 :func:`plan_cell_to_dir` loads the cell, plans every axis's motion
-(:func:`weldgen.coordinator.plan`) and writes ``trajectory.csv``, ``cell.json``,
+(:func:`weldgen.planning.coordinator.plan`) and writes ``trajectory.csv``, ``cell.json``,
 ``report.json`` and (unless ``figures`` is false) the figures atomically
-(:func:`weldgen.plan_output.write_plan_dir`). The command line (``weldgen plan``) and the
+(:func:`weldgen.io.atomic.write_plan_dir`). The command line (``weldgen plan``) and the
 layout search (the best layout's ``plan/`` folder) both call it, so the two write the
 same files.
 """
@@ -55,15 +55,15 @@ def plan_cell_to_dir(
     Raises
     ------
     CellError, GeometryError, UnreachableError, OutputError
-        As :func:`weldgen.cell.load_cell`, :func:`weldgen.coordinator.plan` and
-        :func:`weldgen.plan_output.write_plan_dir` raise them.
+        As :func:`weldgen.cell.load_cell`, :func:`weldgen.planning.coordinator.plan` and
+        :func:`weldgen.io.atomic.write_plan_dir` raise them.
     """
-    from . import __version__, kernels
-    from .cell import load_cell
-    from .coordinator import plan
+    from .. import __version__, kernels
+    from ..cell import load_cell
+    from ..planning.coordinator import plan
+    from .atomic import csv_text, write_plan_dir
     from .figures import write_figures
     from .plan_files import report, trajectory_columns
-    from .plan_output import csv_text, write_plan_dir
 
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()

@@ -42,8 +42,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from .cell import Cell
-from .kernels import KernelLibrary
+from ..cell import Cell
+from ..kernels import KernelLibrary
 
 __all__ = ["CASES", "TrackResolution", "resolve_track"]
 

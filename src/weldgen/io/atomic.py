@@ -24,20 +24,15 @@ from typing import Any
 
 import numpy as np
 
-from .errors import Interrupted, WeldgenError
+from ..errors import Interrupted, OutputError
 
 __all__ = [
-    "OutputError",
     "check_output_dir",
     "csv_text",
     "interrupts_as_errors",
     "write_plan_dir",
     "write_text_file",
 ]
-
-
-class OutputError(WeldgenError):
-    """The output folder or file cannot be written as asked."""
 
 
 def _cannot_write(what: str, path: Path, exc: OSError) -> OutputError:

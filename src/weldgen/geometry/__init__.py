@@ -1,0 +1,7 @@
+"""Basic geometry shared by the planners, the exports and the benchmarks (NumPy only).
+
+:mod:`~weldgen.geometry.rigid` (elementary rotations, rigid inverse and product),
+:mod:`~weldgen.geometry.dh` (the standard DH link and chain), :mod:`~weldgen.geometry.angles`
+(wrapping and unwrapping) and :mod:`~weldgen.geometry.masks` (runs of a boolean mask).
+The lowest layer of the runtime: it imports nothing of weldgen.
+"""
