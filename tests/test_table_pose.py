@@ -1,5 +1,6 @@
-"""The table's forward chain (kernel ``table_pose``, weldgen.planning.table.table_pose) and the
-branch scan (weldgen.planning.table._choose_branches), judged with the tests' own code.
+"""The table's forward chain (kernel ``table_pose``, weldgen.planning.table.table_pose) and
+the branch scan (weldgen.planning.table.continuity._choose_branches), judged with the
+tests' own code.
 
 The reference kinematics is tests/dh_reference.py (textbook DH links as products of
 elementary matrices, plain 4x4 products); the branch scan is compared bit for bit with a
@@ -20,6 +21,7 @@ from hypothesis import strategies as st
 from weldgen.cell import Table
 from weldgen.kernels import library
 from weldgen.planning import table as tb
+from weldgen.planning.table import continuity as tc
 
 TURN = 2 * np.pi
 
@@ -357,7 +359,7 @@ def test_branch_scan_is_the_sample_by_sample_rule_bit_for_bit():
         for extra in ((), (cs_b,)):
             qa, qb = np.full(at + n, np.nan), np.full(at + n, np.nan)
             branch = np.full(at + n, 9, np.int8)
-            stop = tb._choose_branches(qa2, qb2, abd, axis2, ref, at, qa, qb, branch, *extra)
+            stop = tc._choose_branches(qa2, qb2, abd, axis2, ref, at, qa, qb, branch, *extra)
             assert stop == want_stop
             done = slice(at, at + stop)
             assert qa[done].tobytes() == want_qa[:stop].tobytes()
@@ -455,10 +457,11 @@ def test_free_qa_at_a_chosen_branch_takes_cos_sin_of_the_kept_joint():
     axis2 = np.ones((n, 2))
     axis2[2, :] = 0.0  # q_a free at sample 2, both branches
     cs2 = np.stack([np.cos(qa2), np.sin(qa2), np.cos(qb2), np.sin(qb2)], axis=-1)
-    joints = tb._Joints(np.zeros(n), np.zeros(n), np.full(n, -1, np.int8), np.zeros(n, bool),
-                        cs2)  # fmt: skip
+    joints = tc.ContinuousJoints(
+        np.zeros(n), np.zeros(n), np.full(n, -1, np.int8), np.zeros(n, bool), cs2
+    )
     joints.branch[:2] = (0, 1)
-    stop, ref = tb._follow(None, [], np.zeros((n, 3, 3)), (qa2, qb2, abd, axis2), joints, 2,
+    stop, ref = tc._follow(None, [], np.zeros((n, 3, 3)), (qa2, qb2, abd, axis2), joints, 2,
                            (0.25, float(qb2[1, 1])))  # fmt: skip
     assert stop == 4  # a plain choice after the sample the plain choice did not decide
     assert joints.qa[2] == 0.25 and joints.loose[2] and joints.branch[2] in (0, 1)
@@ -477,7 +480,7 @@ def test_free_qa_at_a_chosen_branch_takes_cos_sin_of_the_kept_joint():
             k = len(args[-1])
             return np.full(k, 0.5), np.zeros(k), np.ones(k), np.zeros(k)
 
-    stop, _ = tb._follow(_FreeQb, [], np.zeros((n, 3, 3)), (qa2, qb2, abd, axis2), joints, 4, ref)
+    stop, _ = tc._follow(_FreeQb, [], np.zeros((n, 3, 3)), (qa2, qb2, abd, axis2), joints, 4, ref)
     assert joints.branch[4] == -1 and joints.qb[4] == ref[1]
     cs = joints.cos_sin()
     assert np.array_equal(cs[4], [np.cos(joints.qa[4]), np.sin(joints.qa[4]),

@@ -1,36 +1,78 @@
-"""Angles along a seam: wrapping and unwrapping joint values (rad).
+"""Angles along a seam: wrapping and unwrapping joint values (rad), the one home of each.
 
 The planners choose branches by the wrapped difference between samples and report every
-joint continuous along the seam. Both are here once: :func:`wrap_angle` for values
-reported in ``(-pi, pi]``, :func:`wrapped_step` for comparing steps, :func:`unwrap` for
-the continuous joints (whole turns added as integers, so no rounding accumulates over
-many samples, unlike summing wrapped steps).
+joint continuous along the seam: :func:`wrap_angle` (and :func:`wrap_scalar`, the same
+for one Python float) for values reported in ``(-pi, pi]``; :func:`wrapped_step` (and
+:func:`square_wrapped_step`, in place) for comparing steps; :func:`unwrap` and
+:func:`unwrap_continued` for the continuous joints (whole turns added as integers, so no
+rounding accumulates over many samples, unlike summing wrapped steps). Each variant does
+the same floating-point operations as the one it names, so they agree bit for bit
+(docs/table.md relies on that for the table's continuity rule).
 """
 
 from __future__ import annotations
 
-import numpy as np
-from numpy.typing import NDArray
+import math
 
-__all__ = ["unwrap", "wrap_angle", "wrapped_step"]
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "TURN",
+    "square_wrapped_step",
+    "unwrap",
+    "unwrap_continued",
+    "wrap_angle",
+    "wrap_scalar",
+    "wrapped_step",
+]
 
 FloatArray = NDArray[np.float64]
 
-_TURN = 2 * np.pi
+#: One whole turn, rad.
+TURN = 2 * math.pi
 
 
-def wrap_angle(x: FloatArray) -> FloatArray:
-    """Angles to ``(-pi, pi]``, rad."""
-    return -((-np.asarray(x, dtype=float) + np.pi) % _TURN - np.pi)
+def wrap_angle(x: ArrayLike, out: FloatArray | None = None) -> FloatArray:
+    """Angles to ``(-pi, pi]``, rad: ``-((pi - x) mod 2 pi - pi)``, any shape.
+
+    The remainder (the slow part) is taken only where ``y = pi - x`` is outside
+    ``[0, 2 pi)``; inside, ``y mod 2 pi`` is ``y`` itself, so the result is the same bits
+    as the remainder everywhere. ``out``: an array of ``x``'s shape to write into.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.subtract(math.pi, x, out=np.empty_like(x) if out is None else out)
+    far = (y < 0.0) | (y >= TURN)  # NaN stays NaN either way
+    if far.any():
+        y[far] = y[far] % TURN
+    y -= math.pi
+    np.negative(y, out=y)
+    return y if y.ndim else y[()]
 
 
-def wrapped_step(x: FloatArray) -> FloatArray:
+def wrap_scalar(x: float) -> float:
+    """:func:`wrap_angle` of one Python float (the same operations, so the same bits)."""
+    return -((-x + math.pi) % TURN - math.pi)
+
+
+def wrapped_step(x: ArrayLike) -> FloatArray:
     """``x`` less the nearest whole turns, in ``[-pi, pi]``: cheaper than
     :func:`wrap_angle`, for comparing steps (at exactly +-pi either sign may come out)."""
-    return x - _TURN * np.rint(x / _TURN)
+    x = np.asarray(x, dtype=float)
+    return x - TURN * np.rint(x / TURN)
 
 
-def unwrap(x: FloatArray, ref: FloatArray | float | None = None) -> FloatArray:
+def square_wrapped_step(d: FloatArray, scratch: FloatArray) -> None:
+    """``d = wrapped_step(d) ** 2`` in place (the same operations, so the same bits);
+    ``scratch`` an array of ``d``'s shape, overwritten."""
+    np.divide(d, TURN, out=scratch)
+    np.rint(scratch, out=scratch)
+    scratch *= TURN
+    d -= scratch
+    d *= d
+
+
+def unwrap(x: ArrayLike, ref: ArrayLike | float | None = None) -> FloatArray:
     """``x`` (samples along axis 0) plus whole turns, each step then within ``[-pi, pi]``.
 
     ``ref``: the (unwrapped) value before the first sample; the first sample is then
@@ -40,12 +82,37 @@ def unwrap(x: FloatArray, ref: FloatArray | float | None = None) -> FloatArray:
     turns = np.empty_like(x)  # whole turns to add, built in place (no temporaries)
     if len(x) == 0:
         return turns
-    turns[0] = 0.0 if ref is None else np.rint((np.asarray(ref, dtype=float) - x[0]) / _TURN)
+    turns[0] = 0.0 if ref is None else np.rint((np.asarray(ref, dtype=float) - x[0]) / TURN)
     if len(x) > 1:
         np.subtract(x[:-1], x[1:], out=turns[1:])
-        turns[1:] *= 1.0 / _TURN
+        turns[1:] *= 1.0 / TURN
         np.rint(turns[1:], out=turns[1:])
     np.cumsum(turns, axis=0, out=turns)
-    turns *= _TURN
+    turns *= TURN
     turns += x
     return turns
+
+
+def unwrap_continued(x: FloatArray, turns0: float) -> tuple[FloatArray, float]:
+    """A 1-D run ``x`` (at least one sample) unwrapped after ``turns0`` whole turns.
+
+    ``turns0`` turns are added to ``x[0]``, and each next step is then within
+    ``[-pi, pi]``. Returns the values and the whole turns added to the last sample: for
+    a run cut into pieces, passing each piece's last turns on gives the same integers,
+    hence the same bits, as one call on the whole run.
+    """
+    turns = np.empty_like(x)
+    turns[0] = turns0
+    np.divide(np.diff(x), TURN, out=turns[1:])
+    np.rint(turns[1:], out=turns[1:])
+    # No step of half a turn or more: the first sample's turns throughout, which is what
+    # the cumulative sum gives (but for the sign of a -0.0 start).
+    if np.count_nonzero(turns[1:]) or math.copysign(1.0, turns0) < 0:
+        np.negative(turns[1:], out=turns[1:])
+        np.cumsum(turns, out=turns)
+    else:
+        turns[1:] = turns0
+    last = float(turns[-1])
+    turns *= TURN
+    turns += x
+    return turns, last

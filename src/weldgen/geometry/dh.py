@@ -7,18 +7,16 @@ and joint ``i`` at value ``q_i`` (rad) contributes
 
 the 4x4 homogeneous transform from DH frame ``i`` to DH frame ``i - 1`` (lengths in mm).
 A chain ``base A_1 A_2 ... A_n`` maps DH frame ``n`` into the frame of ``base``. Used by
-the table's forward kinematics (:func:`weldgen.planning.table.table_fk`) and the exports
-(:mod:`weldgen.export.kinematics`).
+the table (its constant factors, :mod:`weldgen.planning.table.constants`, and its forward
+kinematics), the exports and the benchmarks' own chain. Cosines and sines are NumPy's.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["dh_chain", "dh_link"]
+__all__ = ["dh_chain", "dh_fixed", "dh_link"]
 
 FloatArray = NDArray[np.float64]
 
@@ -36,13 +34,20 @@ def dh_link(theta: ArrayLike, alpha: float, a: float, d: float, offset: float) -
         Link length and link offset, mm (the translation column is in these units).
     """
     th = np.asarray(theta, dtype=float) + offset
-    ct, st, ca, sa = np.cos(th), np.sin(th), math.cos(alpha), math.sin(alpha)
+    ct, st, ca, sa = np.cos(th), np.sin(th), np.cos(alpha), np.sin(alpha)
     A = np.zeros((*th.shape, 4, 4))
     A[..., 0, 0], A[..., 0, 1], A[..., 0, 2], A[..., 0, 3] = ct, -st * ca, st * sa, a * ct
     A[..., 1, 0], A[..., 1, 1], A[..., 1, 2], A[..., 1, 3] = st, ct * ca, -ct * sa, a * st
     A[..., 2, 1], A[..., 2, 2], A[..., 2, 3] = sa, ca, d
     A[..., 3, 3] = 1.0
     return A
+
+
+def dh_fixed(alpha: float, a: float, d: float) -> FloatArray:
+    """The joint-independent part ``Tz(d) Tx(a) Rx(alpha)`` of a DH row (4x4; a, d in mm,
+    alpha in rad): ``A_i(q) = Rz(q + offset) dh_fixed(alpha, a, d)``."""
+    c, s = np.cos(alpha), np.sin(alpha)
+    return np.array([[1.0, 0.0, 0.0, a], [0.0, c, -s, 0.0], [0.0, s, c, d], [0.0, 0.0, 0.0, 1.0]])
 
 
 def dh_chain(q: ArrayLike, dh: ArrayLike, *, base: ArrayLike | None = None) -> FloatArray:

@@ -4,8 +4,9 @@
 weights; it is small and picklable, so it can be sent to worker processes and Dask
 workers. Evaluating ``x`` (file units: mm, deg) builds the candidate document, validates
 it through :func:`weldgen.cell.parse_cell` (so a candidate is always a valid cell), runs
-Step 1 on the shared seam (:class:`~weldgen.layout.shared_trajectory.SharedWeldTrajectory`), then the whole
-coordinator (:func:`weldgen.planning.coordinator.plan`), and reduces the plan to the objective
+Step 1 on the shared seam (:class:`~weldgen.layout.shared_trajectory.SharedWeldTrajectory`),
+then the whole coordinator (:func:`weldgen.planning.coordinator.plan`), and reduces the plan
+to the objective
 (:mod:`weldgen.layout.objective`). Nothing is written and nothing is random: the same
 ``x`` gives the same ``J`` bit for bit in every process.
 

@@ -6,13 +6,15 @@ table's down-hand joints (eqs. 14-15) depend on the rotations of ``[table] base`
 ``[table] part`` only (the normal is turned, not moved), so they are reused while those
 stay the same; a moved table base or part, or another torch, only changes the forward
 chain of the same joints, one pass of the kernel ``table_pose`` from the joints'
-cosines and sines kept with them (:func:`weldgen.planning.weld_trajectory.table_pose_of_motion`: part
-frame, world weld points, flange), recomputed for every candidate (the constant factors
-of the table's DH chain, :func:`weldgen.planning.table.table_transforms`, folded once per table).
+cosines and sines kept with them
+(:func:`weldgen.planning.weld_trajectory.table_pose_of_motion`: part frame, world weld
+points, flange), recomputed for every candidate (the constant factors of the table's DH
+chain, :func:`weldgen.planning.table.table_transforms`, folded once per table).
 
-:meth:`SharedWeldTrajectory.weld` assembles the :class:`~weldgen.planning.weld_trajectory.WeldTrajectory`
-of a candidate with :func:`weldgen.planning.weld_trajectory.assemble_weld_trajectory`, the same
-code :func:`weldgen.planning.weld_trajectory.weld_trajectory` ends with, so the two are
+:meth:`SharedWeldTrajectory.weld` assembles the
+:class:`~weldgen.planning.weld_trajectory.WeldTrajectory` of a candidate with
+:func:`weldgen.planning.weld_trajectory.assemble_weld_trajectory`, the same code
+:func:`weldgen.planning.weld_trajectory.weld_trajectory` ends with, so the two are
 bit-identical (a test checks it).
 """
 

@@ -7,10 +7,11 @@ rotation ``psi`` of the sur frame about world z, the world weld point and sur fr
 and the world pose of the torch tip ``Sph(beta1, beta2, r_stk)``.
 
 Pipeline: :func:`weldgen.kernels.cell_kernels.seam_library` (per-cell kernels, cached),
-:func:`weldgen.planning.seam.sample_seam`, :func:`weldgen.planning.table.solve_table_pose` (the joints by
-``table_branches`` and the continuity rule, then everything after them, the part frame,
-the world weld point and the flange, in one pass of the generated kernel ``table_pose``;
-the torch is :func:`weldgen.planning.torch_frame.sur_T_tool`).  The world sur frame and the torch tip,
+:func:`weldgen.planning.seam.sample_seam`, :func:`weldgen.planning.table.solve_table_pose`
+(the joints by ``table_branches`` and the continuity rule of docs/table.md, then
+everything after them, the part frame, the world weld point and the flange, in one pass
+of the generated kernel ``table_pose``; the torch is
+:func:`weldgen.planning.torch_frame.sur_T_tool`). The world sur frame and the torch tip,
 constant transforms of those, are computed when first asked for
 (:attr:`WeldTrajectory.O_R_sur`, :attr:`WeldTrajectory.O_T_tool`).  Frames and
 conventions: docs/conventions.md.

@@ -1,0 +1,183 @@
+"""The table's cell constants (eqs. 14-15): from the cell's DH rows to the kernel inputs.
+
+A table with exactly two free joints ``a < b`` (the others held by ``[table] fixed``)
+factors as
+
+* ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (:func:`table_constants`, 3x3 each), the
+  rotations the generated kernels ``table_branches`` and ``table_free_qb`` take;
+* ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (:func:`table_transforms`, rigid 4x4, mm),
+  the factors of the kernel ``table_pose``.
+
+With ``A_i = Rz(theta_i + off_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` (docs/conventions.md) and
+``Rz(q + off) = Rz(q) Rz(off)``:
+
+* ``T0 = prod_{i<a} A_i(theta_i) . Rz(off_a)``,
+* ``T1 = Tz(d_a) Tx(a_a) Rx(alpha_a) . prod_{a<i<b} A_i(theta_i) . Rz(off_b)``,
+* ``T2 = Tz(d_b) Tx(a_b) Rx(alpha_b) . prod_{i>b} A_i(theta_i)``,
+
+and ``C0, C1, C2`` are the same products of the rotation parts alone. The runtime owns
+this step (NumPy, :mod:`weldgen.geometry`); it gives the same numbers, bit for bit, as the
+derivation's own NumPy check of it (``weldgen_derive.table``), the products being taken
+in the same order with the same cosines.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...cell import Table
+from ...errors import TableError
+from ...geometry.dh import dh_chain, dh_link
+from ...geometry.rigid import homogeneous, rot_x, rot_z
+
+__all__ = [
+    "TableConstants",
+    "TableTransforms",
+    "full_joint_vector",
+    "kernel_constants",
+    "q_fixed_of",
+    "table_constants",
+    "table_fk",
+    "table_transforms",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TableConstants:
+    """Constant factors of ``Torg_R_Tbl = C0 Rz(q_a) C1 Rz(q_b) C2`` (3x3 each).
+
+    ``a < b`` are the 0-based indices of the two free joints.
+    """
+
+    C0: FloatArray
+    C1: FloatArray
+    C2: FloatArray
+    a: int
+    b: int
+
+
+@dataclass(frozen=True)
+class TableTransforms:
+    """Constant factors of ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (rigid 4x4, mm).
+
+    ``a < b`` are the 0-based indices of the two free joints; the rotation blocks of
+    ``T0, T1, T2`` are ``C0, C1, C2`` of :func:`table_constants`.
+    """
+
+    T0: FloatArray
+    T1: FloatArray
+    T2: FloatArray
+    a: int
+    b: int
+
+
+def q_fixed_of(table: Table) -> tuple[float | None, ...]:
+    """Per table joint: its fixed value (rad, offset excluded), or None for a free joint."""
+    return tuple(table.fixed.get(j) for j in range(1, table.n_joints + 1))
+
+
+def _free_pair(table: Table) -> tuple[tuple[float | None, ...], int, int]:
+    """:func:`q_fixed_of` and the indices ``a < b`` of the two free joints.
+
+    Raises
+    ------
+    TableError
+        The table does not have exactly two free joints.
+    """
+    q_fixed = q_fixed_of(table)
+    free = [i + 1 for i, q in enumerate(q_fixed) if q is None]
+    if len(free) != 2:
+        raise TableError(
+            f"[table] dh, fixed: the down-hand table needs exactly two free joints, this one "
+            f"has {len(free)} (joints {free} of {table.n_joints} are free); hold the others "
+            "fixed with [table] fixed"
+        )
+    return q_fixed, free[0] - 1, free[1] - 1
+
+
+def table_constants(table: Table) -> TableConstants:
+    """``C0, C1, C2`` of ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (module docstring).
+
+    Raises
+    ------
+    TableError
+        The table does not have exactly two free joints.
+    """
+    q_fixed, a, b = _free_pair(table)
+    mats = [np.eye(3), np.eye(3), np.eye(3)]
+    seg = 0
+    for (alpha, _a, _d, offset), q in zip(table.dh.tolist(), q_fixed, strict=True):
+        if q is None:  # a free joint closes one factor and opens the next
+            mats[seg] = mats[seg] @ rot_z(offset)
+            seg += 1
+            mats[seg] = mats[seg] @ rot_x(alpha)
+        else:
+            mats[seg] = mats[seg] @ rot_z(float(q) + offset) @ rot_x(alpha)
+    return TableConstants(mats[0], mats[1], mats[2], a, b)
+
+
+def table_transforms(table: Table) -> TableTransforms:
+    """``T0, T1, T2`` of ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (module docstring),
+    rigid 4x4, mm: the fixed joints and the DH offsets folded in (eqs. 14-15 forward).
+
+    Raises
+    ------
+    TableError
+        The table does not have exactly two free joints.
+    """
+    q_fixed, a, b = _free_pair(table)
+    mats = [np.eye(4), np.eye(4), np.eye(4)]
+    seg = 0
+    for (alpha, a_i, d_i, offset), q in zip(table.dh.tolist(), q_fixed, strict=True):
+        if q is None:  # a free joint closes one factor and opens the next
+            mats[seg] = mats[seg] @ homogeneous(rot_z(offset))
+            seg += 1
+            mats[seg] = mats[seg] @ dh_link(0.0, alpha, a_i, d_i, 0.0)
+        else:
+            mats[seg] = mats[seg] @ dh_link(float(q), alpha, a_i, d_i, offset)
+    return TableTransforms(mats[0], mats[1], mats[2], a, b)
+
+
+def full_joint_vector(
+    q_fixed: tuple[float | None, ...], qa: FloatArray, qb: FloatArray
+) -> FloatArray:
+    """All table joints ``(..., K)``, rad: the fixed values, ``qa`` and ``qb`` (broadcast
+    together) in the two free joints' places."""
+    qa = np.asarray(qa, float)
+    qb = np.asarray(qb, float)
+    shape = np.broadcast(qa, qb).shape
+    free = [i for i, q in enumerate(q_fixed) if q is None]
+    out = np.empty((*shape, len(q_fixed)))
+    for i, q in enumerate(q_fixed):
+        if q is not None:
+            out[..., i] = q
+    out[..., free[0]] = qa
+    out[..., free[1]] = qb
+    return out
+
+
+def kernel_constants(table: Table, consts: TableConstants) -> list[FloatArray]:
+    """The cell-constant inputs ``O_R_Torg, C0, C1, C2, Tbl_R_Part`` (3x3 each) that the
+    kernels ``table_branches`` and ``table_free_qb`` take before the sur frames."""
+    return [
+        np.ascontiguousarray(table.base[:3, :3], dtype=float),
+        consts.C0, consts.C1, consts.C2,
+        np.ascontiguousarray(table.part[:3, :3], dtype=float),
+    ]  # fmt: skip
+
+
+def table_fk(table: Table, q: FloatArray) -> FloatArray:
+    """``O_T_Tbl = O_T_Torg prod_i A_i(q_i)`` (:func:`weldgen.geometry.dh.dh_chain`), shape
+    ``(..., 4, 4)``, mm; the product is taken left to right from ``O_T_Torg``.
+
+    Parameters
+    ----------
+    q : (..., K)
+        Every table joint (fixed ones included), rad.
+    """
+    return dh_chain(q, table.dh, base=table.base)

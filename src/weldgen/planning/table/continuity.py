@@ -1,0 +1,365 @@
+"""The table's continuity rule along a seam (docs/table.md): which branch, which turns.
+
+The generated kernel ``table_branches`` gives both branches of the down-hand joints at
+every sample; the rule of docs/table.md ("Branch and continuity") picks one per sample
+and makes the joints continuous. It is written twice, and the two agree bit for bit:
+a vectorised scan (:func:`_choose_branches`) for the stretches where the rule is a
+plain choice between the two branches, and a sample-by-sample loop (:func:`_follow`)
+from the first sample where the kept ``q_b`` (``FREE_TOL``) or a free ``q_a``
+(``AXIS_TOL``) applies, or a branch is not finite.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...geometry.angles import (
+    TURN,
+    square_wrapped_step,
+    unwrap_continued,
+    wrap_angle,
+    wrap_scalar,
+)
+from ...kernels import KernelLibrary
+from .pose import _one_block, joint_cos_sin
+
+__all__ = ["AXIS_TOL", "FREE_TOL", "ContinuousJoints", "continuous_joints"]
+
+FloatArray = NDArray[np.float64]
+
+#: A kept ``q_b`` is used while ``|A cos q_b + B sin q_b + D|`` (eq. 15) is at most this.
+FREE_TOL: Final = 1e-13
+#: ``q_a`` is free where ``v_x^2 + v_y^2`` (the normal off the ``q_a`` axis) is at most this.
+AXIS_TOL: Final = 1e-24
+
+
+
+@dataclass(frozen=True)
+class ContinuousJoints:
+    """The continuity rule's result: unwrapped ``qa, qb`` (N,), ``branch`` (N,) int8 (as
+    :attr:`TableMotion.branch`), ``loose`` (N,) bool (``q_a`` free at a chosen branch: its
+    value is the reference, not the branch's) and ``cs2`` (N, 2, 4) ``table_branches``'
+    cosines and sines of both branches."""
+
+    qa: FloatArray
+    qb: FloatArray
+    branch: NDArray[np.int8]
+    loose: NDArray[np.bool_]
+    cs2: FloatArray
+
+    def cos_sin(self) -> FloatArray:
+        """(N, 4) ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the joints: the chosen
+        branch's algebraic values; ``np.cos``/``np.sin`` of ``qa, qb`` where the joints are
+        not that branch's (a kept ``q_b``: branch -1; a free ``q_a``) or those are not
+        finite. A whole number of turns added by the unwrapping changes cos and sin by
+        round-off only (``|2 pi k| eps``)."""
+        n = self.qa.shape[0]
+        rows = np.arange(0, 2 * n, 2, dtype=np.intp)
+        rows += self.branch  # a row of the sample before where branch is -1: replaced below
+        cs = np.take(self.cs2.reshape(2 * n, 4), rows, axis=0)
+        flat = cs.reshape(-1)
+        redo = self.branch < 0
+        redo |= self.loose
+        if not np.isfinite(np.dot(flat, flat)):  # one pass; NaN only where a branch is free
+            redo |= ~np.isfinite(cs).all(axis=1)
+        idx = np.flatnonzero(redo)
+        if idx.size:
+            cs[idx] = joint_cos_sin(self.qa[idx], self.qb[idx])
+        return cs
+
+
+def continuous_joints(
+    lib: KernelLibrary, shared: list[FloatArray], R_part_sur: FloatArray
+) -> ContinuousJoints:
+    """The joints along the seam by the continuity rule of the module docstring.
+
+    Vectorised where the rule is a plain choice between the two branches (steps 2 of the
+    rule at every sample); from the first sample where step 1 or 3 applies, or a
+    branch is not finite, the rule is followed sample by sample (:func:`_follow`).
+    """
+    n = R_part_sur.shape[0]
+    qa2, qb2, abd, axis2, cs2 = lib.table_branches(
+        *shared, R_part_sur, out=_one_block(lib, "table_branches", n)
+    )
+    qa, qb = np.zeros(n), np.zeros(n)
+    branch = np.full(n, -1, dtype=np.int8)
+    loose = np.zeros(n, dtype=bool)
+    out = ContinuousJoints(qa, qb, branch, loose, cs2)
+    if n == 0:
+        return out
+    i, ref = 0, (0.0, 0.0)
+    while i < n:
+        stop = i + _choose_branches(
+            qa2[i:], qb2[i:], abd[i:], axis2[i:], ref, i, qa, qb, branch, cs2[i:, :, 2:]
+        )
+        if stop == n:
+            break
+        if stop > i:
+            ref = (float(qa[stop - 1]), float(qb[stop - 1]))
+        both = (qa2, qb2, abd, axis2)
+        i, ref = _follow(lib, shared, R_part_sur, both, out, stop, ref)
+    return out
+
+
+#: Samples in the first stretch of the vectorised branch scan; each next stretch is twice
+#: as long, up to ``_STRETCH_MAX`` (a kept ``q_b`` or a free ``q_a`` ends the scan early,
+#: so little is computed past it, and long seams are scanned in cache-sized pieces).
+_STRETCH_FIRST: Final = 1024
+_STRETCH_MAX: Final = 1 << 15
+
+
+def _next_branch(a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
+    """``nxt[i, k_prev]``: is branch 1 nearer than branch 0 at sample ``i + 1``, coming
+    from branch ``k_prev`` at sample ``i``? Nearer: least ``da^2 + db^2`` of the steps
+    wrapped to ``[-pi, pi]``. ``a, b``: (m, 2) joints of both branches; returns (m - 1, 2).
+
+    One step pair at a time on 1-D arrays (a broadcast over the trailing axes of length
+    2 runs NumPy's inner loop two elements at a time), into scratch arrays.
+    """
+    m = a.shape[0] - 1
+    nxt = np.empty((m, 2), dtype=bool)
+    cost = np.empty((2, m))
+    e, r = np.empty(m), np.empty(m)
+    for kp in (0, 1):
+        for k in (0, 1):
+            d = cost[k]
+            np.subtract(a[1:, k], a[:-1, kp], out=d)
+            square_wrapped_step(d, r)
+            np.subtract(b[1:, k], b[:-1, kp], out=e)
+            square_wrapped_step(e, r)
+            d += e
+        np.less(cost[1], cost[0], out=nxt[:, kp])
+    return nxt
+
+
+def _scan(first: int, nxt: NDArray[np.bool_]) -> NDArray[np.int8]:
+    """Branch per sample: ``k[0] = first``, ``k[i] = nxt[i - 1, k[i - 1]]``, without a loop.
+
+    Each step maps the previous branch by keep (``nxt = (0, 1)``), swap (``(1, 0)``) or a
+    fixed branch (``(0, 0)``, ``(1, 1)``): ``k`` is the last fixed branch flipped by the
+    parity of the swaps since. Fixed steps are rare (the branches near each other), so
+    the last fixed branch is spread over its run by ``np.repeat``.
+    """
+    m = nxt.shape[0] + 1
+    n0, n1 = nxt[:, 0], nxt[:, 1]
+    fixed = np.empty(m, dtype=bool)
+    fixed[0] = True
+    np.equal(n0, n1, out=fixed[1:])
+    swap = np.empty(m, dtype=bool)
+    swap[0] = False
+    np.greater(n0, n1, out=swap[1:])
+    parity = (np.cumsum(swap, dtype=np.int64) & 1).astype(bool)
+    at = np.flatnonzero(fixed)
+    to = np.empty(at.size, dtype=bool)  # the fixed branch, then as if flipped since 0
+    to[0] = bool(first)
+    to[1:] = n0[at[1:] - 1]
+    to ^= parity[at]
+    k = np.repeat(to, np.diff(at, append=m))
+    k ^= parity
+    return k.view(np.int8)
+
+
+def _choose_branches(
+    qa2: FloatArray,
+    qb2: FloatArray,
+    abd: FloatArray,
+    axis2: FloatArray,
+    ref: tuple[float, float],
+    at: int,
+    qa: FloatArray,
+    qb: FloatArray,
+    branch: NDArray[np.int8],
+    cs_b: FloatArray | None = None,
+) -> int:
+    """Step 2 of the rule for a stretch of samples at once; returns how far it holds.
+
+    With both branches finite and ``q_a`` not free, the branch nearest the previous
+    sample's choice is a map of the previous branch, one of: keep, swap, or a fixed
+    branch. The choices then follow from the last fixed map and the parity of the swaps
+    since (a scan, no Python loop). ``qa2 ...`` start at sample ``at``, ``ref`` holds the
+    unwrapped joints before it; fills ``qa, qb, branch`` from ``at`` on and returns the
+    number of samples before the first where the plain choice is not the rule (the kept
+    ``q_b`` still solves eq. 15, ``q_a`` is free, a branch is not finite).
+
+    The samples are taken in stretches (``_STRETCH_FIRST`` doubling to ``_STRETCH_MAX``),
+    the branch, the raw joints and the whole turns carried from one to the next, so the
+    result is that of one scan of the whole run, bit for bit, and a kept ``q_b`` early
+    on (e.g. at the first sample) costs one short stretch, not a scan of the whole seam.
+
+    ``cs_b`` (optional, from ``at`` on, (n, 2, 2)): ``(cos q_b, sin q_b)`` of both branches
+    (``table_branches``' ``cs[..., 2:]``). With it the step 1 test reads the previous
+    sample's chosen branch's values first, and evaluates the residual with ``np.cos``,
+    ``np.sin`` of the unwrapped ``q_b`` (the rule's own numbers) only where that
+    estimate is within a bound of ``FREE_TOL`` (:func:`_kept_candidates`): the same
+    decisions as without it, much cheaper.
+    """
+    n = qa2.shape[0]
+    s0, size = 0, _STRETCH_FIRST
+    k_prev, turns_a, turns_b = -1, 0.0, 0.0
+    while s0 < n:
+        s1 = min(n, s0 + size)
+        size = min(2 * size, _STRETCH_MAX)
+        # column by column (a reduction over an axis of length 2 is slow)
+        regular = np.isfinite(qa2[s0:s1, 0])
+        for col in (qa2[s0:s1, 1], qb2[s0:s1, 0], qb2[s0:s1, 1]):
+            regular &= np.isfinite(col)
+        for col in (axis2[s0:s1, 0], axis2[s0:s1, 1]):
+            regular &= col > AXIS_TOL
+        irregular = not regular.all()
+        if irregular:
+            s1 = s0 + int(np.argmin(regular))
+            if s1 == s0:
+                return s0
+        a, b = qa2[s0:s1], qb2[s0:s1]
+        if k_prev < 0:  # from the reference
+            c0 = wrap_angle(a[0] - ref[0]) ** 2 + wrap_angle(b[0] - ref[1]) ** 2
+            k = _scan(1 if c0[1] < c0[0] else 0, _next_branch(a, b))
+            ta0 = float(np.rint((ref[0] - a[0, k[0]]) / TURN))
+            tb0 = float(np.rint((ref[1] - b[0, k[0]]) / TURN))
+        else:  # the step into s0 from the previous stretch's last sample
+            nxt = _next_branch(qa2[s0 - 1 : s1], qb2[s0 - 1 : s1])
+            k = _scan(int(nxt[0, k_prev]), nxt[1:])
+            ta0 = turns_a - float(np.rint((a[0, k[0]] - qa2[s0 - 1, k_prev]) / TURN))
+            tb0 = turns_b - float(np.rint((b[0, k[0]] - qb2[s0 - 1, k_prev]) / TURN))
+        pick = k.view(bool)
+        ua, turns_a = unwrap_continued(np.where(pick, a[:, 1], a[:, 0]), ta0)
+        ub, turns_b = unwrap_continued(np.where(pick, b[:, 1], b[:, 0]), tb0)
+        out = slice(at + s0, at + s1)
+        qa[out], qb[out], branch[out] = ua, ub, k
+        # Step 1: where the previous q_b (the reference before the first) still solves eq. 15.
+        ref_b = np.empty(s1 - s0)
+        ref_b[0] = ref[1] if s0 == 0 else qb[at + s0 - 1]
+        ref_b[1:] = ub[:-1]
+        A, B, D = abd[s0:s1, 0], abd[s0:s1, 1], abd[s0:s1, 2]
+        if cs_b is None:
+            res = A * np.cos(ref_b)
+            res += B * np.sin(ref_b)
+            res += D
+            kept = np.abs(res, out=res) <= FREE_TOL
+            if kept.any():
+                return s0 + int(np.argmax(kept))
+        else:
+            idx = _kept_candidates(A, B, D, cs_b[s0 : s1 - 1], pick[:-1], ub)
+            res = A[idx] * np.cos(ref_b[idx])  # the same operations, element by element
+            res += B[idx] * np.sin(ref_b[idx])
+            res += D[idx]
+            kept = np.abs(res, out=res) <= FREE_TOL
+            if kept.any():
+                return s0 + int(idx[np.argmax(kept)])
+        if irregular:
+            return s1
+        k_prev, s0 = int(k[-1]), s1
+    return n
+
+
+#: Bound on ``|cos(q + 2 pi k) - c|`` (and the same for sin) relative to 1, where ``c`` is
+#: table_branches' algebraic cosine of its angle ``q`` and the left side is np.cos of the
+#: unwrapped angle: a few ulps each (checked near 1e-15 in derive and the tests), so
+#: 1e-11 holds with a wide margin; the unwrapped angle's own rounding adds 4 eps |q|.
+_CS_SLACK: Final = 1e-11
+
+
+def _kept_candidates(
+    A: FloatArray,
+    B: FloatArray,
+    D: FloatArray,
+    cs_prev: FloatArray,
+    pick_prev: NDArray[np.bool_],
+    ub: FloatArray,
+) -> NDArray[np.intp]:
+    """Samples of a stretch (indices into it, ascending) where step 1 of the rule may hold.
+
+    Sample 0 always (its reference is not this stretch's); sample ``j >= 1`` where the
+    estimate ``A c + B s + D`` of eq. 15's residual at the previous sample's q_b, with
+    ``(c, s)`` its branch's cos and sin (``cs_prev[j - 1, k[j - 1]]``, ``pick_prev`` the
+    branch mask), is not above ``FREE_TOL`` plus the bound ``(max|A| + max|B|)
+    (_CS_SLACK + 4 eps max|ub|)`` of its difference to the rule's residual with
+    ``np.cos``/``np.sin`` of the unwrapped ``q_b`` (NaN estimates included).
+    """
+    c = np.where(pick_prev, cs_prev[:, 1, 0], cs_prev[:, 0, 0])
+    s = np.where(pick_prev, cs_prev[:, 1, 1], cs_prev[:, 0, 1])
+    A1, B1 = A[1:], B[1:]
+    c *= A1
+    s *= B1
+    c += s
+    c += D[1:]
+    np.abs(c, out=c)
+    scale = float(np.max(np.abs(A1), initial=0.0)) + float(np.max(np.abs(B1), initial=0.0))
+    eps = float(np.finfo(float).eps)
+    slack = _CS_SLACK + 4 * eps * float(np.max(np.abs(ub), initial=0.0))
+    far = c > FREE_TOL + scale * slack
+    idx = np.flatnonzero(~far)
+    idx += 1
+    return np.concatenate((np.zeros(1, dtype=np.intp), idx))
+
+
+def _follow(
+    lib: KernelLibrary,
+    shared: list[FloatArray],
+    R_part_sur: FloatArray,
+    both: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    joints: ContinuousJoints,
+    start: int,
+    ref_in: tuple[float, float],
+) -> tuple[int, tuple[float, float]]:
+    """The rule sample by sample from ``start`` on; ``ref_in`` the unwrapped joints before it.
+
+    Fills ``joints`` (``qa, qb, branch``; ``branch`` -1 where ``q_b`` is kept, ``loose``
+    where ``q_a`` is free at a chosen branch). Stops after the first plain branch choice
+    that follows a sample the plain choice did not decide (or at the end); returns the
+    next sample and the reference there.
+    """
+    qa, qb, branch, loose = joints.qa, joints.qb, joints.branch, joints.loose
+    qa2, qb2, abd, axis2 = (x[start:] for x in both)
+    pending: list[int] = []  # kept q_b, q_a not yet computed
+    ref = list(ref_in)
+    n = start + qa2.shape[0]
+
+    def flush() -> None:
+        if not pending:
+            return
+        idx = np.array(pending)
+        f_qa, _f_psi, f_axis, _f_res = lib.table_free_qb(*shared, R_part_sur[idx], qb[idx])
+        for j, a, axis in zip(idx, f_qa.tolist(), f_axis.tolist(), strict=True):
+            if axis > AXIS_TOL:
+                ref[0] += wrap_scalar(a - ref[0])
+            qa[j] = ref[0]
+        pending.clear()
+
+    def keep(i: int) -> None:
+        qb[i] = ref[1]
+        branch[i] = -1  # the scan before may have labelled this sample
+        pending.append(i)
+
+    for i in range(start, n):
+        (A, B, D), a_k, b_k, ax_k = (x[i - start].tolist() for x in (abd, qa2, qb2, axis2))
+        if abs(A * math.cos(ref[1]) + B * math.sin(ref[1]) + D) <= FREE_TOL:
+            keep(i)
+            continue
+        flush()
+        best: tuple[float, int, float, float] | None = None
+        for k in (0, 1):
+            if not (math.isfinite(a_k[k]) and math.isfinite(b_k[k])):
+                continue
+            da = 0.0 if ax_k[k] <= AXIS_TOL else wrap_scalar(a_k[k] - ref[0])
+            db = wrap_scalar(b_k[k] - ref[1])
+            cost = da * da + db * db
+            if best is None or cost < best[0]:
+                best = (cost, k, da, db)
+        if best is None:  # nothing finite: hold the table (flagged by the down-hand check)
+            keep(i)
+            continue
+        _, k, da, db = best
+        ref[0] += da
+        ref[1] += db
+        qa[i], qb[i], branch[i] = ref[0], ref[1], k
+        loose[i] = ax_k[k] <= AXIS_TOL  # q_a kept: not the branch's
+        if i > start:
+            return i + 1, (ref[0], ref[1])
+    flush()
+    return n, (ref[0], ref[1])

@@ -1,0 +1,260 @@
+"""The table's forward chain at run time: joints to part frame, weld point and flange.
+
+One pass of the generated kernel ``table_pose`` (group ``table``, eqs. 14-15 forward) per
+call: the part ``O_T_part = O_T_Torg prod A_i(q) Tbl_T_Part = O_T0 Rz(q_a) T1 Rz(q_b)
+T2_Part`` (constant factors of :func:`~weldgen.planning.table.constants.table_transforms`,
+``O_T0 = O_T_Torg T0``, ``T2_Part = T2 Tbl_T_Part``), the world weld point, ``psi`` and
+the down-hand error of the world sur frame ``R_F`` of eq. 14, and the flange pose. The
+kernel takes the joints' cosines and sines (docs/table.md says which). The table top,
+the world sur frame and the torch tip are constant transforms of the kernel's outputs,
+computed on first access (:class:`TablePose`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...cell import Table
+from ...geometry.rigid import rigid_inverse
+from ...kernels import KernelLibrary
+from .._arrays import frozen, frozen_product, read_only_view
+from .constants import TableTransforms, table_transforms
+
+__all__ = [
+    "TableMotion",
+    "TablePose",
+    "joint_cos_sin",
+    "table_pose",
+    "table_pose_from_cs",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class TableMotion:
+    """Table joints along a seam (arrays read-only; N samples, K joints).
+
+    Attributes
+    ----------
+    q : (N, K)
+        Every table joint (fixed ones included), rad, wrapped to ``(-pi, pi]``.
+    q_unwrapped : (N, K)
+        The same, continuous along the seam (no 2 pi jumps), rad.
+    psi : (N,)
+        Rotation of the sur frame about world z (eq. 14), rad, in ``(-pi, pi]``.
+    branch : (N,) int8
+        ``0``: branch ``sigma = +1`` of ``table_branches``; ``1``: ``sigma = -1``;
+        ``-1``: the previous ``q_b`` was kept (free angle, or no roll needed).
+    cs : (N, 4)
+        ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints, as the kernel
+        ``table_pose`` took them (the chosen branch's algebraic values of
+        ``table_branches``; ``np.cos``/``np.sin`` of ``q_unwrapped`` where the joints are
+        not a branch's); equal to the cos and sin of ``q_unwrapped`` to round-off.
+    O_T_part : (N, 4, 4)
+        Part frame in the world of the cell the joints were solved for, mm.
+    Tbl_T_Part : (4, 4)
+        That cell's part mounting ``[table] part``, mm.
+    """
+
+    q: FloatArray
+    q_unwrapped: FloatArray
+    psi: FloatArray
+    branch: NDArray[np.int8]
+    cs: FloatArray
+    O_T_part: FloatArray
+    Tbl_T_Part: FloatArray
+
+    @cached_property
+    def O_T_Tbl(self) -> FloatArray:
+        """(N, 4, 4) table-top frame in the world, ``O_T_Torg prod A_i(q_i)``, mm;
+        computed on first access as ``O_T_part inv(Tbl_T_Part)`` (a constant transform of
+        the stored part frame), read-only."""
+        return frozen_product(self.O_T_part, rigid_inverse(self.Tbl_T_Part))
+
+
+@dataclass(frozen=True, eq=False)
+class TablePose:
+    """The forward chain of the table along a seam (kernel ``table_pose``; arrays read-only,
+    N samples; frames in the world O, mm, rad).
+
+    The kernel's outputs are stored; the table top, the world sur frame and the torch
+    tip, constant transforms of them, are computed on first access (cached, read-only).
+
+    Attributes
+    ----------
+    O_T_part : (N, 4, 4)
+        Part frame, ``O_T_Torg prod A_i(q_i) Tbl_T_Part``.
+    world_point : (N, 3)
+        Weld point.
+    psi : (N,)
+        ``atan2(O_R_sur[1, 0], O_R_sur[0, 0])`` (eq. 14), rad, wrapped to ``(-pi, pi]``.
+    downhand_error : (N,)
+        Angle between the world normal ``O_R_sur e_z`` and world +z, rad.
+    O_T_flange : (N, 4, 4)
+        Flange, ``O_T_tool tool_T_flange``.
+    rz_error : (N,)
+        Frobenius norm of ``O_R_sur - Rz(psi)`` (0 when down-hand, eq. 14).
+    part_R_sur : (N, 3, 3)
+        The sur frames the pose was computed for, in the part frame.
+    Tbl_T_Part : (4, 4)
+        Part frame in the table-top frame (the cell's ``[table] part``).
+    tool_T_flange : (4, 4)
+        The flange in the tool frame the pose was computed for (the inverse of the
+        robot's tool).
+    """
+
+    O_T_part: FloatArray
+    world_point: FloatArray
+    psi: FloatArray
+    downhand_error: FloatArray
+    O_T_flange: FloatArray
+    rz_error: FloatArray
+    part_R_sur: FloatArray
+    Tbl_T_Part: FloatArray
+    tool_T_flange: FloatArray
+
+    @cached_property
+    def O_T_Tbl(self) -> FloatArray:
+        """(N, 4, 4) table top, ``O_T_Torg prod A_i(q_i)``; computed on first access as
+        ``O_T_part inv(Tbl_T_Part)``, read-only."""
+        return frozen_product(self.O_T_part, rigid_inverse(self.Tbl_T_Part))
+
+    @cached_property
+    def O_R_sur(self) -> FloatArray:
+        """(N, 3, 3) sur frame, ``O_R_part Part_R_sur`` (``R_F`` of eq. 14); computed on
+        first access from ``O_T_part`` and ``part_R_sur``, read-only."""
+        return frozen_product(self.O_T_part[:, :3, :3], self.part_R_sur)
+
+    @cached_property
+    def O_T_tool(self) -> FloatArray:
+        """(N, 4, 4) torch tip, ``O_T_sur sur_T_tool`` (``O_T_sur = [O_R_sur,
+        world_point]``); computed on first access as ``O_T_flange inv(tool_T_flange)``,
+        read-only."""
+        return frozen_product(self.O_T_flange, rigid_inverse(self.tool_T_flange))
+
+
+def joint_cos_sin(qa: FloatArray, qb: FloatArray) -> FloatArray:
+    """``(cos q_a, sin q_a, cos q_b, sin q_b)`` (N, 4): the input ``cs`` of ``table_pose``."""
+    out = np.empty((len(qa), 4))
+    np.cos(qa, out=out[:, 0])
+    np.sin(qa, out=out[:, 1])
+    np.cos(qb, out=out[:, 2])
+    np.sin(qb, out=out[:, 3])
+    return out
+
+
+def table_pose(
+    table: Table,
+    lib: KernelLibrary,
+    q: FloatArray,
+    R_part_sur: FloatArray,
+    point: FloatArray | None = None,
+    sur_T_tool: FloatArray | None = None,
+    tool_T_flange: FloatArray | None = None,
+) -> TablePose:
+    """The forward chain for given table joints, one kernel call (eqs. 14-15 forward).
+
+    :func:`table_pose_from_cs` with the joints' cosines and sines by ``np.cos``/``np.sin``.
+
+    Parameters
+    ----------
+    table
+        The cell's table: base ``O_T_Torg``, DH rows, fixed joints, ``Tbl_T_Part``.
+    lib
+        The built-in kernels (kernel ``table_pose`` of group ``table``).
+    q : (N, K)
+        Every table joint (fixed ones included), rad; only the two free ones are read.
+    R_part_sur : (N, 3, 3)
+        Sur frames in the part frame.
+    point : (N, 3), optional
+        Weld points in the part frame, mm (default: the part origin).
+    sur_T_tool, tool_T_flange : (4, 4), optional
+        Torch tip in the sur frame and flange in the tool frame, rigid, mm (default:
+        the identity).
+
+    Raises
+    ------
+    TableError
+        Not exactly two free joints.
+    """
+    t = table_transforms(table)
+    q = np.asarray(q, dtype=float)
+    cs = joint_cos_sin(q[:, t.a], q[:, t.b])
+    return table_pose_from_cs(
+        table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange, transforms=t
+    )
+
+
+def table_pose_from_cs(
+    table: Table,
+    lib: KernelLibrary,
+    cs: FloatArray,
+    R_part_sur: FloatArray,
+    point: FloatArray | None = None,
+    sur_T_tool: FloatArray | None = None,
+    tool_T_flange: FloatArray | None = None,
+    *,
+    transforms: TableTransforms | None = None,
+) -> TablePose:
+    """The forward chain for the joints with cosines and sines ``cs``, one kernel call.
+
+    ``cs`` (N, 4) is ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints
+    (e.g. :attr:`TableMotion.cs`); the other arguments as :func:`table_pose`.
+    ``transforms``: :func:`table_transforms` of ``table`` if the caller has it (they
+    depend on the DH rows and the fixed joints only, e.g. the same for every layout
+    candidate of one table); folded here otherwise. The constant products
+    ``O_T_Torg T0``, ``T2 Tbl_T_Part`` and ``sur_T_tool tool_T_flange`` are folded here,
+    once per call.
+
+    Raises
+    ------
+    TableError
+        Not exactly two free joints.
+    """
+    t = table_transforms(table) if transforms is None else transforms
+    eye = np.eye(4)
+    part = np.asarray(table.part, dtype=float)
+    sur_T = eye if sur_T_tool is None else np.asarray(sur_T_tool, dtype=float)
+    tool_T = eye if tool_T_flange is None else np.asarray(tool_T_flange, dtype=float)
+    R_part_sur = np.ascontiguousarray(R_part_sur, dtype=float)
+    n = R_part_sur.shape[0]
+    O_T_part, world, psi, down, flange, rz = lib.table_pose(
+        np.asarray(table.base, dtype=float) @ t.T0, t.T1, t.T2 @ part, sur_T @ tool_T,
+        np.ascontiguousarray(cs, dtype=float), R_part_sur,
+        np.zeros((n, 3)) if point is None else point,
+        out=_one_block(lib, "table_pose", n),
+    )  # fmt: skip
+    return TablePose(
+        O_T_part=frozen(O_T_part), world_point=frozen(world), psi=frozen(psi),
+        downhand_error=frozen(down), O_T_flange=frozen(flange), rz_error=frozen(rz),
+        part_R_sur=read_only_view(R_part_sur), Tbl_T_Part=frozen(part.copy()),
+        tool_T_flange=frozen(tool_T.copy()),
+    )  # fmt: skip
+
+
+def _one_block(lib: KernelLibrary, name: str, n: int) -> tuple[FloatArray, ...] | None:
+    """Empty outputs of C kernel ``name`` for ``n`` samples, as views of one allocation.
+
+    The memory of fresh outputs is faulted in (and zeroed by the OS) when the kernel
+    first writes it; one large block (NumPy asks for huge pages above 4 MB) costs a
+    fraction of several arrays of the same total (table_pose, 0.63 kB a sample when it
+    also wrote the table top, sur frame and torch tip: about 5 ms less for 1e5
+    samples). None on the NumPy backend (its kernels allocate their own results;
+    ``out=`` would copy them).
+    """
+    if lib.backend != "c":
+        return None
+    specs = lib.manifest.kernels[name].outputs
+    if any(o.dtype != np.float64 for o in specs):
+        return None
+    block = np.empty(n * sum(o.size for o in specs))
+    views, at = [], 0
+    for o in specs:
+        views.append(block[at : at + n * o.size].reshape((n, *o.shape)))
+        at += n * o.size
+    return tuple(views)
