@@ -46,7 +46,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     q = rng.uniform(-np.pi, np.pi, (N, 6))
     c, n = library("c"), library("numpy")
-    (T,) = c.arm_fk(q)
+    T = c.arm_fk(q).T
     rows = {}
     for name, args in {
         "arm_fk": (q,),

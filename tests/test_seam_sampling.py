@@ -12,13 +12,9 @@ from hypothesis import strategies as st
 from scipy import integrate
 
 from derive import seam
-from weldgen.planning.arc_length import (
-    ArcLength,
-    SeamSpeedError,
-    arc_length,
-    project_along_normal,
-    sample_equal_arc_length,
-)
+from weldgen.errors import SeamSpeedError
+from weldgen.planning.arc_length import ArcLength, arc_length, sample_equal_arc_length
+from weldgen.planning.weave import project_along_normal
 
 K = 2 * np.pi / 2000
 QUAD = {"epsabs": 1e-13, "epsrel": 1e-14, "limit": 500}

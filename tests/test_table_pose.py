@@ -19,7 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from weldgen.cell import Table
-from weldgen.kernels import library
+from weldgen.kernels import library, result_type
 from weldgen.planning import table as tb
 from weldgen.planning.table import continuity as tc
 
@@ -478,7 +478,8 @@ def test_free_qa_at_a_chosen_branch_takes_cos_sin_of_the_kept_joint():
         @staticmethod
         def table_free_qb(*args):
             k = len(args[-1])
-            return np.full(k, 0.5), np.zeros(k), np.ones(k), np.zeros(k)
+            named = result_type(library().manifest.kernels["table_free_qb"])
+            return named(np.full(k, 0.5), np.zeros(k), np.ones(k), np.zeros(k))
 
     stop, _ = tc._follow(_FreeQb, [], np.zeros((n, 3, 3)), (qa2, qb2, abd, axis2), joints, 4, ref)
     assert joints.branch[4] == -1 and joints.qb[4] == ref[1]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["index_runs", "runs"]
+__all__ = ["first_where", "index_runs", "runs"]
 
 
 def runs(mask: ArrayLike) -> list[tuple[int, int]]:
@@ -37,3 +37,8 @@ def index_runs(idx: ArrayLike) -> list[tuple[int, int]]:
         else:
             out.append((i, i))
     return out
+
+
+def first_where(mask: ArrayLike, values: ArrayLike) -> float:
+    """``values`` at the first True of ``mask`` (which must have one), as a float."""
+    return float(np.asarray(values)[np.flatnonzero(mask)[0]])

@@ -6,6 +6,9 @@ uses. The C kernels are compiled on first use and cached (see
 available the NumPy kernels are used with a :class:`RuntimeWarning`. Setting the
 environment variable ``WELDGEN_BACKEND=numpy`` forces the NumPy kernels
 (``WELDGEN_BACKEND=c`` makes a failed C build an error instead of a fallback).
+
+Every kernel call returns a named tuple of its outputs, the fields named as in the
+manifest (:func:`result_type`; :mod:`weldgen.kernels._library`).
 """
 
 from __future__ import annotations
@@ -21,9 +24,16 @@ from typing import Any
 from ..errors import ConfigurationError
 from ._cbuild import build_c_module, cache_dir
 from ._library import KernelLibrary
-from ._manifest import Manifest, load_manifest
+from ._manifest import Manifest, load_manifest, result_type
 
-__all__ = ["KernelLibrary", "backend", "cache_dir", "library", "load_library"]
+__all__ = [
+    "KernelLibrary",
+    "backend",
+    "cache_dir",
+    "library",
+    "load_library",
+    "result_type",
+]
 
 
 @cache

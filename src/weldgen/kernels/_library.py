@@ -1,11 +1,19 @@
 """Uniform Python access to the generated kernels, on either backend.
 
 A :class:`KernelLibrary` exposes every kernel of the manifest as a method taking
-NumPy arrays with leading batch axes and returning a tuple of output arrays. The
-C backend calls the generated ``*_batch`` loop once per call (no Python inside
-the loop); the NumPy backend calls the generated vectorised functions. ``out=`` (a
-tuple with one array per output) lets a caller that runs batch after batch reuse its
+NumPy arrays with leading batch axes and returning its outputs as a named tuple
+(:func:`~weldgen.kernels._manifest.result_type`): one field per output, named as in the manifest
+(``generated/kernels.json``), so call sites read ``lib.arm_ik(T, eps_len, eps_ang).status``.
+A kernel with one output returns a named tuple of one field as well (``lib.arm_fk(q).T``,
+or ``[0]``). The type depends on the kernel's name and output names only, so the C and
+the NumPy backend (and every library of the same manifest) return the same type.
+
+The C backend calls the generated ``*_batch`` loop once per call (no Python inside
+the loop); the NumPy backend calls the generated vectorised functions. ``out=`` (one
+array per output, in the manifest's order; e.g. a result of an earlier call, or
+:meth:`KernelLibrary.output_block`) lets a caller that runs batch after batch reuse its
 output arrays: for large batches, fresh memory costs its page faults on every call.
+The kernel then writes into those arrays and returns them (no array is allocated).
 """
 
 from __future__ import annotations
@@ -20,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ._manifest import KernelSpec, Manifest, generated_dir
+from ._manifest import KernelSpec, Manifest, generated_dir, result_type
 from ._one import OneSample
 
 __all__ = ["KernelLibrary"]
@@ -106,6 +114,28 @@ class KernelLibrary:
         """The emitted NumPy function of kernel ``name`` (either backend)."""
         return self._numpy_function(self.manifest.kernels[name])
 
+    def output_block(self, name: str, n: int) -> tuple[np.ndarray, ...] | None:
+        """Empty outputs of kernel ``name`` for ``n`` samples, views of one allocation,
+        as its named result (for ``out=``); None on the NumPy backend (its kernels
+        allocate their own results, which ``out=`` would copy) or where an output is not
+        float64.
+
+        Fresh memory is faulted in (and zeroed by the OS) when the kernel first writes
+        it; one large block (NumPy asks for huge pages above 4 MB) costs a fraction of
+        several arrays of the same total.
+        """
+        if self.backend != "c":
+            return None
+        spec = self.manifest.kernels[name]
+        if any(o.dtype != np.float64 for o in spec.outputs):
+            return None
+        block = np.empty(n * sum(o.size for o in spec.outputs))
+        views, at = [], 0
+        for o in spec.outputs:
+            views.append(block[at : at + n * o.size].reshape((n, *o.shape)))
+            at += n * o.size
+        return result_type(spec)(*views)
+
     def one(self, name: str) -> OneSample:
         """Kernel ``name`` for one sample per call, buffers allocated once (:class:`OneSample`)."""
         return OneSample(self, name)
@@ -119,6 +149,7 @@ class KernelLibrary:
     def _bind(self, spec: KernelSpec) -> Callable[..., tuple[np.ndarray, ...]]:
         np_func = self._numpy_function(spec) if self.backend == "numpy" else None
         c_func = getattr(self._c.lib, f"weldgen_{spec.name}_batch") if self._c else None
+        named = result_type(spec)
 
         def kernel(*args: Any, out: tuple[np.ndarray, ...] | None = None) -> tuple[np.ndarray, ...]:
             if len(args) != len(spec.inputs):
@@ -143,13 +174,14 @@ class KernelLibrary:
             if out is not None:
                 _check_out(spec, out, batch)
             if np_func is not None:
-                results = tuple(np_func(*arrays))
+                results = np_func(*arrays)
                 if out is None:
-                    return results
+                    return named(*results)
                 for buf, res in zip(out, results, strict=True):
                     buf[...] = res
-                return tuple(out)
-            return self._call_c(spec, c_func, arrays, batch, out)
+                return out if type(out) is named else named(*out)
+            outs = self._call_c(spec, c_func, arrays, batch, out)
+            return outs if type(outs) is named else named(*outs)
 
         kernel.__name__ = spec.name
         kernel.__doc__ = spec.doc
@@ -162,7 +194,7 @@ class KernelLibrary:
         arrays: list[np.ndarray],
         batch: tuple[int, ...],
         out: tuple[np.ndarray, ...] | None = None,
-    ) -> tuple[np.ndarray, ...]:
+    ) -> list[np.ndarray] | tuple[np.ndarray, ...]:
         ffi = self._c.ffi  # type: ignore[union-attr]
         n = prod(batch)
         c_args: list[Any] = [n]
@@ -180,15 +212,15 @@ class KernelLibrary:
             keep.append(buf)
             c_args.append(ffi.from_buffer("double[]", buf))
         outs = (
-            list(out)
+            out
             if out is not None
             else [np.empty(batch + o.shape, dtype=o.dtype) for o in spec.outputs]
         )
-        for o, out in zip(spec.outputs, outs, strict=True):
-            c_args.append(ffi.from_buffer(f"{o.ctype}[]", out, require_writable=True))
+        for o, buf in zip(spec.outputs, outs, strict=True):
+            c_args.append(ffi.from_buffer(f"{o.ctype}[]", buf, require_writable=True))
         if n:
             func(*c_args)
-        return tuple(outs)
+        return outs
 
     def __repr__(self) -> str:
         return f"<KernelLibrary backend={self.backend!r} kernels={sorted(self.manifest.kernels)}>"

@@ -4,13 +4,23 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import cache
 from importlib import resources
 from math import prod
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["ArgSpec", "KernelSpec", "Manifest", "OutSpec", "generated_dir", "load_manifest"]
+__all__ = [
+    "ArgSpec",
+    "KernelSpec",
+    "Manifest",
+    "OutSpec",
+    "generated_dir",
+    "load_manifest",
+    "result_type",
+]
 
 
 @dataclass(frozen=True)
@@ -93,3 +103,23 @@ def load_manifest(root: Path | None = None) -> Manifest:
                 c_prototypes=tuple(k["c_prototypes"]),
             )
     return Manifest(root, tuple(data["groups"]), kernels)
+
+
+@cache
+def _named_result(name: str, fields: tuple[str, ...]) -> type[tuple]:
+    camel = "".join(part[:1].upper() + part[1:] for part in name.split("_"))
+    cls = NamedTuple(f"{camel}Result", [(f, np.ndarray) for f in fields])
+    cls.__doc__ = f"The outputs of kernel ``{name}``: {', '.join(fields)}."
+    cls.__module__ = __name__
+    cls.__reduce__ = _as_plain_tuple  # pickles (e.g. to a worker process) as a tuple
+    return cls
+
+
+def _as_plain_tuple(self: tuple) -> tuple[type[tuple], tuple[tuple]]:
+    return tuple, (tuple(self),)
+
+
+def result_type(spec: KernelSpec) -> type[tuple]:
+    """The named tuple kernel ``spec`` returns: one field per output, in the manifest's
+    order and with its names (the same class for every library and backend)."""
+    return _named_result(spec.name, tuple(o.name for o in spec.outputs))

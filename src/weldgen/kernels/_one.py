@@ -13,10 +13,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._manifest import KernelSpec
+from ._manifest import KernelSpec, result_type
 
 if TYPE_CHECKING:
     from ._library import KernelLibrary
+
 
 __all__ = ["OneSample"]
 
@@ -25,9 +26,10 @@ class OneSample:
     """Kernel ``name`` of ``lib`` for one sample at a time.
 
     Calling it with the kernel's inputs (arrays of exactly the per-sample shapes, or
-    Python floats for scalars) returns the outputs as arrays of the per-sample shapes.
-    The returned arrays are this object's own buffers, overwritten by the next call:
-    copy them to keep them. Not thread-safe (one object per thread).
+    Python floats for scalars) returns the outputs as arrays of the per-sample shapes,
+    in the kernel's named result (:func:`~weldgen.kernels._manifest.result_type`). The
+    returned arrays are this object's own buffers, overwritten by the next call: copy
+    them to keep them. Not thread-safe (one object per thread).
     """
 
     def __init__(self, lib: KernelLibrary, name: str) -> None:
@@ -35,7 +37,7 @@ class OneSample:
         self.name = name
         self._spec = spec
         self._in = [np.zeros(a.shape) if a.shape else None for a in spec.inputs]
-        self.outputs = tuple(np.zeros(o.shape, dtype=o.dtype) for o in spec.outputs)
+        self.outputs = result_type(spec)(*(np.zeros(o.shape, dtype=o.dtype) for o in spec.outputs))
         self._c_func: Any = None
         self._numpy_func: Any = None
         if lib.backend == "c":

@@ -10,9 +10,6 @@ a cubic Hermite start whose ``s`` is summed from sample to sample by 5-point
 Gauss-Lobatto with an error bound (:meth:`ArcLength.lam`), so that a long, finely
 sampled seam costs about 5 evaluations of the speed a sample.  NumPy and SciPy only;
 lengths in mm.
-
-Also here: :func:`project_along_normal`, the scalar Newton iteration that puts a weaved
-point (eq. 13, tangent-plane form) back onto the surface ``F = 0`` along ``a_sur``.
 """
 
 from __future__ import annotations
@@ -28,7 +25,6 @@ from ..errors import SeamSpeedError
 __all__ = [
     "ArcLength",
     "arc_length",
-    "project_along_normal",
     "sample_equal_arc_length",
 ]
 
@@ -497,55 +493,3 @@ def sample_equal_arc_length(
     if not (np.isfinite(spacing) and spacing > 0):
         raise ValueError(f"spacing must be a positive finite length, got {spacing!r}")
     return arc_length(speed, lam0, lam1).sample(spacing, tol=tol)
-
-
-def project_along_normal(
-    F: Callable[[FloatArray], FloatArray],
-    gradF: Callable[[FloatArray], FloatArray],
-    p: FloatArray,
-    a: FloatArray,
-    *,
-    tol: float = 1e-10,
-    max_iter: int = 30,
-) -> tuple[FloatArray, FloatArray]:
-    """Move points ``p`` along ``a`` onto ``F = 0``: Newton on ``t`` in ``F(p + t a) = 0``.
-
-    Used for weave points (eq. 13 is the tangent-plane form ``P + x_w n_sur``, off a
-    curved surface by ``O(kappa x_w^2)``): ``t <- t - F / (gradF . a)``.
-
-    Parameters
-    ----------
-    F, gradF
-        The surface ``F(x, y, z)`` (part frame) on points of shape ``(M, 3)`` returning
-        ``(M,)``, and its gradient returning ``(M, 3)``.
-    p, a
-        Points and unit directions (normally ``a_sur``), shape ``(M, 3)``.
-    tol
-        Stop when ``|F| / |gradF| <= tol`` (a distance, mm).
-    max_iter
-        Iteration cap.
-
-    Returns
-    -------
-    p_on, t
-        The projected points ``(M, 3)`` and the distances moved along ``a`` ``(M,)``.
-
-    Raises
-    ------
-    ValueError
-        If ``gradF . a`` vanishes or the iteration does not converge.
-    """
-    p = np.asarray(p, dtype=float)
-    a = np.asarray(a, dtype=float)
-    t = np.zeros(p.shape[0])
-    for _ in range(max_iter):
-        q = p + t[:, None] * a
-        f = np.asarray(F(q), dtype=float)
-        g = np.asarray(gradF(q), dtype=float)
-        slope = np.einsum("ij,ij->i", g, a)
-        if np.any(np.abs(slope) <= _EPS * np.linalg.norm(g, axis=-1)):
-            raise ValueError("cannot project onto the surface: the direction is tangent to it")
-        if np.all(np.abs(f) <= tol * np.linalg.norm(g, axis=-1)):
-            return q, t
-        t = t - f / slope
-    raise ValueError("projection onto the surface did not converge")

@@ -29,6 +29,7 @@ __all__ = [
     "STATUS_ELBOW_FOLDED",
     "STATUS_OUT_OF_REACH",
     "STATUS_SHOULDER_SINGULAR",
+    "STATUS_UNREACHED",
     "STATUS_WRIST_SINGULAR",
     "PoseIK",
     "fk",
@@ -43,6 +44,9 @@ STATUS_OUT_OF_REACH: Final = 1
 STATUS_SHOULDER_SINGULAR: Final = 2
 STATUS_WRIST_SINGULAR: Final = 4
 STATUS_ELBOW_FOLDED: Final = 8
+#: The bits that make a branch invalid (it does not reach the pose); singular branches
+#: (bits 2 and 4) still reach it.
+STATUS_UNREACHED: Final = STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED
 #: Default singularity tolerances: mm for rho and H, unitless for |sin theta5|.
 EPS_LEN: Final = 1e-9
 EPS_ANG: Final = 1e-12
@@ -76,8 +80,7 @@ def fk(q: np.ndarray, model: str | None = None) -> np.ndarray:
         Flange pose in the arm base frame B, mm.
     """
     _check_model(model)
-    (T,) = library().arm_fk(q)
-    return T
+    return library().arm_fk(q).T
 
 
 def ik_status(
@@ -121,7 +124,7 @@ def ik(
         with the free angle chosen as documented in :func:`ik_status`.
     """
     q, status = ik_status(T, model, eps_len=eps_len, eps_ang=eps_ang)
-    valid = (status & (STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED)) == 0
+    valid = (status & STATUS_UNREACHED) == 0
     return q, valid
 
 
@@ -181,7 +184,7 @@ class PoseIK:
         T = np.asarray(T, dtype=float)
         if not np.isfinite(T).all():
             raise ValueError("ik: the pose contains NaN or infinity")
-        q, status = self._kernel(T, *self._eps)
-        np.bitwise_and(status, STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED, out=self._mask)
+        result = self._kernel(T, *self._eps)
+        np.bitwise_and(result.status, STATUS_UNREACHED, out=self._mask)
         np.equal(self._mask, 0, out=self._valid)
-        return q, self._valid
+        return result.q, self._valid

@@ -34,7 +34,7 @@ from ..cell._messages import cell_error, show
 from ..errors import UnreachableError
 from ..geometry.angles import unwrap, wrapped_step
 from ..kernels import library
-from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_WRIST_SINGULAR
+from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
 from .track import CASES, TrackResolution, resolve_track
 from .weld_trajectory import WeldTrajectory, weld_trajectory
 
@@ -235,7 +235,7 @@ def plan(
         t_ik = time.perf_counter()
         out = lib.arm_ik_on_track(O_T_6, d, *on_track)
         ik.update(d=d, out=out, seconds=time.perf_counter() - t_ik)
-        return out[3], np.cos(out[0][:, 0, 4])
+        return out.rho, np.cos(out.q[:, 0, 4])
 
     say(f"steps 2-6: track for {len(P_w)} samples")
     res = resolve_track(
@@ -245,13 +245,14 @@ def plan(
     timings["steps2_6_track"] = time.perf_counter() - t - float(ik["seconds"])
 
     t = time.perf_counter()
-    pair, status, H, rho = ik["out"]  # type: ignore[misc]
+    sol = ik["out"]
     moved = np.flatnonzero(res.d != ik["d"])  # Steps 3-6 moved the track: solve again there
     if moved.size:
         again = lib.arm_ik_on_track(O_T_6[moved], res.d[moved], *on_track)
-        for whole, part in zip((pair, status, H, rho), again, strict=True):
+        for whole, part in zip(sol, again, strict=True):
             whole[moved] = part
-    reachable = (status[:, 0] & 9) == 0
+    pair, status, H, rho = sol.q, sol.status, sol.H, sol.rho  # type: ignore[attr-defined]
+    reachable = (status[:, 0] & STATUS_UNREACHED) == 0
     if not allow_unreachable:
         _diagnose_reach(cell, weld, res, H)
     wrist = _wrist_continuity(pair, (status[:, 1] & STATUS_WRIST_SINGULAR) != 0)

@@ -21,7 +21,7 @@ is ``Part_R_sur = [n_sur o_sur a_sur]`` (columns; docs/conventions.md).  No SymP
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Final
+from typing import Final, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,8 +35,11 @@ from ..errors import (
     SeamStopsError,
     SurfaceGradientError,
 )
+from ..geometry.masks import first_where
 from ..kernels import KernelLibrary
-from .arc_length import arc_length, project_along_normal
+from ._arrays import frozen
+from .arc_length import arc_length
+from .weave import weave_offset, weave_points
 
 __all__ = [
     "FRAME_TOL",
@@ -44,10 +47,10 @@ __all__ = [
     "SCREEN_POINTS",
     "STOP_RTOL",
     "SURFACE_TOL",
+    "SeamFrame",
     "SeamSamples",
     "check_seam_frames",
     "sample_seam",
-    "weave_offset",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -63,14 +66,7 @@ SCREEN_POINTS: Final = 4097
 #: Largest accepted deviation of ``|a_sur|`` and ``|o_sur|`` from 1 (exact unit vectors
 #: by construction, so a larger one means the kernels lost a constant's value).
 FRAME_TOL: Final = 1e-9
-_PROJECTION_TOL: Final = 1e-10  # mm, weave points back onto the surface
 _FRAME_BLOCK: Final = 8192  # samples per seam_frame call in sample_seam
-
-
-def _frozen(a: FloatArray) -> FloatArray:
-    a = np.ascontiguousarray(a, dtype=float)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,15 +108,27 @@ class SeamSamples:
         return self.R_part_sur[..., 2]
 
 
-def _first(mask: NDArray[np.bool_], lam: FloatArray) -> float:
-    return float(lam[np.flatnonzero(mask)[0]])
-
-
 def _worst_of_first_run(mask: NDArray[np.bool_], value: FloatArray) -> int:
     """Index of the smallest ``value`` in the first run of consecutive ``mask`` entries."""
     idx = np.flatnonzero(mask)
     run = idx[: np.argmax(np.diff(np.append(idx, idx[-1] + 2)) > 1) + 1]
     return int(run[np.argmin(value[run])])
+
+
+class SeamFrame(NamedTuple):
+    """The outputs of the per-cell kernel ``seam_frame`` (its manifest's names), M samples:
+    ``cyl`` (M, 3) ``(r mm, alpha rad, z mm)``; ``P`` (M, 3) the weld point, mm; ``R_sur``
+    (M, 3, 3) ``[n_sur o_sur a_sur]``; ``speed`` (M,) ``ds/dlam``; ``surf`` (M,) the surface
+    function on the seam; ``grad_norm2`` (M,) ``|grad surf|^2``; ``tangent_norm2`` (M,)
+    ``|dP/dlam|^2``, mm^2 (part frame)."""
+
+    cyl: FloatArray
+    P: FloatArray
+    R_sur: FloatArray
+    speed: FloatArray
+    surf: FloatArray
+    grad_norm2: FloatArray
+    tangent_norm2: FloatArray
 
 
 # R.reshape(-1, 9) @ this: the squared lengths of R's columns o and a (entries 1 + 3i, 2 + 3i)
@@ -148,7 +156,9 @@ class _FrameScreen:
         self.dist = 0.0
 
     def add(self, frame: tuple[FloatArray, ...]) -> None:
-        cyl, P, R, speed, surf, grad2, tan2 = frame
+        frame = SeamFrame(*frame)
+        cyl, P, R, speed, surf = frame.cyl, frame.P, frame.R_sur, frame.speed, frame.surf
+        grad2, tan2 = frame.grad_norm2, frame.tangent_norm2
         if not surf.size:
             return
         with np.errstate(all="ignore"):
@@ -186,8 +196,8 @@ def check_seam_frames(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
     lam : (M,)
         Seam parameters.
     frame
-        The outputs of the ``seam_frame`` kernel at ``lam``:
-        ``(cyl, P, R_sur, speed, surf, grad_norm2, tangent_norm2)``.
+        The outputs of the ``seam_frame`` kernel at ``lam`` (:class:`SeamFrame`, or a
+        plain tuple in its order).
 
     Raises
     ------
@@ -213,11 +223,13 @@ def _raise_frame_error(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
     """The tests of :func:`check_seam_frames` sample by sample: raise the first error,
     naming its ``lam``; none if the screen failed only on its unit-length margin or an
     overflowing sum."""
-    cyl, P, R, speed, surf, grad2, tan2 = frame
+    frame = SeamFrame(*frame)
+    cyl, P, R, speed, surf = frame.cyl, frame.P, frame.R_sur, frame.speed, frame.surf
+    grad2, tan2 = frame.grad_norm2, frame.tangent_norm2
     finite = np.isfinite(surf) & np.isfinite(grad2) & np.isfinite(tan2) & np.isfinite(speed)
     finite &= np.isfinite(cyl).all(-1) & np.isfinite(P).all(-1)
     if not finite.all():
-        where = _first(~finite, lam)
+        where = first_where(~finite, lam)
         raise GeometryError(
             f"[seam]: the seam or the surface is not defined at lam = {where:.9g} (a value "
             "is not finite: a division by zero, a square root or log of a negative number, "
@@ -254,7 +266,7 @@ def _raise_frame_error(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
             lam=where,
         )
     if not (np.isfinite(R).all() and np.isfinite(speed).all()):
-        where = _first(~np.isfinite(R).all(axis=(-1, -2)), lam)
+        where = first_where(~np.isfinite(R).all(axis=(-1, -2)), lam)
         raise GeometryError(f"[seam]: the sur frame is not defined at lam = {where:.9g}")
     length = np.sqrt(np.einsum("...ij,...ij->...j", R[..., 1:], R[..., 1:]))  # |o_sur|, |a_sur|
     unit = np.abs(length - 1.0).max(axis=-1)
@@ -269,59 +281,6 @@ def _raise_frame_error(lam: FloatArray, frame: tuple[FloatArray, ...]) -> None:
             "hundreds of digits): rescale it, or write 0 for a negligible term",
             lam=float(lam[k]),
         )
-
-
-def weave_offset(s: FloatArray, amplitude: float, wavelength: float) -> FloatArray:
-    """Weave ``x_w = delta_w sin(2 pi s / l_w)`` (eq. 12 with ``V_p t = s``), mm.
-
-    Parameters
-    ----------
-    s : (N,)
-        Arc length, mm.
-    amplitude, wavelength
-        ``delta_w`` and ``l_w``, mm.
-    """
-    return amplitude * np.sin(2.0 * np.pi * np.asarray(s, dtype=float) / wavelength)
-
-
-def _unit(v: FloatArray) -> FloatArray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _weave(
-    lib: KernelLibrary, lam: FloatArray, alpha: FloatArray, P: FloatArray, R: FloatArray,
-    x_w: FloatArray,
-) -> tuple[FloatArray, FloatArray]:  # fmt: skip
-    """Weave points (eq. 13) moved onto the surface along ``a_sur``, and their sur frames."""
-
-    def F(q: FloatArray) -> FloatArray:
-        return lib.surface_F(q, alpha)[0]
-
-    def gradF(q: FloatArray) -> FloatArray:
-        return lib.surface_F(q, alpha)[1]
-
-    try:
-        point, _ = project_along_normal(
-            F, gradF, P + x_w[:, None] * R[..., 0], R[..., 2], tol=_PROJECTION_TOL
-        )
-    except ValueError as exc:
-        raise GeometryError(
-            f"[process] weave: a weave point cannot be put back onto the surface ({exc}); "
-            "reduce weave.amplitude"
-        ) from None
-    g = gradF(point)
-    g_norm = np.linalg.norm(g, axis=-1)
-    if not (np.isfinite(g).all() and (g_norm > 0).all()):
-        bad = ~(np.isfinite(g).all(-1) & (g_norm > 0))
-        raise SurfaceGradientError(
-            f"[process] weave: the surface has no normal at the weave point of lam = "
-            f"{_first(bad, lam):.9g}",
-            lam=_first(bad, lam),
-        )
-    a = g / g_norm[:, None]
-    o = R[..., 1]
-    o = _unit(o - np.einsum("ij,ij->i", o, a)[:, None] * a)
-    return point, np.stack([np.cross(o, a), o, a], axis=-1)
 
 
 def _checked_frames(
@@ -343,8 +302,9 @@ def _checked_frames(
     for i0 in range(0, n, _FRAME_BLOCK):
         rows = slice(i0, min(i0 + _FRAME_BLOCK, n))
         b = rows.stop - i0
-        out = (cyl[:b], P[rows], R[rows], *(x[:b] for x in scalars))
-        lib.seam_frame(lam[rows], out=out)
+        out = lib.seam_frame(
+            lam[rows], out=(cyl[:b], P[rows], R[rows], *(x[:b] for x in scalars))
+        )
         screen.add(out)
         if alpha is not None:
             alpha[rows] = cyl[:b, 1]
@@ -378,7 +338,7 @@ def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
     grid = np.linspace(lam0, lam1, SCREEN_POINTS)
     check_seam_frames(grid, lib.seam_frame(grid))
     try:
-        arc = arc_length(lambda x: lib.seam_speed(x)[0], lam0, lam1, tol=1e-9)
+        arc = arc_length(lambda x: lib.seam_speed(x).speed, lam0, lam1, tol=1e-9)
         lam, s = arc.sample(cell.process.spacing)
     except SeamSpeedError as exc:
         raise SeamStopsError(f"[seam]: {exc}", lam=exc.lam) from None
@@ -391,16 +351,16 @@ def sample_seam(cell: Cell, lib: KernelLibrary) -> SeamSamples:
     P, R, alpha = _checked_frames(lib, lam, weave.amplitude > 0)
     if weave.amplitude > 0:
         x_w = weave_offset(s, weave.amplitude, weave.wavelength)
-        point, R = _weave(lib, lam, alpha, P, R, x_w)
+        point, R = weave_points(lib, lam, alpha, P, R, x_w)
     else:
         x_w, point = np.zeros_like(s), P
     return SeamSamples(
-        lam=_frozen(lam),
-        s=_frozen(s),
-        t=_frozen(s / cell.process.speed),
+        lam=frozen(lam),
+        s=frozen(s),
+        t=frozen(s / cell.process.speed),
         length=arc.total,
-        nominal_point=_frozen(P),
-        weave=_frozen(x_w),
-        point=_frozen(point),
-        R_part_sur=_frozen(R),
+        nominal_point=frozen(P),
+        weave=frozen(x_w),
+        point=frozen(point),
+        R_part_sur=frozen(R),
     )

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +52,13 @@ CASES = ("ta", "tb", "t1", "q5", "limit")
 TA, TB, T1, Q5, LIMIT = range(5)
 _GRID = 257
 _EPS_LEN = 1e-9
+#: Status bits of the kernel ``track_solve`` (generated/kernels.json): 1 ``Delta < 0``, no
+#: track position makes ``H = C`` (``d_ta = d_tb``); 2 ``rho > delta1`` on the whole
+#: track; 4 the track along the arm's z axis (``rho`` constant); 8 a degenerate axis.
+STATUS_NO_TA: Final = 1
+STATUS_RHO_ABOVE_DELTA1: Final = 2
+STATUS_AXIS_ALONG_Z: Final = 4
+STATUS_DEGENERATE_AXIS: Final = 8
 _ZOOMS = 5  # refinements of the best wrist margin, each 128 times finer
 _REFINED_MINIMA = 3  # local minima of the wrist margin on the grid refined per sample
 _REACH_MARGIN = 1e-6  # mm: a refined best-margin position keeps H <= reach - this
@@ -117,8 +125,8 @@ def _params(cell: Cell, pair: int) -> _Params:
 
 
 def _evaluate(lib: KernelLibrary, P_w, a_w, d, prm: _Params):
-    _p, H, rho, cos5 = lib.track_eval(P_w, a_w, d, prm.R_o, prm.o, prm.u, _EPS_LEN)
-    return H, rho, cos5[..., prm.pair]
+    m = lib.track_eval(P_w, a_w, d, prm.R_o, prm.o, prm.u, _EPS_LEN)
+    return m.H, m.rho, m.cos_q5[..., prm.pair]
 
 
 def _f(H: FloatArray, C: float) -> FloatArray:
@@ -386,8 +394,8 @@ def resolve_track(
     """
     prm = _params(cell, pair)
     sol = lib.track_solve(P_w, a_w, prm.R_o, prm.o, prm.u, prm.C, prm.delta1)
-    _alpha, _beta, d_tb, Delta, d_ta, H_min, _disc1, d_t1, _a_B, status = sol
-    ta_ok = (status & 1) == 0
+    d_tb, Delta, d_ta, H_min, d_t1 = sol.d_tb, sol.Delta, sol.d_ta, sol.H_min, sol.d_t1
+    ta_ok = (sol.status & STATUS_NO_TA) == 0
     d_stage1 = _stage1(d_ta, ta_ok, d_tb, prm)
     case = np.where(ta_ok, TA, TB).astype(np.int8)
     d = np.clip(d_stage1, prm.lo, prm.hi)

@@ -26,7 +26,7 @@ from ...geometry.angles import (
     wrap_scalar,
 )
 from ...kernels import KernelLibrary
-from .pose import _one_block, joint_cos_sin
+from .pose import joint_cos_sin
 
 __all__ = ["AXIS_TOL", "FREE_TOL", "ContinuousJoints", "continuous_joints"]
 
@@ -83,9 +83,11 @@ def continuous_joints(
     branch is not finite, the rule is followed sample by sample (:func:`_follow`).
     """
     n = R_part_sur.shape[0]
-    qa2, qb2, abd, axis2, cs2 = lib.table_branches(
-        *shared, R_part_sur, out=_one_block(lib, "table_branches", n)
+    branches = lib.table_branches(
+        *shared, R_part_sur, out=lib.output_block("table_branches", n)
     )
+    qa2, qb2, abd, axis2 = branches.qa, branches.qb, branches.abd, branches.axis_a_norm2
+    cs2 = branches.cs
     qa, qb = np.zeros(n), np.zeros(n)
     branch = np.full(n, -1, dtype=np.int8)
     loose = np.zeros(n, dtype=bool)
@@ -324,8 +326,8 @@ def _follow(
         if not pending:
             return
         idx = np.array(pending)
-        f_qa, _f_psi, f_axis, _f_res = lib.table_free_qb(*shared, R_part_sur[idx], qb[idx])
-        for j, a, axis in zip(idx, f_qa.tolist(), f_axis.tolist(), strict=True):
+        free = lib.table_free_qb(*shared, R_part_sur[idx], qb[idx])
+        for j, a, axis in zip(idx, free.qa.tolist(), free.axis_a_norm2.tolist(), strict=True):
             if axis > AXIS_TOL:
                 ref[0] += wrap_scalar(a - ref[0])
             qa[j] = ref[0]

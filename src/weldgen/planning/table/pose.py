@@ -223,38 +223,16 @@ def table_pose_from_cs(
     tool_T = eye if tool_T_flange is None else np.asarray(tool_T_flange, dtype=float)
     R_part_sur = np.ascontiguousarray(R_part_sur, dtype=float)
     n = R_part_sur.shape[0]
-    O_T_part, world, psi, down, flange, rz = lib.table_pose(
+    chain = lib.table_pose(
         np.asarray(table.base, dtype=float) @ t.T0, t.T1, t.T2 @ part, sur_T @ tool_T,
         np.ascontiguousarray(cs, dtype=float), R_part_sur,
         np.zeros((n, 3)) if point is None else point,
-        out=_one_block(lib, "table_pose", n),
+        out=lib.output_block("table_pose", n),
     )  # fmt: skip
     return TablePose(
-        O_T_part=frozen(O_T_part), world_point=frozen(world), psi=frozen(psi),
-        downhand_error=frozen(down), O_T_flange=frozen(flange), rz_error=frozen(rz),
+        O_T_part=frozen(chain.O_T_part), world_point=frozen(chain.world_point),
+        psi=frozen(chain.psi), downhand_error=frozen(chain.downhand_error),
+        O_T_flange=frozen(chain.O_T_flange), rz_error=frozen(chain.rz_error),
         part_R_sur=read_only_view(R_part_sur), Tbl_T_Part=frozen(part.copy()),
         tool_T_flange=frozen(tool_T.copy()),
     )  # fmt: skip
-
-
-def _one_block(lib: KernelLibrary, name: str, n: int) -> tuple[FloatArray, ...] | None:
-    """Empty outputs of C kernel ``name`` for ``n`` samples, as views of one allocation.
-
-    The memory of fresh outputs is faulted in (and zeroed by the OS) when the kernel
-    first writes it; one large block (NumPy asks for huge pages above 4 MB) costs a
-    fraction of several arrays of the same total (table_pose, 0.63 kB a sample when it
-    also wrote the table top, sur frame and torch tip: about 5 ms less for 1e5
-    samples). None on the NumPy backend (its kernels allocate their own results;
-    ``out=`` would copy them).
-    """
-    if lib.backend != "c":
-        return None
-    specs = lib.manifest.kernels[name].outputs
-    if any(o.dtype != np.float64 for o in specs):
-        return None
-    block = np.empty(n * sum(o.size for o in specs))
-    views, at = [], 0
-    for o in specs:
-        views.append(block[at : at + n * o.size].reshape((n, *o.shape)))
-        at += n * o.size
-    return tuple(views)

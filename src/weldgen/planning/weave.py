@@ -1,0 +1,145 @@
+"""Weave (eqs. 12-13): the offset along the seam and the weave points on the surface.
+
+Eq. 13 puts a weave point in the tangent plane, ``P + x_w n_sur``, off a curved surface
+by ``O(kappa x_w^2)``; :func:`project_along_normal` moves it back onto the surface
+``F = 0`` along ``a_sur`` (Newton), and :func:`weave_points` gives its sur frame.
+Part frame, mm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import GeometryError, SurfaceGradientError
+from ..geometry.masks import first_where
+from ..kernels import KernelLibrary
+
+__all__ = ["project_along_normal", "weave_offset", "weave_points"]
+
+FloatArray = NDArray[np.float64]
+
+_EPS: Final = np.finfo(float).eps
+#: mm: weave points are put back onto the surface to this distance.
+_PROJECTION_TOL: Final = 1e-10
+
+
+def weave_offset(s: FloatArray, amplitude: float, wavelength: float) -> FloatArray:
+    """Weave ``x_w = delta_w sin(2 pi s / l_w)`` (eq. 12 with ``V_p t = s``), mm.
+
+    Parameters
+    ----------
+    s : (N,)
+        Arc length, mm.
+    amplitude, wavelength
+        ``delta_w`` and ``l_w``, mm.
+    """
+    return amplitude * np.sin(2.0 * np.pi * np.asarray(s, dtype=float) / wavelength)
+
+
+def _unit(v: FloatArray) -> FloatArray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def weave_points(
+    lib: KernelLibrary, lam: FloatArray, alpha: FloatArray, P: FloatArray, R: FloatArray,
+    x_w: FloatArray,
+) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+    """Weave points (eq. 13) moved onto the surface along ``a_sur``, and their sur frames.
+
+    ``lam, alpha`` (N,): the samples' seam parameters and cylindrical angles; ``P`` (N, 3)
+    the nominal seam points and ``R`` (N, 3, 3) their sur frames ``[n o a]`` in the part
+    frame; ``x_w`` (N,) the weave offsets along ``n_sur``, mm (:func:`weave_offset`).
+    Returns the points on the surface (N, 3), mm, and their sur frames (N, 3, 3).
+
+    Raises
+    ------
+    GeometryError
+        A weave point cannot be projected onto the surface.
+    SurfaceGradientError
+        The surface has no normal at a weave point.
+    """
+
+    def F(q: FloatArray) -> FloatArray:
+        return lib.surface_F(q, alpha).F
+
+    def gradF(q: FloatArray) -> FloatArray:
+        return lib.surface_F(q, alpha).gradF
+
+    try:
+        point, _ = project_along_normal(
+            F, gradF, P + x_w[:, None] * R[..., 0], R[..., 2], tol=_PROJECTION_TOL
+        )
+    except ValueError as exc:
+        raise GeometryError(
+            f"[process] weave: a weave point cannot be put back onto the surface ({exc}); "
+            "reduce weave.amplitude"
+        ) from None
+    g = gradF(point)
+    g_norm = np.linalg.norm(g, axis=-1)
+    if not (np.isfinite(g).all() and (g_norm > 0).all()):
+        bad = ~(np.isfinite(g).all(-1) & (g_norm > 0))
+        raise SurfaceGradientError(
+            f"[process] weave: the surface has no normal at the weave point of lam = "
+            f"{first_where(bad, lam):.9g}",
+            lam=first_where(bad, lam),
+        )
+    a = g / g_norm[:, None]
+    o = R[..., 1]
+    o = _unit(o - np.einsum("ij,ij->i", o, a)[:, None] * a)
+    return point, np.stack([np.cross(o, a), o, a], axis=-1)
+
+
+def project_along_normal(
+    F: Callable[[FloatArray], FloatArray],
+    gradF: Callable[[FloatArray], FloatArray],
+    p: FloatArray,
+    a: FloatArray,
+    *,
+    tol: float = 1e-10,
+    max_iter: int = 30,
+) -> tuple[FloatArray, FloatArray]:
+    """Move points ``p`` along ``a`` onto ``F = 0``: Newton on ``t`` in ``F(p + t a) = 0``.
+
+    Used for weave points (eq. 13 is the tangent-plane form ``P + x_w n_sur``, off a
+    curved surface by ``O(kappa x_w^2)``): ``t <- t - F / (gradF . a)``.
+
+    Parameters
+    ----------
+    F, gradF
+        The surface ``F(x, y, z)`` (part frame) on points of shape ``(M, 3)`` returning
+        ``(M,)``, and its gradient returning ``(M, 3)``.
+    p, a
+        Points and unit directions (normally ``a_sur``), shape ``(M, 3)``.
+    tol
+        Stop when ``|F| / |gradF| <= tol`` (a distance, mm).
+    max_iter
+        Iteration cap.
+
+    Returns
+    -------
+    p_on, t
+        The projected points ``(M, 3)`` and the distances moved along ``a`` ``(M,)``.
+
+    Raises
+    ------
+    ValueError
+        If ``gradF . a`` vanishes or the iteration does not converge.
+    """
+    p = np.asarray(p, dtype=float)
+    a = np.asarray(a, dtype=float)
+    t = np.zeros(p.shape[0])
+    for _ in range(max_iter):
+        q = p + t[:, None] * a
+        f = np.asarray(F(q), dtype=float)
+        g = np.asarray(gradF(q), dtype=float)
+        slope = np.einsum("ij,ij->i", g, a)
+        if np.any(np.abs(slope) <= _EPS * np.linalg.norm(g, axis=-1)):
+            raise ValueError("cannot project onto the surface: the direction is tangent to it")
+        if np.all(np.abs(f) <= tol * np.linalg.norm(g, axis=-1)):
+            return q, t
+        t = t - f / slope
+    raise ValueError("projection onto the surface did not converge")
