@@ -60,6 +60,8 @@ from timing import repeat_ns  # noqa: E402
 import weldgen  # noqa: E402
 import weldgen.arm as arm  # noqa: E402
 from weldgen.cell import load_cell, loads_cell  # noqa: E402
+from weldgen.geometry.angles import wrap_angle  # noqa: E402
+from weldgen.geometry.rigid import rigid_inverse  # noqa: E402
 from weldgen.kernels import library  # noqa: E402
 from weldgen.planning.coordinator import Plan, plan  # noqa: E402
 from weldgen.planning.weld_trajectory import WeldTrajectory  # noqa: E402
@@ -161,7 +163,7 @@ def make_problem(settings: Settings) -> Problem:
     n = settings.seam_samples or len(p.track_d)
     q7 = np.column_stack([p.track_d, p.q])[:n]
     seam = np.asarray(p.weld.O_T_tool)[:n]
-    seam_B = np.linalg.inv(chain.base(q7[:, 0])) @ seam
+    seam_B = rigid_inverse(chain.base(q7[:, 0])) @ seam
     rng = np.random.default_rng(20261213)
     cold_q = chain.random_q7(rng, settings.cold_poses)
     seed7 = chain.random_q7(rng, settings.cold_poses)
@@ -201,7 +203,7 @@ def _ik_error(chain: Chain, T6: FloatArray, q: FloatArray, valid: FloatArray) ->
 
 def bench_ours_ik(pb: Problem, st: Settings) -> list[dict]:
     """Closed-form IK alone (all eight branches): scalar calls and batches, C and NumPy."""
-    tool_inv = np.linalg.inv(pb.chain.tool)
+    tool_inv = rigid_inverse(pb.chain.tool)
     seam6 = pb.seam_B @ tool_inv  # flange targets B_T_6 along the seam
     q_rand = np.random.default_rng(7).uniform(-np.pi, np.pi, (st.batch_poses, 6))
     rand6 = pb.chain.flange_in_base(q_rand)
@@ -463,7 +465,7 @@ def bench_rmrc(pb: Problem, st: Settings, plan_c_us: float) -> list[dict]:
         **summary,
         # repeatability: the reversed seam planned from its own start, every sample compared
         "repeat_track_mm": float(np.abs(dq[:, 0]).max()),
-        "repeat_joint_deg": float(np.degrees(np.abs(rmrc.wrapped(dq[:, 1:])).max())),
+        "repeat_joint_deg": float(np.degrees(np.abs(wrap_angle(dq[:, 1:])).max())),
     })  # fmt: skip
     return rows
 

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from weldgen.cell import load_cell
+from weldgen.geometry.rigid import rigid_inverse
 from weldgen.kernels import library
 from weldgen.planning.coordinator import plan
 from weldgen.planning.track import CASES, resolve_track
@@ -94,7 +95,7 @@ class _Counting:
 
 def _track_points(cell) -> tuple[int, int, np.ndarray]:
     weld = weld_trajectory(cell, backend="c")
-    O_T_6 = weld.O_T_tool @ np.linalg.inv(np.asarray(cell.robot.tool, dtype=float))
+    O_T_6 = weld.O_T_tool @ rigid_inverse(cell.robot.tool)
     P_w = np.ascontiguousarray(O_T_6[:, :3, 3])
     a_w = np.ascontiguousarray(O_T_6[:, :3, 2])
     lib = _Counting(library("c"))

@@ -2,7 +2,8 @@
 
 This is the benchmarks' own kinematics, shared by the pseudoinverse baseline
 (``rmrc.py``) and the peer libraries' model builders (``peers.py``). It does not use
-weldgen's kernels, so comparing it with them is a check, not a tautology.
+weldgen's kernels (only the plain NumPy rotations and DH link factors of
+:mod:`weldgen.geometry`), so comparing it with them is a check, not a tautology.
 
 Joint vector ``q7 = (d, theta1, ..., theta6)``: the track position ``d`` (mm) and the arm
 joints (rad). Frames (docs/conventions.md): ``O`` the world, ``B`` the arm base on the track,
@@ -18,6 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from weldgen.geometry.dh import dh_fixed
+from weldgen.geometry.rigid import homogeneous, rot_z
+
 FloatArray = NDArray[np.float64]
 
 __all__ = [
@@ -28,22 +32,9 @@ __all__ = [
 ]
 
 
-def _rz(theta: FloatArray) -> FloatArray:
-    """Homogeneous rotations about z by ``theta`` (rad), shape ``theta.shape + (4, 4)``."""
-    c, s = np.cos(theta), np.sin(theta)
-    T = np.zeros((*np.shape(theta), 4, 4))
-    T[..., 0, 0], T[..., 0, 1], T[..., 1, 0], T[..., 1, 1] = c, -s, s, c
-    T[..., 2, 2] = T[..., 3, 3] = 1.0
-    return T
-
-
 def link_constant(alpha: float, a: float, d: float, offset: float) -> FloatArray:
     """``Rz(offset) Tz(d) Tx(a) Rx(alpha)``: the joint-independent part of a DH link (mm, rad)."""
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    tz_tx_rx = np.array(
-        [[1.0, 0.0, 0.0, a], [0.0, ca, -sa, 0.0], [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
-    )
-    return _rz(np.float64(offset)) @ tz_tx_rx
+    return homogeneous(rot_z(offset)) @ dh_fixed(alpha, a, d)
 
 
 def rotation_vector(R: FloatArray) -> FloatArray:
@@ -127,7 +118,7 @@ class Chain:
         T = np.broadcast_to(np.eye(4), (*theta.shape[:-1], 4, 4))
         frames = [T]
         for i in range(6):
-            T = T @ _rz(theta[..., i]) @ C[i]
+            T = T @ homogeneous(rot_z(theta[..., i])) @ C[i]
             frames.append(T)
         return np.stack(frames, axis=-3)
 

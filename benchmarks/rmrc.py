@@ -30,6 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 from chain import Chain, FloatArray, pose_error, rotation_vector
 
+from weldgen.geometry.angles import wrap_angle
+
 __all__ = [
     "RmrcRun",
     "exp_rotation",
@@ -155,11 +157,6 @@ def margins(chain: Chain, q7: FloatArray) -> dict[str, FloatArray]:
     }
 
 
-def wrapped(x: FloatArray) -> FloatArray:
-    """Angle differences to (-pi, pi], rad."""
-    return np.angle(np.exp(1j * np.asarray(x)))
-
-
 def outside_limits(chain: Chain, q7: FloatArray) -> int:
     """Samples whose track position (``q7[:, 0]``, mm) is outside the track limits."""
     return int(((q7[:, 0] < chain.limits[0]) | (q7[:, 0] > chain.limits[1])).sum())
@@ -192,5 +189,5 @@ def summarise(
     if q_return is not None:
         dq = np.asarray(q_return, dtype=float) - q7[0]
         out["repeat_track_mm"] = float(abs(dq[0]))
-        out["repeat_joint_deg"] = float(np.degrees(np.abs(wrapped(dq[1:])).max()))
+        out["repeat_joint_deg"] = float(np.degrees(np.abs(wrap_angle(dq[1:])).max()))
     return out

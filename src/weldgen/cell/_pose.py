@@ -7,6 +7,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..geometry.rigid import rot_x_cs, rot_y_cs, rot_z_cs
+
 __all__ = ["pose_matrix", "rotation_rpy_deg"]
 
 
@@ -46,10 +48,7 @@ def rotation_rpy_deg(roll_deg: float, pitch_deg: float, yaw_deg: float) -> np.nd
     cr, sr = _cos_sin_deg(roll_deg)
     cp, sp = _cos_sin_deg(pitch_deg)
     cy, sy = _cos_sin_deg(yaw_deg)
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    return rz @ ry @ rx + 0.0  # "+ 0.0" turns -0.0 into 0.0
+    return rot_z_cs(cy, sy) @ rot_y_cs(cp, sp) @ rot_x_cs(cr, sr) + 0.0  # no -0.0
 
 
 def pose_matrix(xyz: Sequence[float], rpy_deg: Sequence[float]) -> np.ndarray:

@@ -46,6 +46,7 @@ __all__ = [
     "SURFACE_VARIABLES",
     "UNIT_AXIS_TOLERANCE",
     "WEAVE_KEYS",
+    "arm_model_dh",
     "load_cell",
     "loads_cell",
     "parse_cell",
@@ -358,6 +359,12 @@ def _pose(value: object, key: str) -> np.ndarray:
     xyz = _numbers(pose.get("xyz", (0, 0, 0)), f"{key}.xyz", count=3)
     rpy = _numbers(pose.get("rpy_deg", (0, 0, 0)), f"{key}.rpy_deg", count=3)
     return frozen_array(pose_matrix(xyz, rpy), (4, 4))
+
+
+def arm_model_dh(name: str) -> np.ndarray:
+    """The DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad) of built-in arm ``name``
+    (:data:`ARM_MODELS`), read-only (6, 4)."""
+    return _dh_radians(ARM_MODELS[name])
 
 
 def _dh_radians(rows_deg: Sequence[Sequence[float]]) -> np.ndarray:

@@ -1,11 +1,12 @@
-"""Small rigid-transform helpers for the exports (NumPy, no weldgen kernels).
+"""Rotation conversions for the exports (NumPy, no weldgen kernels); the rotations,
+translations and DH links themselves are :mod:`weldgen.geometry`'s.
 
 Conventions (docs/conventions.md): 4x4 homogeneous matrices ``X_T_Y`` map coordinates in
 ``Y`` to ``X``; standard DH ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``
 with rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad), whose whole chain is
-:func:`weldgen.geometry.dh.dh_chain` (the URDF splits each row into its ``Rz`` and the constant
-:func:`dh_fixed`); roll-pitch-yaw means ``R = Rz(yaw) Ry(pitch) Rx(roll)``, the cell
-file's and URDF's convention alike.
+:func:`weldgen.geometry.dh.dh_chain` (the URDF splits each row into its ``Rz`` and the
+constant :func:`weldgen.geometry.dh.dh_fixed`); roll-pitch-yaw means
+``R = Rz(yaw) Ry(pitch) Rx(roll)``, the cell file's and URDF's convention alike.
 Lengths are whatever the caller passes (mm inside weldgen); angles are radians.
 """
 
@@ -15,37 +16,7 @@ import math
 
 import numpy as np
 
-__all__ = [
-    "dh_fixed",
-    "frame_with_z",
-    "quaternion",
-    "rot_z",
-    "rpy",
-    "translation",
-]
-
-
-def rot_z(theta: np.ndarray | float) -> np.ndarray:
-    """``Rz(theta)`` as 4x4 matrices, shape ``(*theta.shape, 4, 4)``; theta in rad."""
-    th = np.asarray(theta, dtype=float)
-    T = np.zeros((*th.shape, 4, 4))
-    c, s = np.cos(th), np.sin(th)
-    T[..., 0, 0], T[..., 0, 1], T[..., 1, 0], T[..., 1, 1] = c, -s, s, c
-    T[..., 2, 2] = T[..., 3, 3] = 1.0
-    return T
-
-
-def translation(xyz: np.ndarray) -> np.ndarray:
-    """The 4x4 pure translation by ``xyz`` (3,)."""
-    T = np.eye(4)
-    T[:3, 3] = xyz
-    return T
-
-
-def dh_fixed(alpha: float, a: float, d: float) -> np.ndarray:
-    """The constant part ``Tz(d) Tx(a) Rx(alpha)`` of a standard DH row (4x4)."""
-    c, s = math.cos(alpha), math.sin(alpha)
-    return np.array([[1.0, 0.0, 0.0, a], [0.0, c, -s, 0.0], [0.0, s, c, d], [0.0, 0.0, 0.0, 1.0]])
+__all__ = ["frame_with_z", "quaternion", "rpy"]
 
 
 def rpy(R: np.ndarray) -> tuple[float, float, float]:

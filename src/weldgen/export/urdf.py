@@ -29,11 +29,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import __version__
+from ..geometry.dh import dh_fixed
+from ..geometry.rigid import homogeneous, rot_z, translation
 from .cell_geometry import CellGeometry
 from .names import ARM_JOINTS, TRACK_JOINT, table_joint_name
 from .sampling import frame_indices
 from .text import comment_text
-from .transforms import dh_fixed, frame_with_z, rot_z, rpy, translation
+from .transforms import frame_with_z, rpy
 
 __all__ = ["MM_TO_M", "SEAM_SEGMENTS_MAX", "urdf_text"]
 
@@ -182,7 +184,7 @@ def _add_track_and_arm(b: _Builder, g: CellGeometry) -> None:
             "revolute",
             parent,
             child,
-            previous_fixed @ rot_z(offset),
+            previous_fixed @ homogeneous(rot_z(offset)),
             axis=(0.0, 0.0, 1.0),
             limits=(lo_q, hi_q, _VELOCITY_REV),
         )
@@ -216,14 +218,15 @@ def _add_table_and_part(b: _Builder, g: CellGeometry, seam: np.ndarray | None) -
         b.link(child)
         name = table_joint_name(j)
         if j in g.table_fixed:
-            b.joint(name, "fixed", parent, child, previous_fixed @ rot_z(offset + g.table_fixed[j]))
+            held = previous_fixed @ homogeneous(rot_z(offset + g.table_fixed[j]))
+            b.joint(name, "fixed", parent, child, held)
         else:
             b.joint(
                 name,
                 "continuous",
                 parent,
                 child,
-                previous_fixed @ rot_z(offset),
+                previous_fixed @ homogeneous(rot_z(offset)),
                 axis=(0.0, 0.0, 1.0),
             )
             b.cylinder(child, np.eye(4), 1.4 * r, 2.0 * r, "table")

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import __version__
 from ..cell import Cell
+from ..geometry.masks import runs
 from ..kernels import library
 from ..planning.coordinator import Plan
 from ..planning.track import CASES
@@ -76,8 +77,8 @@ def closure_errors(cell: Cell, p: Plan) -> dict[str, float]:
 
 
 def _ranges(mask: np.ndarray, s: np.ndarray) -> list[list[float]]:
-    idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
-    return [[float(s[a]), float(s[b - 1])] for a, b in zip(idx[::2], idx[1::2], strict=True)]
+    """``[s_first, s_last]`` (mm) of each run of True in ``mask``."""
+    return [[float(s[a]), float(s[b - 1])] for a, b in runs(mask)]
 
 
 def report(cell: Cell, p: Plan, timings: dict[str, float]) -> dict[str, Any]:

@@ -51,12 +51,17 @@ STATUS_UNREACHED: Final = STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED
 EPS_LEN: Final = 1e-9
 EPS_ANG: Final = 1e-12
 
-_MODELS: Final = ("wv15",)
-
 
 def _check_model(model: str | None) -> None:
-    if model is not None and model.lower() not in _MODELS:
-        raise ValueError(f"unknown arm model {model!r}; built-in models: {', '.join(_MODELS)}")
+    """Raise ValueError unless ``model`` is None or a built-in arm (``weldgen.cell``'s
+    ``ARM_MODELS``, imported here only when a model is named: the cell loader is heavy)."""
+    if model is None:
+        return
+    from ..cell import ARM_MODELS
+
+    if model.lower() not in ARM_MODELS:
+        names = ", ".join(ARM_MODELS)
+        raise ValueError(f"unknown arm model {model!r}; built-in models: {names}")
 
 
 def _check_tolerances(eps_len: float, eps_ang: float) -> None:

@@ -29,10 +29,11 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from ..cell import ARM_MODELS, Cell, Track
+from ..cell import Cell, Track, arm_model_dh
 from ..cell._messages import cell_error, show
 from ..errors import UnreachableError
 from ..geometry.angles import unwrap, wrapped_step
+from ..geometry.masks import runs
 from ..kernels import library
 from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
 from .track import CASES, TrackResolution, resolve_track
@@ -95,11 +96,6 @@ class Plan:
         return self.track_model.base_pose(self.track_d)
 
 
-def _ranges(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
-    idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
-    return [(int(a), int(b) - 1) for a, b in zip(idx[::2], idx[1::2], strict=True)]
-
-
 def _wrist_continuity(q_pair: FloatArray, wrist_singular: NDArray[np.bool_]) -> NDArray[np.int8]:
     """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips.
 
@@ -148,8 +144,9 @@ def _diagnose_reach(cell: Cell, weld: WeldTrajectory, res: TrackResolution, H: F
         (never, "no track position reaches them", res.H_min - reach),
         (limited, "the track limits keep the arm out of reach", H - reach),
     ):
-        for a, b in _ranges(mask):
-            worst = float(deficit[a : b + 1].max())
+        for a, end in runs(mask):
+            b = end - 1
+            worst = float(deficit[a:end].max())
             parts.append(
                 f"samples {a}-{b} (s = {weld.s[a]:.1f}..{weld.s[b]:.1f} mm): {why}; "
                 f"short by up to {worst:.3f} mm beyond a2 + d4 = {reach:g} mm"
@@ -171,8 +168,7 @@ def check_arm(cell: Cell) -> None:
     CellError
         Code ``unsupported-arm``, naming the first differing entry, e.g. ``[robot] dh[1][1]``.
     """
-    wv15 = np.asarray(ARM_MODELS["wv15"], dtype=float)
-    wv15[:, [0, 3]] = np.radians(wv15[:, [0, 3]])
+    wv15 = arm_model_dh("wv15")
     dh = np.asarray(cell.robot.dh, dtype=float)
     bad = np.argwhere(~(np.abs(dh - wv15) <= _ARM_TOL))
     if bad.size:

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..cell import Torch
+from ..geometry.rigid import rot_x_cs, rot_z_cs
 
 __all__ = ["sur_T_tool", "torch_pose"]
 
@@ -54,10 +55,9 @@ def sur_T_tool(beta1: float, beta2: float, stickout: float) -> FloatArray:
            [-1., 15.]])
     """
     c1, s1, c2, s2 = math.cos(beta1), math.sin(beta1), math.cos(beta2), math.sin(beta2)
-    rz = np.array([[c2, -s2, 0.0], [s2, c2, 0.0], [0.0, 0.0, 1.0]])
-    rx_flip = np.array([[1.0, 0.0, 0.0], [0.0, -c1, -s1], [0.0, s1, -c1]])  # Rx(-b1) Rx(pi)
+    rx_flip = rot_x_cs(-c1, s1)  # Rx(-b1) Rx(pi) = Rx(pi - b1)
     T = np.eye(4)
-    T[:3, :3] = rz @ rx_flip + 0.0
+    T[:3, :3] = rot_z_cs(c2, s2) @ rx_flip + 0.0
     T[:3, 3] = -stickout * T[:3, 2] + 0.0
     return T
 

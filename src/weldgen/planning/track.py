@@ -44,6 +44,7 @@ from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from ..cell import Cell
+from ..geometry.masks import runs
 from ..kernels import KernelLibrary
 
 __all__ = ["CASES", "TrackResolution", "resolve_track"]
@@ -138,11 +139,9 @@ def _stage1(sol_d_ta: FloatArray, ta_ok: NDArray[np.bool_], d_tb: FloatArray, pr
     """Stage 1 with the ``+-`` root chosen per stretch for continuity."""
     d1 = d_tb.copy()
     n = len(d_tb)
-    idx = np.flatnonzero(np.diff(np.concatenate([[0], ta_ok.astype(np.int8), [0]])))
-    starts, ends = idx[::2], idx[1::2]
     prev_root = None
     centre = 0.5 * (prm.lo + prm.hi)
-    for a, b in zip(starts, ends, strict=True):
+    for a, b in runs(ta_ok):
         ref = d1[a - 1] if a > 0 else centre
         dist = np.abs(sol_d_ta[a] - ref)
         if prev_root is not None and np.isclose(dist[0], dist[1], rtol=0, atol=1e-9):
@@ -175,7 +174,7 @@ def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params, measures=None):
     hi = np.where(ok[:, 1], cand[:, 1], np.nan)
     d, case = d.copy(), case.copy()
     n = len(d)
-    for a, b in _stretches(bad):
+    for a, b in runs(bad):
         sl = slice(a, b)
         side = _choose_sides(
             lo[sl], hi[sl], d[sl], fc[sl, 0], fc[sl, 1], open_start=a == 0, open_end=b == n
@@ -188,12 +187,6 @@ def _shoulder(lib, P_w, a_w, d, case, d_t1, prm: _Params, measures=None):
         case[sl] = T1
         infeasible[sl] = none
     return d, case, infeasible, None
-
-
-def _stretches(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
-    """``[a, b)`` index ranges of the runs of True in ``mask``."""
-    idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
-    return list(zip(idx[::2].tolist(), idx[1::2].tolist(), strict=True))
 
 
 def _wrist_candidates(lib, P_w, a_w, d0: float, prm: _Params) -> tuple[list[float], FloatArray]:
@@ -345,7 +338,7 @@ def _wrist(lib, P_w, a_w, d, case, prm: _Params, c5: FloatArray | None = None):
     lo, hi, best = (np.full(n, np.nan) for _ in range(3))
     for i in np.flatnonzero(bad):
         lo[i], hi[i], best[i] = _bounding_roots(lib, P_w[i], a_w[i], float(d[i]), prm)
-    for a, b in _stretches(bad):
+    for a, b in runs(bad):
         sl = slice(a, b)
         H_lo = _evaluate(lib, P_w[sl], a_w[sl], np.nan_to_num(lo[sl]), prm)[0]
         H_hi = _evaluate(lib, P_w[sl], a_w[sl], np.nan_to_num(hi[sl]), prm)[0]

@@ -27,14 +27,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..cell import Cell
+from ..geometry.rigid import rigid_inverse
 from ..kernels import KernelLibrary, library
 from ..kernels.cell_kernels import seam_library
+from ._arrays import frozen, frozen_product
 from .seam import SeamSamples, sample_seam
 from .table import (
     TableMotion,
     TablePose,
     TableTransforms,
-    rigid_inverse,
     solve_table_pose,
     table_pose_from_cs,
 )
@@ -134,24 +135,14 @@ class WeldTrajectory:
         """(N, 3, 3) sur frame in the world (from the table forward kinematics); equals
         ``Rz(psi)`` (down-hand) to round-off. Computed on first access as
         ``O_T_part[:, :3, :3] @ part_R_sur`` (cached, read-only)."""
-        out = np.matmul(self.O_T_part[:, :3, :3], self.part_R_sur)
-        out.setflags(write=False)
-        return out
+        return frozen_product(self.O_T_part[:, :3, :3], self.part_R_sur)
 
     @cached_property
     def O_T_tool(self) -> FloatArray:
         """(N, 4, 4) torch tip pose in the world, ``O_T_sur sur_T_tool``, mm; the weld
         point is ``tip + stickout * z_tool``. Computed on first access as
         ``O_T_flange @ flange_T_tool`` (cached, read-only)."""
-        out = np.matmul(self.O_T_flange, np.array(self.flange_T_tool, dtype=float))
-        out.setflags(write=False)
-        return out
-
-
-def _frozen(a: FloatArray) -> FloatArray:
-    a = np.ascontiguousarray(a)
-    a.setflags(write=False)
-    return a
+        return frozen_product(self.O_T_flange, np.array(self.flange_T_tool, dtype=float))
 
 
 def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory:
@@ -186,7 +177,7 @@ def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory
 
 def _tool_frames(cell: Cell) -> tuple[FloatArray, FloatArray]:
     """``sur_T_tool`` (Sph(beta1, beta2, r_stk)) and ``tool_T_flange = inv(robot.tool)``
-    (:func:`weldgen.planning.table.rigid_inverse`), 4x4, mm."""
+    (:func:`weldgen.geometry.rigid.rigid_inverse`), 4x4, mm."""
     torch = cell.torch
     tool_T_flange = rigid_inverse(cell.robot.tool)
     return sur_T_tool(torch.beta1, torch.beta2, torch.stickout), tool_T_flange
@@ -253,7 +244,7 @@ def assemble_weld_trajectory(
         t=seam.t,
         length=seam.length,
         part_point=seam.point,
-        part_normal=_frozen(seam.normal),
+        part_normal=frozen(seam.normal),
         part_R_sur=seam.R_part_sur,
         table_q=motion.q,
         table_q_unwrapped=motion.q_unwrapped,

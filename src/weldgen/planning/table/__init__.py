@@ -27,7 +27,6 @@ from ...cell import Table
 from ...errors import TableUnreachableError
 from ...geometry.angles import wrap_angle
 from ...geometry.masks import index_runs
-from ...geometry.rigid import rigid_inverse
 from ...kernels import KernelLibrary
 from .._arrays import frozen
 from .constants import (
@@ -53,7 +52,6 @@ __all__ = [
     "TableTransforms",
     "joint_cos_sin",
     "q_fixed_of",
-    "rigid_inverse",
     "solve_table",
     "solve_table_pose",
     "table_constants",
@@ -61,7 +59,6 @@ __all__ = [
     "table_pose",
     "table_pose_from_cs",
     "table_transforms",
-    "wrap_angle",
 ]
 
 FloatArray = NDArray[np.float64]
