@@ -1,39 +1,13 @@
 """The public arm API (README): FK, IK and singularity measures of the Cybotech WV15.
 
 A thin facade over :mod:`weldgen.planning.arm`, where the functions and their contracts
-(frames, units, branch numbering, status bits) are documented.
+(frames, units, branch numbering, status bits) are documented; it re-exports that
+module's ``__all__``.
 """
 
 from __future__ import annotations
 
-from .planning.arm import (
-    BRANCH_LABELS,
-    EPS_ANG,
-    EPS_LEN,
-    STATUS_ELBOW_FOLDED,
-    STATUS_OUT_OF_REACH,
-    STATUS_SHOULDER_SINGULAR,
-    STATUS_UNREACHED,
-    STATUS_WRIST_SINGULAR,
-    PoseIK,
-    fk,
-    ik,
-    ik_status,
-    measures,
-)
+from .planning import arm as _arm
+from .planning.arm import *  # noqa: F403 (the facade: exactly weldgen.planning.arm.__all__)
 
-__all__ = [
-    "BRANCH_LABELS",
-    "EPS_ANG",
-    "EPS_LEN",
-    "STATUS_ELBOW_FOLDED",
-    "STATUS_OUT_OF_REACH",
-    "STATUS_SHOULDER_SINGULAR",
-    "STATUS_UNREACHED",
-    "STATUS_WRIST_SINGULAR",
-    "PoseIK",
-    "fk",
-    "ik",
-    "ik_status",
-    "measures",
-]
+__all__ = _arm.__all__

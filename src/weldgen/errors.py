@@ -12,6 +12,9 @@ Geometry errors (Step 1: the seam, its surface and the table) are
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 __all__ = [
     "CellError",
     "ConfigurationError",
@@ -30,6 +33,7 @@ __all__ = [
     "TableUnreachableError",
     "UnreachableError",
     "WeldgenError",
+    "did_you_mean",
     "format_key",
     "one_line",
 ]
@@ -82,6 +86,29 @@ def one_line(text: str) -> str:
         else:
             out.append(ch)
     return "".join(out)
+
+
+def did_you_mean(
+    name: str, candidates: Iterable[str], *, ignore_case: bool = False, brackets: bool = False
+) -> str:
+    """`` (did you mean `x`?)`` for the candidate closest to ``name``, or ``""``.
+
+    Closest: ``difflib``'s best match at a similarity of at least 0.6; with
+    ``ignore_case`` a candidate equal to ``name`` but for case comes first. ``brackets``
+    writes the candidate as a section, ``[x]``, instead of ```x```.
+
+    Examples
+    --------
+    >>> did_you_mean("lamb", ["lam", "r"])
+    ' (did you mean `lam`?)'
+    """
+    names = list(candidates)
+    close = [c for c in names if c.lower() == name.lower()] if ignore_case else []
+    close = close or difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+    if not close:
+        return ""
+    shown = f"[{close[0]}]" if brackets else f"`{close[0]}`"
+    return f" (did you mean {shown}?)"
 
 
 def format_key(key: str) -> str:
@@ -162,15 +189,9 @@ class ExpressionError(CellError):
     """
 
     def __init__(
-        self,
-        key: str,
-        problem: str,
-        *,
-        source: str | None = None,
-        code: str | None = None,
-        expression: str | None = None,
+        self, key: str, problem: str, *, expression: str | None = None, **where: str | None
     ) -> None:
-        super().__init__(key, problem, source=source, code=code)
+        super().__init__(key, problem, **where)
         self.expression = expression
 
 
@@ -291,22 +312,23 @@ class OutputError(WeldgenError):
     """The output folder or file cannot be written as asked."""
 
 
-class ExportError(WeldgenError):
+class _OneLine:
+    """Mixin: the message, whatever it quotes, is kept on one line (:func:`one_line`)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(one_line(message))
+
+
+class ExportError(_OneLine, WeldgenError):
     """A plan folder (``trajectory.csv``, ``cell.json``) or cell that cannot be exported.
 
     The message is one line naming the file and, where there is one, the key or column:
     ``out/cell.json: [robot] dh: expected 6 rows of 4 numbers, got 5 row(s)``.
     """
 
-    def __init__(self, message: str) -> None:
-        super().__init__(one_line(message))
 
-
-class LayoutError(WeldgenError):
+class LayoutError(_OneLine, WeldgenError):
     """A ``weldgen layout`` setting that cannot be used: a ``--vary`` key that is not a
     layout key, an empty or non-numeric range, an unknown weight, a Dask cluster that
     cannot be reached or Dask not installed. The message is one line naming the option.
     """
-
-    def __init__(self, message: str) -> None:
-        super().__init__(one_line(message))

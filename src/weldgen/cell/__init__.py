@@ -10,22 +10,11 @@ Expressions (the surface and the seam) are parsed by :func:`parse_expression`,
 a whitelist parser that never evaluates Python.
 """
 
+from . import _model
 from ._example import EXAMPLE_TOML
 from ._expr import CONSTANTS, FUNCTIONS, parse_expression
 from ._messages import MESSAGES
-from ._model import (
-    BACKENDS,
-    Cell,
-    Constraints,
-    Part,
-    Process,
-    Robot,
-    Seam,
-    Table,
-    Torch,
-    Track,
-    Weave,
-)
+from ._model import *  # noqa: F403 (the frozen records of a cell: _model.__all__)
 from ._pose import pose_matrix, rotation_rpy_deg
 from ._schema import (
     ARM_MODELS,
@@ -40,8 +29,8 @@ from ._schema import (
 )
 
 __all__ = [
+    *_model.__all__,
     "ARM_MODELS",
-    "BACKENDS",
     "CONSTANTS",
     "DEFAULTS",
     "EXAMPLE_TOML",
@@ -50,16 +39,6 @@ __all__ = [
     "SEAM_VARIABLES",
     "SECTIONS",
     "SURFACE_VARIABLES",
-    "Cell",
-    "Constraints",
-    "Part",
-    "Process",
-    "Robot",
-    "Seam",
-    "Table",
-    "Torch",
-    "Track",
-    "Weave",
     "arm_model_dh",
     "load_cell",
     "loads_cell",

@@ -21,18 +21,24 @@ is parsed again each time and the error names the key it was given.
 from __future__ import annotations
 
 import ast
-import difflib
 import functools
 import math
 import operator
 import warnings
 from collections.abc import Callable, Sequence
 from fractions import Fraction
-from typing import Final, NoReturn
+from typing import Final
 
 import sympy
 
-from ..errors import ExpressionError
+from ..errors import ExpressionError, did_you_mean
+from ._constants import (
+    MAX_CONSTANT_BITS,
+    MAX_CONSTANT_MAGNITUDE,
+    ConstantValues,
+    NotRealError,
+    rational_bits,
+)
 from ._messages import describe, expression_error, show
 
 __all__ = [
@@ -58,11 +64,6 @@ MAX_TREE_DEPTH: Final = 200
 """Deepest accepted syntax tree (a sum of n terms is n levels deep)."""
 MAX_EXPONENT: Final = 100
 """Largest accepted magnitude of a constant exponent."""
-MAX_CONSTANT_BITS: Final = 4096
-"""Largest exact rational constant, bits of numerator plus denominator."""
-MAX_CONSTANT_MAGNITUDE: Final = 1e150
-"""Largest accepted magnitude of a constant part. The seam kernels square constants and
-multiply them together in double precision (largest double about 1.8e308)."""
 
 CONSTANTS: Final[dict[str, sympy.Expr]] = {"pi": sympy.pi, "E": sympy.E}
 """Named constants an expression may use."""
@@ -147,31 +148,6 @@ _LITERAL_KINDS: Final[dict[type, str]] = {
     type(None): "None",
     type(Ellipsis): "an ellipsis",
 }
-
-_FLOAT_FUNCTIONS: Final[dict[type, Callable[..., float]]] = {
-    sympy.sin: math.sin,
-    sympy.cos: math.cos,
-    sympy.tan: math.tan,
-    sympy.asin: math.asin,
-    sympy.acos: math.acos,
-    sympy.atan: math.atan,
-    sympy.atan2: math.atan2,
-    sympy.sinh: math.sinh,
-    sympy.cosh: math.cosh,
-    sympy.tanh: math.tanh,
-    sympy.exp: math.exp,
-    sympy.log: math.log,
-    sympy.Abs: abs,
-}
-
-_NOT_REAL: Final[dict[sympy.Basic, str]] = {
-    sympy.nan: "undefined",
-    sympy.zoo: "infinite: a division by zero or a pole",
-    sympy.oo: "infinite",
-    -sympy.oo: "infinite",
-    sympy.I: "complex",
-}
-
 
 def parse_expression(text: object, variables: Sequence[str], key: str) -> sympy.Expr:
     """Parse an expression string of a cell file into a SymPy expression, safely.
@@ -320,16 +296,6 @@ def _source_index(text: str, line: int, column: int) -> int:
     return lead + min(start + max(column, 0), len(stripped))
 
 
-class _NotRealError(Exception):
-    """A constant that is not a finite real number (internal)."""
-
-    def __init__(self, reason: str, code: str = "expr-not-real", value: float = 0.0) -> None:
-        super().__init__(reason)
-        self.reason = reason
-        self.code = code
-        self.value = value
-
-
 class _Builder:
     """Walks a whitelisted Python AST and builds the SymPy expression."""
 
@@ -338,7 +304,7 @@ class _Builder:
         self.raw = text
         self.variables = tuple(variables)
         self.symbols = {name: sympy.Symbol(name, real=True) for name in variables}
-        self.values: dict[sympy.Basic, float | None] = {}
+        self.constants = ConstantValues()
 
     # -- errors -----------------------------------------------------------------
 
@@ -401,7 +367,7 @@ class _Builder:
             node,
             "expr-unknown-name",
             name=name,
-            hint=_hint(name, allowed),
+            hint=did_you_mean(name, allowed, ignore_case=True),
             allowed=", ".join(allowed),
         )
 
@@ -424,7 +390,7 @@ class _Builder:
 
     def power(self, node: ast.BinOp, base: sympy.Expr, exponent: sympy.Expr) -> sympy.Expr:
         """``base**exponent``, refusing constant exponents that are too large first."""
-        value = self.float_value(exponent)
+        value = self.constants.value(exponent)
         if value is not None and abs(value) > MAX_EXPONENT:
             raise self.error(
                 node,
@@ -434,7 +400,7 @@ class _Builder:
                 limit=MAX_EXPONENT,
             )
         if base.is_Rational and exponent.is_Rational:
-            bits = _rational_bits(base) * math.ceil(abs(value or 0.0))
+            bits = rational_bits(base) * math.ceil(abs(value or 0.0))
             if bits > MAX_CONSTANT_BITS:
                 raise self.error(
                     node, "expr-big-constant", piece=self.piece(node), limit=MAX_CONSTANT_BITS
@@ -479,7 +445,7 @@ class _Builder:
                 func,
                 "expr-unknown-function",
                 name=func.id,
-                hint=_hint(func.id, FUNCTIONS),
+                hint=did_you_mean(func.id, FUNCTIONS, ignore_case=True),
                 allowed=", ".join(FUNCTIONS),
             )
         return func.id
@@ -489,8 +455,8 @@ class _Builder:
     def check_constant_parts(self, expr: sympy.Expr, node: ast.AST) -> None:
         """Refuse ``expr`` if any constant sub-tree is not finite real or too big."""
         try:
-            self.float_value(expr)
-        except _NotRealError as exc:
+            self.constants.value(expr)
+        except NotRealError as exc:
             fields: dict[str, object] = {}
             if exc.code == "expr-not-real":
                 fields["reason"] = exc.reason
@@ -499,88 +465,3 @@ class _Builder:
             elif exc.code == "expr-big-value":
                 fields.update(value=show(exc.value), limit=show(MAX_CONSTANT_MAGNITUDE))
             raise self.error(node, exc.code, piece=self.piece(node), **fields) from None
-
-    def float_value(self, expr: sympy.Basic) -> float | None:
-        """Float value of ``expr`` if it is constant, else ``None`` (memoised).
-
-        Every constant sub-tree is evaluated once, in floating point, with
-        overflow, domain errors, NaN, infinities and ``I`` raising :class:`_NotRealError`,
-        and so does a magnitude above :data:`MAX_CONSTANT_MAGNITUDE`. Every sub-tree of
-        a built expression is visited, so a coefficient that SymPy folded from several
-        literals (``lam*1e100*1e100`` is ``1e200*lam``) is checked too.
-        """
-        if expr in self.values:
-            return self.values[expr]
-        value = self.evaluate(expr)
-        if value is not None and abs(value) > MAX_CONSTANT_MAGNITUDE:
-            raise _NotRealError("too large", code="expr-big-value", value=value)
-        self.values[expr] = value
-        return value
-
-    def evaluate(self, expr: sympy.Basic) -> float | None:
-        if expr.is_Symbol:
-            return None
-        if expr in _NOT_REAL:
-            raise _NotRealError(_NOT_REAL[expr])
-        if expr.is_Rational:
-            return _rational_float(expr)
-        if expr is sympy.pi:
-            return math.pi
-        if expr is sympy.E:
-            return math.e
-        if not expr.args:
-            return _unknown(expr)
-        arguments = [self.float_value(argument) for argument in expr.args]
-        if any(argument is None for argument in arguments):
-            return None
-        return _combine(expr, arguments)
-
-
-def _hint(name: str, candidates: Sequence[str] | dict[str, object]) -> str:
-    """`` (did you mean `x`?)`` for the closest candidate, or ``""``."""
-    names = list(candidates)
-    close = [candidate for candidate in names if candidate.lower() == name.lower()]
-    close = close or difflib.get_close_matches(name, names, n=1, cutoff=0.6)
-    return f" (did you mean `{close[0]}`?)" if close else ""
-
-
-def _rational_bits(value: sympy.Rational) -> int:
-    return int(value.p).bit_length() + int(value.q).bit_length()
-
-
-def _rational_float(value: sympy.Rational) -> float:
-    if _rational_bits(value) > MAX_CONSTANT_BITS:
-        raise _NotRealError("too large", code="expr-big-constant")
-    try:
-        return int(value.p) / int(value.q)
-    except OverflowError:
-        raise _NotRealError("too large") from None
-
-
-def _unknown(expr: sympy.Basic) -> NoReturn:
-    raise _NotRealError(f"cannot check {type(expr).__name__}")
-
-
-def _combine(expr: sympy.Basic, arguments: list[float | None]) -> float:
-    """Float value of the constant node ``expr`` from its arguments' values."""
-    values = [float(argument) for argument in arguments if argument is not None]
-    try:
-        if expr.is_Add:
-            result = math.fsum(values)
-        elif expr.is_Mul:
-            result = math.prod(values)
-        elif expr.is_Pow:
-            result = math.pow(values[0], values[1])
-        elif type(expr) in _FLOAT_FUNCTIONS:
-            result = _FLOAT_FUNCTIONS[type(expr)](*values)
-        else:
-            return _unknown(expr)
-    except OverflowError:
-        raise _NotRealError("too large") from None
-    except ValueError:
-        raise _NotRealError("outside the real domain") from None
-    except ZeroDivisionError:
-        raise _NotRealError("division by zero") from None
-    if not math.isfinite(result):
-        raise _NotRealError("too large")
-    return result

@@ -7,10 +7,8 @@ problem found is raised as a :class:`~weldgen.errors.CellError` naming its key.
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
-import re
 import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -20,8 +18,9 @@ from typing import Any, Final
 import numpy as np
 
 from ..errors import CellError
+from . import _values as values
 from ._expr import parse_expression
-from ._messages import cell_error, describe, show
+from ._messages import cell_error, show
 from ._model import (
     Cell,
     Constraints,
@@ -36,6 +35,7 @@ from ._model import (
     frozen_array,
 )
 from ._pose import pose_matrix
+from ._values import UNIT_AXIS_TOLERANCE
 
 __all__ = [
     "ARM_MODELS",
@@ -68,8 +68,6 @@ POSE_KEYS: Final = ("xyz", "rpy_deg")
 WEAVE_KEYS: Final = ("amplitude", "wavelength")
 SURFACE_VARIABLES: Final = ("r", "alpha", "z")
 SEAM_VARIABLES: Final = ("lam",)
-UNIT_AXIS_TOLERANCE: Final = 1e-9
-"""Largest accepted ``| |track.axis| - 1 |``."""
 
 ARM_MODELS: Final[Mapping[str, tuple[tuple[float, float, float, float], ...]]] = {
     # Cybotech WV15, Table 1 of Ahmad & Luo: rows [alpha_deg, a, d, offset_deg], mm.
@@ -207,13 +205,13 @@ def parse_cell(data: Mapping[str, Any], source: str = "<cell>") -> Cell:
 
 
 def _parse_root(data: Mapping[str, Any], source: str) -> Cell:
-    root = _mapping(data, "")
+    root = values.mapping(data, "")
     for name in root:
         if name not in SECTIONS:
             raise cell_error(
                 str(name),
                 "unknown-section",
-                hint=_hint(str(name), SECTIONS, section=True),
+                hint=values.key_hint(str(name), SECTIONS, section=True),
                 allowed=", ".join(SECTIONS),
             )
     sections = {name: _section(root, name) for name in SECTIONS}
@@ -232,8 +230,8 @@ def _parse_root(data: Mapping[str, Any], source: str) -> Cell:
 
 def _section(root: Mapping[str, Any], name: str) -> Mapping[str, Any]:
     """The section table ``name`` (empty if absent), its keys checked."""
-    section = _mapping(root.get(name, {}), name)
-    _check_keys(section, name, SECTIONS[name])
+    section = values.mapping(root.get(name, {}), name)
+    values.check_keys(section, name, SECTIONS[name])
     return section
 
 
@@ -245,11 +243,11 @@ def _parse_robot(section: Mapping[str, Any]) -> Robot:
         raise cell_error("robot.dh", "model-and-dh")
     if "dh" in section:
         model = None
-        dh_deg = _rows(section["dh"], "robot.dh", columns=4, count=6)
+        dh_deg = values.rows(section["dh"], "robot.dh", columns=4, count=6)
     else:
         model = _model_name(section.get("model", DEFAULTS["robot"]["model"]), "robot.model")
         dh_deg = ARM_MODELS[model]
-    limits = _intervals(
+    limits = values.intervals(
         _get(section, "robot", "joint_limits_deg"), "robot.joint_limits_deg", count=6
     )
     return Robot(
@@ -261,22 +259,22 @@ def _parse_robot(section: Mapping[str, Any]) -> Robot:
 
 
 def _parse_track(section: Mapping[str, Any]) -> Track:
-    limits = _numbers(_get(section, "track", "limits"), "track.limits", count=2)
+    limits = values.numbers(_get(section, "track", "limits"), "track.limits", count=2)
     if limits[0] > limits[1]:
         raise cell_error("track.limits", "bad-track-limits", value=show(limits))
     return Track(
         origin=_pose(_get(section, "track", "origin"), "track.origin"),
-        axis=frozen_array(_unit_vector(_get(section, "track", "axis"), "track.axis"), (3,)),
+        axis=frozen_array(values.unit_vector(_get(section, "track", "axis"), "track.axis"), (3,)),
         limits=frozen_array(limits, (2,)),
     )
 
 
 def _parse_table(section: Mapping[str, Any]) -> Table:
-    dh_deg = _rows(_get(section, "table", "dh"), "table.dh", columns=4)
+    dh_deg = values.rows(_get(section, "table", "dh"), "table.dh", columns=4)
     if not dh_deg:
         raise cell_error("table.dh", "no-table-joints")
     default_fixed = {} if "dh" in section else DEFAULTS["table"]["fixed"]
-    fixed = _fixed_joints(section.get("fixed", default_fixed), "table.fixed", len(dh_deg))
+    fixed = values.fixed_joints(section.get("fixed", default_fixed), "table.fixed", len(dh_deg))
     return Table(
         base=_pose(_get(section, "table", "base"), "table.base"),
         dh=_dh_radians(dh_deg),
@@ -298,7 +296,7 @@ def _parse_seam(section: Mapping[str, Any]) -> Seam:
     exprs = {
         name: parse_expression(text, SEAM_VARIABLES, f"seam.{name}") for name, text in texts.items()
     }
-    lo, hi = _interval(_required(section, "seam", "lam"), "seam.lam")
+    lo, hi = values.interval(_required(section, "seam", "lam"), "seam.lam")
     return Seam(
         r_text=texts["r"],
         alpha_text=texts["alpha"],
@@ -311,41 +309,43 @@ def _parse_seam(section: Mapping[str, Any]) -> Seam:
 
 
 def _parse_torch(section: Mapping[str, Any]) -> Torch:
-    beta1 = _number(_get(section, "torch", "beta1_deg"), "torch.beta1_deg")
-    _require(0 <= beta1 < 90, "torch.beta1_deg", "in [0, 90) degrees", beta1)
-    stickout = _number(_get(section, "torch", "stickout"), "torch.stickout")
-    _require(stickout >= 0, "torch.stickout", ">= 0 mm", stickout)
-    beta2 = _number(_get(section, "torch", "beta2_deg"), "torch.beta2_deg")
+    beta1 = values.number(_get(section, "torch", "beta1_deg"), "torch.beta1_deg")
+    values.require(0 <= beta1 < 90, "torch.beta1_deg", "in [0, 90) degrees", beta1)
+    stickout = values.number(_get(section, "torch", "stickout"), "torch.stickout")
+    values.require(stickout >= 0, "torch.stickout", ">= 0 mm", stickout)
+    beta2 = values.number(_get(section, "torch", "beta2_deg"), "torch.beta2_deg")
     return Torch(beta1=math.radians(beta1), beta2=math.radians(beta2), stickout=stickout)
 
 
 def _parse_process(section: Mapping[str, Any]) -> Process:
-    speed = _number(_get(section, "process", "speed"), "process.speed")
-    _require(speed > 0, "process.speed", "> 0 mm/s", speed)
-    spacing = _number(_get(section, "process", "spacing"), "process.spacing")
-    _require(spacing > 0, "process.spacing", "> 0 mm", spacing)
+    speed = values.number(_get(section, "process", "speed"), "process.speed")
+    values.require(speed > 0, "process.speed", "> 0 mm/s", speed)
+    spacing = values.number(_get(section, "process", "spacing"), "process.spacing")
+    values.require(spacing > 0, "process.spacing", "> 0 mm", spacing)
     return Process(speed=speed, spacing=spacing, weave=_weave(_get(section, "process", "weave")))
 
 
 def _weave(value: object) -> Weave:
-    weave = _mapping(value, "process.weave")
-    _check_keys(weave, "process.weave", WEAVE_KEYS)
+    weave = values.mapping(value, "process.weave")
+    values.check_keys(weave, "process.weave", WEAVE_KEYS)
     defaults = DEFAULTS["process"]["weave"]
-    amplitude = _number(weave.get("amplitude", defaults["amplitude"]), "process.weave.amplitude")
-    _require(amplitude >= 0, "process.weave.amplitude", ">= 0 mm", amplitude)
-    wavelength = _number(
+    amplitude = values.number(
+        weave.get("amplitude", defaults["amplitude"]), "process.weave.amplitude"
+    )
+    values.require(amplitude >= 0, "process.weave.amplitude", ">= 0 mm", amplitude)
+    wavelength = values.number(
         weave.get("wavelength", defaults["wavelength"]), "process.weave.wavelength"
     )
-    _require(wavelength > 0, "process.weave.wavelength", "> 0 mm", wavelength)
+    values.require(wavelength > 0, "process.weave.wavelength", "> 0 mm", wavelength)
     return Weave(amplitude=amplitude, wavelength=wavelength)
 
 
 def _parse_constraints(section: Mapping[str, Any]) -> Constraints:
-    delta1 = _number(_get(section, "constraints", "delta1"), "constraints.delta1")
-    _require(delta1 >= 0, "constraints.delta1", ">= 0 mm", delta1)
-    delta5 = _number(_get(section, "constraints", "delta5"), "constraints.delta5")
-    _require(0 < delta5 < 1, "constraints.delta5", "in the open interval (0, 1)", delta5)
-    theta5 = _boolean(_get(section, "constraints", "theta5"), "constraints.theta5")
+    delta1 = values.number(_get(section, "constraints", "delta1"), "constraints.delta1")
+    values.require(delta1 >= 0, "constraints.delta1", ">= 0 mm", delta1)
+    delta5 = values.number(_get(section, "constraints", "delta5"), "constraints.delta5")
+    values.require(0 < delta5 < 1, "constraints.delta5", "in the open interval (0, 1)", delta5)
+    theta5 = values.boolean(_get(section, "constraints", "theta5"), "constraints.theta5")
     return Constraints(delta1=delta1, delta5=delta5, theta5=theta5)
 
 
@@ -354,10 +354,10 @@ def _parse_constraints(section: Mapping[str, Any]) -> Constraints:
 
 def _pose(value: object, key: str) -> np.ndarray:
     """A pose table ``{ xyz = [mm x3], rpy_deg = [deg x3] }`` as a read-only 4x4."""
-    pose = _mapping(value, key)
-    _check_keys(pose, key, POSE_KEYS)
-    xyz = _numbers(pose.get("xyz", (0, 0, 0)), f"{key}.xyz", count=3)
-    rpy = _numbers(pose.get("rpy_deg", (0, 0, 0)), f"{key}.rpy_deg", count=3)
+    pose = values.mapping(value, key)
+    values.check_keys(pose, key, POSE_KEYS)
+    xyz = values.numbers(pose.get("xyz", (0, 0, 0)), f"{key}.xyz", count=3)
+    rpy = values.numbers(pose.get("rpy_deg", (0, 0, 0)), f"{key}.rpy_deg", count=3)
     return frozen_array(pose_matrix(xyz, rpy), (4, 4))
 
 
@@ -375,65 +375,16 @@ def _dh_radians(rows_deg: Sequence[Sequence[float]]) -> np.ndarray:
 
 
 def _model_name(value: object, key: str) -> str:
-    name = _string(value, key)
+    name = values.string(value, key)
     if name not in ARM_MODELS:
         raise cell_error(
             key,
             "unknown-model",
             name=show(name),
-            hint=_hint(name, ARM_MODELS),
+            hint=values.key_hint(name, ARM_MODELS),
             known=", ".join(ARM_MODELS),
         )
     return name
-
-
-def _unit_vector(value: object, key: str) -> tuple[float, float, float]:
-    """Three numbers of length 1 (within :data:`UNIT_AXIS_TOLERANCE`), renormalised."""
-    x, y, z = _numbers(value, key, count=3)
-    length = math.sqrt(x * x + y * y + z * z)
-    if abs(length - 1.0) > UNIT_AXIS_TOLERANCE:
-        raise cell_error(key, "not-unit-vector", value=show(value), length=f"{length:.12g}")
-    return x / length, y / length, z / length
-
-
-def _interval(value: object, key: str) -> tuple[float, float]:
-    lo, hi = _numbers(value, key, count=2)
-    if not lo < hi:
-        raise cell_error(key, "bad-interval", value=show(value))
-    return lo, hi
-
-
-def _intervals(value: object, key: str, count: int) -> list[tuple[float, float]]:
-    """``count`` pairs ``[lo, hi]``, each with lo < hi."""
-    rows = _rows(value, key, columns=2, count=count)
-    return [_interval(row, f"{key}[{index}]") for index, row in enumerate(rows)]
-
-
-def _fixed_joints(value: object, key: str, n_joints: int) -> dict[int, float]:
-    """``{joint: deg}`` (1-based joints, string or int keys) -> sorted ``{joint: rad}``."""
-    table = _mapping(value, key)
-    fixed: dict[int, float] = {}
-    for name, angle in table.items():
-        joint = _joint_number(name, f"{key}.{name}", n_joints)
-        if joint in fixed:
-            raise cell_error(f"{key}.{name}", "duplicate-joint", joint=joint)
-        fixed[joint] = math.radians(_number(angle, f"{key}.{name}"))
-    return dict(sorted(fixed.items()))
-
-
-def _joint_number(name: object, key: str, n_joints: int) -> int:
-    if isinstance(name, str) and re.fullmatch(r"[1-9][0-9]{0,5}", name):
-        joint = int(name)
-    elif isinstance(name, int) and not isinstance(name, bool) and name >= 1:
-        joint = name
-    else:
-        raise cell_error(key, "bad-joint-number", name=show(name))
-    if joint > n_joints:
-        raise cell_error(key, "no-such-joint", joint=joint, count=n_joints)
-    return joint
-
-
-# -- scalars, arrays and tables -----------------------------------------------------
 
 
 def _get(section: Mapping[str, Any], section_name: str, name: str) -> Any:
@@ -448,88 +399,3 @@ def _required(section: Mapping[str, Any], section_name: str, name: str) -> Any:
     return section[name]
 
 
-def _mapping(value: object, key: str) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise cell_error(key, "not-a-table", got=describe(value))
-    return value
-
-
-def _check_keys(table: Mapping[str, Any], key: str, allowed: Sequence[str]) -> None:
-    for name in table:
-        if name not in allowed:
-            raise cell_error(
-                f"{key}.{name}",
-                "unknown-key",
-                hint=_hint(str(name), allowed),
-                allowed=", ".join(allowed),
-            )
-
-
-def _hint(
-    name: str, candidates: Sequence[str] | Mapping[str, Any], *, section: bool = False
-) -> str:
-    """`` (did you mean `x`?)`` for the closest valid name, or ``""``."""
-    candidates = list(candidates)
-    if f"{name}_deg" in candidates:
-        return f" (did you mean `{name}_deg`? angles in the cell file are in degrees)"
-    close = difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
-    if not close:
-        return ""
-    return f" (did you mean [{close[0]}]?)" if section else f" (did you mean `{close[0]}`?)"
-
-
-def _number(value: object, key: str) -> float:
-    """A finite int or float (not a boolean) as float."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise cell_error(key, "wrong-type", expected="a number", got=describe(value))
-    try:
-        number = float(value)
-    except OverflowError:
-        number = math.inf
-    if not math.isfinite(number):
-        raise cell_error(key, "not-finite", value=show(value))
-    return number
-
-
-def _array(value: object, key: str, expected: str) -> Sequence[Any]:
-    if not isinstance(value, list | tuple):
-        raise cell_error(key, "wrong-type", expected=expected, got=describe(value))
-    return value
-
-
-def _numbers(value: object, key: str, count: int) -> tuple[float, ...]:
-    """An array of exactly ``count`` finite numbers."""
-    items = _array(value, key, f"an array of {count} numbers")
-    if len(items) != count:
-        raise cell_error(key, "wrong-length", expected=f"{count} numbers", count=len(items))
-    return tuple(_number(item, f"{key}[{index}]") for index, item in enumerate(items))
-
-
-def _rows(
-    value: object, key: str, columns: int, count: int | None = None
-) -> list[tuple[float, ...]]:
-    """An array of rows of ``columns`` finite numbers (``count`` rows, if given)."""
-    shape = f"{count} rows of {columns} numbers" if count else f"rows of {columns} numbers"
-    items = _array(value, key, f"an array of {shape}")
-    if count is not None and len(items) != count:
-        raise cell_error(key, "wrong-length", expected=shape, count=len(items))
-    return [_numbers(row, f"{key}[{index}]", columns) for index, row in enumerate(items)]
-
-
-def _string(value: object, key: str) -> str:
-    if not isinstance(value, str):
-        raise cell_error(key, "wrong-type", expected="a string", got=describe(value))
-    return value
-
-
-def _boolean(value: object, key: str) -> bool:
-    if not isinstance(value, bool):
-        raise cell_error(
-            key, "wrong-type", expected="a boolean (true or false)", got=describe(value)
-        )
-    return value
-
-
-def _require(ok: bool, key: str, rule: str, value: float) -> None:
-    if not ok:
-        raise cell_error(key, "out-of-range", rule=rule, value=show(value))

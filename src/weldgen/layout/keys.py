@@ -18,7 +18,6 @@ A candidate layout is the start cell's TOML document with these values replaced
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -27,7 +26,7 @@ from typing import Any, Final
 
 from ..cell import DEFAULTS, SECTIONS
 from ..cell._schema import POSE_KEYS
-from ..errors import LayoutError
+from ..errors import LayoutError, did_you_mean
 
 __all__ = ["LAYOUT_KEYS", "LayoutKey", "apply_values", "parse_vary", "start_values"]
 
@@ -86,8 +85,7 @@ class LayoutKey:
 def _suggest(key: str) -> str:
     if f"{key}_deg" in LAYOUT_KEYS or re.sub(r"\.rpy\[", ".rpy_deg[", key) in LAYOUT_KEYS:
         return " (angles in the cell file are in degrees: the key ends in _deg)"
-    close = difflib.get_close_matches(key, LAYOUT_KEYS, n=1, cutoff=0.6)
-    return f" (did you mean `{close[0]}`?)" if close else ""
+    return did_you_mean(key, LAYOUT_KEYS)
 
 
 def _in_schema(parts: Sequence[str]) -> bool:

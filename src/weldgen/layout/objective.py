@@ -23,7 +23,6 @@ speed``).
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from dataclasses import dataclass
 from typing import Final
@@ -31,7 +30,7 @@ from typing import Final
 import numpy as np
 
 from ..cell import Cell
-from ..errors import LayoutError
+from ..errors import LayoutError, did_you_mean
 from ..planning.coordinator import Plan
 from ..planning.track import LIMIT, Q5, T1
 
@@ -78,8 +77,7 @@ def parse_weights(specs: list[str] | None, base: Weights | None = None) -> Weigh
             if not eq:
                 raise LayoutError(f"--weights {item}: expected NAME=VALUE, e.g. wrist=2")
             if name not in names:
-                close = difflib.get_close_matches(name, names, n=1)
-                hint = f" (did you mean `{close[0]}`?)" if close else ""
+                hint = did_you_mean(name, names)
                 raise LayoutError(
                     f"--weights {item}: unknown weight{hint}; weights are {', '.join(names)}"
                 )
