@@ -275,10 +275,10 @@ def _wrapped_step(x):
 
 
 def _scan_reference(qa2, qb2, abd, axis2, ref):
-    """Step 2 of the continuity rule (weldgen.planning.table's docstring) one sample at a time:
-    the branch nearest the previous choice, whole turns added so each step is within
-    half a turn; stops before an irregular sample (a branch not finite, q_a free) or one
-    where the previous q_b still solves eq. 15 (step 1)."""
+    """Step 3 of the continuity rule (docs/table.md) one sample at a time: the branch
+    nearest the previous choice, whole turns added so each step is within half a turn;
+    stops before an irregular sample (a branch not finite, q_a free) or one where the
+    previous q_b still solves eq. 15 (step 2)."""
     n = qa2.shape[0]
     qa, qb, branch = np.zeros(n), np.zeros(n), np.zeros(n, np.int8)
     k_prev, ta, tb_ = -1, 0.0, 0.0

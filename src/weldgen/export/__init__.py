@@ -1,4 +1,4 @@
-"""Interoperability: the cell and its plan in other tools' formats (issue 9).
+"""Interoperability: the cell and its plan in other tools' formats.
 
 - :func:`urdf_text`: the whole cell as URDF (metres, radians), joint names ``track``,
   ``q1``..``q6``, ``table_1``..``table_K`` (:mod:`weldgen.export.names`);

@@ -1,4 +1,4 @@
-"""The ``weldgen export`` and ``weldgen view`` subcommands (issue 9).
+"""The ``weldgen export`` and ``weldgen view`` subcommands.
 
 - ``weldgen export urdf CELL -o cell.urdf``: the cell as URDF; ``CELL`` is a cell file
   (TOML), a resolved ``cell.json`` or a plan folder (then the seam drawn is the plan's).

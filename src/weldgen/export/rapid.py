@@ -1,4 +1,4 @@
-"""A plan as an ABB RAPID module: ``MoveAbsJ`` through ``jointtarget`` s (issue 9).
+"""A plan as an ABB RAPID module: ``MoveAbsJ`` through ``jointtarget`` s.
 
 Each target holds the arm joints ``q1..q6`` in degrees (weldgen's DH angles) and, as
 external axes (``extax``), the track in mm (``eax_a``, a linear axis) and the moving

@@ -1,4 +1,4 @@
-"""A plan as a ROS 2 ``trajectory_msgs/msg/JointTrajectory`` message in YAML (issue 9).
+"""A plan as a ROS 2 ``trajectory_msgs/msg/JointTrajectory`` message in YAML.
 
 The document has the layout ``ros2 topic echo`` prints and ``ros2 topic pub`` accepts
 (docs/export-ros2.md)::

@@ -1,4 +1,4 @@
-"""The whole cell as URDF: track + arm + torch, and table + part + seam (issue 9).
+"""The whole cell as URDF: track + arm + torch, and table + part + seam.
 
 Kinematic tree (link names in quotes, joint names bare; docs/export-urdf.md)::
 

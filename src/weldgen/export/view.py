@@ -1,4 +1,4 @@
-"""``weldgen view``: a self-contained HTML page that animates a plan (issue 9).
+"""``weldgen view``: a self-contained HTML page that animates a plan.
 
 The page is one file: the cell geometry and the sampled joint values are embedded as
 JSON, and ``view.js`` (package data, plain JavaScript on the Canvas 2D API: perspective

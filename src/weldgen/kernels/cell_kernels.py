@@ -88,7 +88,7 @@ _NOTE: Final = "Per-cell kernels derived at run time by weldgen.kernels.cell_ker
 _loaded: dict[tuple[str, str | None], KernelLibrary] = {}
 #: The library of each seam (its expressions, the cache folder and the backend asked for)
 #: once found in this process: planning a seam again skips hashing its expressions and
-#: the derivation sources (about 3 ms). Cleared with ``_loaded`` (:func:`clear_loaded`).
+#: the derivation sources. Cleared with ``_loaded`` (:func:`clear_loaded`).
 _by_seam: dict[tuple[object, ...], KernelLibrary] = {}
 
 

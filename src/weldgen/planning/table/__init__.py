@@ -131,7 +131,7 @@ def solve_table_pose(
     """The down-hand table joints (eqs. 14-15) and the forward chain they give.
 
     The joints by ``table_branches`` (of ``table_downhand``) and the continuity rule of
-    the module docstring; then one ``table_pose`` pass (:func:`table_pose_from_cs`, with
+    docs/table.md; then one ``table_pose`` pass (:func:`table_pose_from_cs`, with
     the chosen branches' cosines and sines) gives the part frame, the world weld points,
     ``psi``, the flange and the down-hand error, which is checked against
     ``DOWNHAND_TOL``.

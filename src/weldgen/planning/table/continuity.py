@@ -38,7 +38,6 @@ FREE_TOL: Final = 1e-13
 AXIS_TOL: Final = 1e-24
 
 
-
 @dataclass(frozen=True)
 class ContinuousJoints:
     """The continuity rule's result: unwrapped ``qa, qb`` (N,), ``branch`` (N,) int8 (as
@@ -76,11 +75,24 @@ class ContinuousJoints:
 def continuous_joints(
     lib: KernelLibrary, shared: list[FloatArray], R_part_sur: FloatArray
 ) -> ContinuousJoints:
-    """The joints along the seam by the continuity rule of the module docstring.
+    """The table joints along the seam by the continuity rule (docs/table.md).
 
-    Vectorised where the rule is a plain choice between the two branches (steps 2 of the
-    rule at every sample); from the first sample where step 1 or 3 applies, or a
-    branch is not finite, the rule is followed sample by sample (:func:`_follow`).
+    Parameters
+    ----------
+    lib
+        The built-in kernels (``table_branches``, ``table_free_qb``).
+    shared
+        The cell constants ``O_R_Torg, C0, C1, C2, Tbl_R_Part``
+        (:func:`~weldgen.planning.table.constants.kernel_constants`).
+    R_part_sur : (N, 3, 3)
+        Sur frames in the part frame, in seam order.
+
+    Returns
+    -------
+    ContinuousJoints
+        Vectorised (:func:`_choose_branches`) where the rule is a plain choice between
+        the two branches (step 3 at every sample); sample by sample (:func:`_follow`)
+        from the first sample where step 2 or 4 applies or a branch is not finite.
     """
     n = R_part_sur.shape[0]
     branches = lib.table_branches(
@@ -178,27 +190,16 @@ def _choose_branches(
     branch: NDArray[np.int8],
     cs_b: FloatArray | None = None,
 ) -> int:
-    """Step 2 of the rule for a stretch of samples at once; returns how far it holds.
+    """Step 3 of the rule (docs/table.md, the vectorised scan) for the samples from
+    ``at`` on; returns how far it holds.
 
-    With both branches finite and ``q_a`` not free, the branch nearest the previous
-    sample's choice is a map of the previous branch, one of: keep, swap, or a fixed
-    branch. The choices then follow from the last fixed map and the parity of the swaps
-    since (a scan, no Python loop). ``qa2 ...`` start at sample ``at``, ``ref`` holds the
-    unwrapped joints before it; fills ``qa, qb, branch`` from ``at`` on and returns the
-    number of samples before the first where the plain choice is not the rule (the kept
-    ``q_b`` still solves eq. 15, ``q_a`` is free, a branch is not finite).
-
-    The samples are taken in stretches (``_STRETCH_FIRST`` doubling to ``_STRETCH_MAX``),
-    the branch, the raw joints and the whole turns carried from one to the next, so the
-    result is that of one scan of the whole run, bit for bit, and a kept ``q_b`` early
-    on (e.g. at the first sample) costs one short stretch, not a scan of the whole seam.
-
-    ``cs_b`` (optional, from ``at`` on, (n, 2, 2)): ``(cos q_b, sin q_b)`` of both branches
-    (``table_branches``' ``cs[..., 2:]``). With it the step 1 test reads the previous
-    sample's chosen branch's values first, and evaluates the residual with ``np.cos``,
-    ``np.sin`` of the unwrapped ``q_b`` (the rule's own numbers) only where that
-    estimate is within a bound of ``FREE_TOL`` (:func:`_kept_candidates`): the same
-    decisions as without it, much cheaper.
+    ``qa2, qb2`` (n, 2), ``abd`` (n, 3), ``axis2`` (n, 2): ``table_branches``' outputs from
+    sample ``at`` on; ``ref``: the unwrapped joints before it. Fills ``qa, qb, branch``
+    (full length) from ``at`` on and returns the number of samples before the first where
+    the plain choice is not the rule (the kept ``q_b`` still solves eq. 15, ``q_a`` is
+    free, a branch is not finite). ``cs_b`` (optional, (n, 2, 2)): ``(cos q_b, sin q_b)``
+    of both branches (``table_branches``' ``cs[..., 2:]``), for the cheaper step 2 test
+    (:func:`_kept_candidates`); the decisions are the same without it.
     """
     n = qa2.shape[0]
     s0, size = 0, _STRETCH_FIRST
@@ -233,7 +234,7 @@ def _choose_branches(
         ub, turns_b = unwrap_continued(np.where(pick, b[:, 1], b[:, 0]), tb0)
         out = slice(at + s0, at + s1)
         qa[out], qb[out], branch[out] = ua, ub, k
-        # Step 1: where the previous q_b (the reference before the first) still solves eq. 15.
+        # Step 2: where the previous q_b (the reference before the first) still solves eq. 15.
         ref_b = np.empty(s1 - s0)
         ref_b[0] = ref[1] if s0 == 0 else qb[at + s0 - 1]
         ref_b[1:] = ub[:-1]
@@ -274,7 +275,7 @@ def _kept_candidates(
     pick_prev: NDArray[np.bool_],
     ub: FloatArray,
 ) -> NDArray[np.intp]:
-    """Samples of a stretch (indices into it, ascending) where step 1 of the rule may hold.
+    """Samples of a stretch (indices into it, ascending) where step 2 of the rule may hold.
 
     Sample 0 always (its reference is not this stretch's); sample ``j >= 1`` where the
     estimate ``A c + B s + D`` of eq. 15's residual at the previous sample's q_b, with
@@ -309,7 +310,8 @@ def _follow(
     start: int,
     ref_in: tuple[float, float],
 ) -> tuple[int, tuple[float, float]]:
-    """The rule sample by sample from ``start`` on; ``ref_in`` the unwrapped joints before it.
+    """The rule (docs/table.md) sample by sample from ``start`` on; ``ref_in`` the unwrapped
+    joints before it.
 
     Fills ``joints`` (``qa, qb, branch``; ``branch`` -1 where ``q_b`` is kept, ``loose``
     where ``q_a`` is free at a chosen branch). Stops after the first plain branch choice
