@@ -23,6 +23,7 @@ in the same order with the same cosines.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -100,6 +101,37 @@ def _free_pair(table: Table) -> tuple[tuple[float | None, ...], int, int]:
     return q_fixed, free[0] - 1, free[1] - 1
 
 
+def _fold(
+    table: Table,
+    size: int,
+    at_free: tuple[Callable[[float], FloatArray], Callable[[float, float, float], FloatArray]],
+    at_fixed: Callable[[float, float, float, float, float], list[FloatArray]],
+) -> tuple[list[FloatArray], int, int]:
+    """The three constant factors of the table's chain (module docstring), multiplied left
+    to right from the identity (``size`` x ``size``): a free joint closes one factor with
+    ``at_free[0](offset)`` and opens the next with ``at_free[1](alpha, a, d)``; a fixed joint
+    at ``q`` multiplies in the factors ``at_fixed(q, alpha, a, d, offset)``, in order.
+
+    Raises
+    ------
+    TableError
+        The table does not have exactly two free joints.
+    """
+    q_fixed, a, b = _free_pair(table)
+    close, open_next = at_free
+    mats = [np.eye(size), np.eye(size), np.eye(size)]
+    seg = 0
+    for (alpha, a_i, d_i, offset), q in zip(table.dh.tolist(), q_fixed, strict=True):
+        if q is None:  # a free joint closes one factor and opens the next
+            mats[seg] = mats[seg] @ close(offset)
+            seg += 1
+            mats[seg] = mats[seg] @ open_next(alpha, a_i, d_i)
+        else:
+            for factor in at_fixed(float(q), alpha, a_i, d_i, offset):
+                mats[seg] = mats[seg] @ factor
+    return mats, a, b
+
+
 def table_constants(table: Table) -> TableConstants:
     """``C0, C1, C2`` of ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (module docstring).
 
@@ -108,17 +140,13 @@ def table_constants(table: Table) -> TableConstants:
     TableError
         The table does not have exactly two free joints.
     """
-    q_fixed, a, b = _free_pair(table)
-    mats = [np.eye(3), np.eye(3), np.eye(3)]
-    seg = 0
-    for (alpha, _a, _d, offset), q in zip(table.dh.tolist(), q_fixed, strict=True):
-        if q is None:  # a free joint closes one factor and opens the next
-            mats[seg] = mats[seg] @ rot_z(offset)
-            seg += 1
-            mats[seg] = mats[seg] @ rot_x(alpha)
-        else:
-            mats[seg] = mats[seg] @ rot_z(float(q) + offset) @ rot_x(alpha)
-    return TableConstants(mats[0], mats[1], mats[2], a, b)
+    (C0, C1, C2), a, b = _fold(
+        table,
+        3,
+        (rot_z, lambda alpha, _a, _d: rot_x(alpha)),
+        lambda q, alpha, _a, _d, offset: [rot_z(q + offset), rot_x(alpha)],
+    )
+    return TableConstants(C0, C1, C2, a, b)
 
 
 def table_transforms(table: Table) -> TableTransforms:
@@ -130,17 +158,16 @@ def table_transforms(table: Table) -> TableTransforms:
     TableError
         The table does not have exactly two free joints.
     """
-    q_fixed, a, b = _free_pair(table)
-    mats = [np.eye(4), np.eye(4), np.eye(4)]
-    seg = 0
-    for (alpha, a_i, d_i, offset), q in zip(table.dh.tolist(), q_fixed, strict=True):
-        if q is None:  # a free joint closes one factor and opens the next
-            mats[seg] = mats[seg] @ homogeneous(rot_z(offset))
-            seg += 1
-            mats[seg] = mats[seg] @ dh_link(0.0, alpha, a_i, d_i, 0.0)
-        else:
-            mats[seg] = mats[seg] @ dh_link(float(q), alpha, a_i, d_i, offset)
-    return TableTransforms(mats[0], mats[1], mats[2], a, b)
+    (T0, T1, T2), a, b = _fold(
+        table,
+        4,
+        (
+            lambda offset: homogeneous(rot_z(offset)),
+            lambda alpha, a_i, d_i: dh_link(0.0, alpha, a_i, d_i, 0.0),
+        ),
+        lambda q, alpha, a_i, d_i, offset: [dh_link(q, alpha, a_i, d_i, offset)],
+    )
+    return TableTransforms(T0, T1, T2, a, b)
 
 
 def full_joint_vector(
