@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from weldgen.cell import Track
 from weldgen.geometry.dh import dh_fixed
 from weldgen.geometry.rigid import homogeneous, rot_z
 
@@ -106,10 +107,7 @@ class Chain:
 
     def base(self, d: FloatArray) -> FloatArray:
         """``O_T_B(d)`` for track positions ``d`` (mm), shape ``d.shape + (4, 4)``."""
-        d = np.asarray(d, dtype=float)
-        T = np.broadcast_to(self.origin, (*d.shape, 4, 4)).copy()
-        T[..., :3, 3] += d[..., None] * self.axis
-        return T
+        return Track(self.origin, self.axis, self.limits).base_pose(d)
 
     def arm_frames(self, theta: FloatArray) -> FloatArray:
         """``B_T_i`` for i = 0..6 at arm joints ``theta`` (..., 6): shape (..., 7, 4, 4)."""
