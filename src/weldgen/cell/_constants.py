@@ -108,10 +108,12 @@ class ConstantValues:
 
 
 def rational_bits(value: sympy.Rational) -> int:
+    """Bits of the numerator plus bits of the denominator of an exact rational."""
     return int(value.p).bit_length() + int(value.q).bit_length()
 
 
 def rational_float(value: sympy.Rational) -> float:
+    """An exact rational as a float (:class:`NotRealError` if too long or too large)."""
     if rational_bits(value) > MAX_CONSTANT_BITS:
         raise NotRealError("too large", code="expr-big-constant")
     try:

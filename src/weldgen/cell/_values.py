@@ -48,6 +48,7 @@ def unit_vector(value: object, key: str) -> tuple[float, float, float]:
 
 
 def interval(value: object, key: str) -> tuple[float, float]:
+    """Two numbers ``[lo, hi]`` with ``lo < hi`` (code ``bad-interval`` otherwise)."""
     lo, hi = numbers(value, key, count=2)
     if not lo < hi:
         raise cell_error(key, "bad-interval", value=show(value))
@@ -73,6 +74,7 @@ def fixed_joints(value: object, key: str, n_joints: int) -> dict[int, float]:
 
 
 def joint_number(name: object, key: str, n_joints: int) -> int:
+    """A 1-based joint number (an int, or a string of digits) of at most ``n_joints``."""
     if isinstance(name, str) and re.fullmatch(r"[1-9][0-9]{0,5}", name):
         joint = int(name)
     elif isinstance(name, int) and not isinstance(name, bool) and name >= 1:
@@ -88,12 +90,14 @@ def joint_number(name: object, key: str, n_joints: int) -> int:
 
 
 def mapping(value: object, key: str) -> Mapping[str, Any]:
+    """A TOML table (code ``not-a-table`` otherwise)."""
     if not isinstance(value, Mapping):
         raise cell_error(key, "not-a-table", got=describe(value))
     return value
 
 
 def check_keys(table: Mapping[str, Any], key: str, allowed: Sequence[str]) -> None:
+    """Refuse a key of ``table`` not in ``allowed`` (code ``unknown-key``, with a hint)."""
     for name in table:
         if name not in allowed:
             raise cell_error(
@@ -128,6 +132,7 @@ def number(value: object, key: str) -> float:
 
 
 def array(value: object, key: str, expected: str) -> Sequence[Any]:
+    """A TOML array; ``expected`` names what it should hold in the message."""
     if not isinstance(value, list | tuple):
         raise cell_error(key, "wrong-type", expected=expected, got=describe(value))
     return value
@@ -153,12 +158,14 @@ def rows(
 
 
 def string(value: object, key: str) -> str:
+    """A string (code ``wrong-type`` otherwise)."""
     if not isinstance(value, str):
         raise cell_error(key, "wrong-type", expected="a string", got=describe(value))
     return value
 
 
 def boolean(value: object, key: str) -> bool:
+    """``true`` or ``false`` (code ``wrong-type`` otherwise; 0 and 1 are not booleans)."""
     if not isinstance(value, bool):
         raise cell_error(
             key, "wrong-type", expected="a boolean (true or false)", got=describe(value)
@@ -167,5 +174,6 @@ def boolean(value: object, key: str) -> bool:
 
 
 def require(ok: bool, key: str, rule: str, value: float) -> None:
+    """Raise code ``out-of-range`` naming ``rule`` (e.g. ``"> 0 mm"``) unless ``ok``."""
     if not ok:
         raise cell_error(key, "out-of-range", rule=rule, value=show(value))
