@@ -3,7 +3,6 @@ reference kinematics."""
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
@@ -20,8 +19,6 @@ settings.register_profile(
 )
 settings.register_profile("explore", derandomize=False, max_examples=500)
 settings.load_profile("default")
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 @pytest.fixture(params=["c", "numpy"], scope="session")

@@ -1,0 +1,1 @@
+"""Tests of benchmarks/: the pseudoinverse baseline and a smoke run of the comparison."""

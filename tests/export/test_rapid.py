@@ -1,0 +1,146 @@
+"""`weldgen export DIR --format rapid`: the RAPID module parsed back with a small regex
+parser equals trajectory.csv, and a decimated program reproduces every dropped sample
+within the tolerance (torch tip and weld point in the part frame, recomputed here with
+the tests' own DH code from cell.json)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.support.dh_reference import torch_in_part
+from tests.support.plan_check import load
+from weldgen.cli import main
+
+TARGET = re.compile(r"^\s*CONST jointtarget (\w+) := \[\[([^\]]*)\],\[([^\]]*)\]\];$", re.M)
+MOVE = re.compile(
+    r"^\s*MoveAbsJ (\w+), vWeldgen(?:\\T:=([0-9.]+))?, (fine|z0), tWeldgenTorch;$", re.M
+)
+SPEED = re.compile(r"CONST speeddata vWeldgen := \[([^\]]*)\];")
+ROUND_MM = 1e-4  # 6 decimals on deg and mm: about 2e-5 mm at the torch, well below this
+
+
+@pytest.fixture(scope="module")
+def plan_dir(planned_example) -> Path:
+    return planned_example(10).plan
+
+
+def _export(plan_dir: Path, out: Path, *extra: str) -> str:
+    assert main(["export", str(plan_dir), "--format", "rapid", "-o", str(out), "-q", *extra]) == 0
+    return out.read_text()
+
+
+def _parse(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """(times s, arm deg (M, 6), extax (M, 6) as float, 9E9 included; zones) in move order."""
+    assert text.startswith("MODULE ") and text.rstrip().endswith("ENDMODULE")
+    targets = {name: (arm, ext) for name, arm, ext in TARGET.findall(text)}
+    moves = MOVE.findall(text)
+    assert len(moves) == len(targets) and moves[0][1] == ""
+    times, arms, exts, zones = [0.0], [], [], []
+    for k, (name, dt, zone) in enumerate(moves):
+        if k:
+            times.append(times[-1] + float(dt))
+        arm, ext = targets[name]
+        arms.append([float(v) for v in arm.split(",")])
+        exts.append([float(v) for v in ext.split(",")])
+        zones.append(zone)
+    return np.array(times), np.array(arms), np.array(exts), zones
+
+
+def _columns(cols: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    q = np.column_stack([cols[f"q{i}"] for i in range(1, 7)])
+    tbl = np.column_stack([cols["tbl_q1"], cols["tbl_q2"], cols["tbl_q3"]])
+    return cols["track_d"], q, tbl
+
+
+def test_every_sample_is_a_target_with_tolerance_0(plan_dir, tmp_path):
+    cols, cell, _ = load(plan_dir)
+    times, arm, ext, zones = _parse(_export(plan_dir, tmp_path / "all.mod"))
+    n = len(cols["i"])
+    assert len(times) == n
+    assert zones[0] == zones[-1] == "fine" and set(zones[1:-1]) == {"z0"}
+    assert np.abs(np.radians(arm) - _columns(cols)[1]).max() <= np.radians(0.6e-6)
+    assert np.abs(ext[:, 0] - cols["track_d"]).max() <= 0.6e-6
+    assert np.abs(np.radians(ext[:, 1]) - cols["tbl_q2"]).max() <= np.radians(0.6e-6)
+    assert np.abs(np.radians(ext[:, 2]) - cols["tbl_q3"]).max() <= np.radians(0.6e-6)
+    assert (ext[:, 3:] == 9e9).all()
+    # \T of each move is the weld time between its targets: the weld speed is kept.
+    assert np.abs(times - cols["s"] / cell["process"]["speed"]).max() <= n * 0.6e-6
+    speed = [float(v) for v in SPEED.search((tmp_path / "all.mod").read_text())[1].split(",")]
+    assert speed[0] == cell["process"]["speed"] and len(speed) == 4
+
+
+@pytest.mark.parametrize("tolerance", [0.05, 0.5, 3.0])
+def test_the_decimated_program_reproduces_every_sample_within_the_tolerance(
+    plan_dir, tmp_path, tolerance
+):
+    cols, cell, _ = load(plan_dir)
+    text = _export(plan_dir, tmp_path / "d.mod", "--tolerance", str(tolerance))
+    times, arm, ext, _zones = _parse(text)
+    n = len(cols["i"])
+    assert 2 <= len(times) < n
+    t = cols["t"]
+    assert times[0] == 0.0 and abs(times[-1] - t[-1]) <= len(times) * 0.6e-6
+    track_d, q, tbl = _columns(cols)
+    fixed = np.full(len(times), cell["table"]["fixed"]["1"])
+    axes = np.column_stack([ext[:, 0], np.radians(arm), fixed, np.radians(ext[:, 1:3])])
+    # MoveAbsJ moves every axis linearly in time between targets.
+    interp = np.column_stack([np.interp(t, times, axes[:, c]) for c in range(axes.shape[1])])
+    got = torch_in_part(cell, interp[:, 0], interp[:, 1:7], interp[:, 7:])
+    want = torch_in_part(cell, track_d, q, tbl)
+    dev = np.linalg.norm(got - want, axis=-1).max()
+    assert dev <= tolerance + ROUND_MM, dev
+    # ... and the decimation uses the room it has (not trivially conservative).
+    assert dev >= 0.3 * tolerance, dev
+
+
+def test_a_larger_tolerance_keeps_fewer_targets(plan_dir, tmp_path):
+    counts = [
+        len(TARGET.findall(_export(plan_dir, tmp_path / f"{k}.mod", "--tolerance", tol)))
+        for k, tol in enumerate(("0.05", "0.5", "3"))
+    ]
+    assert counts[0] > counts[1] > counts[2] >= 2
+
+
+def test_bad_options_are_errors(plan_dir, tmp_path, capsys):
+    out = tmp_path / "x.mod"
+    base = ["export", str(plan_dir), "--format", "rapid", "-o", str(out)]
+    assert main([*base, "--tolerance", "-1"]) == 2
+    assert main([*base, "--tolerance", "nan"]) == 2
+    assert main([*base, "--module", "1bad"]) == 2
+    assert (
+        main(["export", str(plan_dir), "--format", "ros2", "-o", str(out), "--tolerance", "1"]) == 2
+    )
+    assert not out.exists()
+    err = capsys.readouterr().err
+    assert err.count("weldgen: error: ") == 4 and "Traceback" not in err
+
+
+def test_the_note_counts_the_targets_of_the_module(plan_dir, tmp_path, capsys):
+    out = tmp_path / "n.mod"
+    argv = ["export", str(plan_dir), "--format", "rapid", "-o", str(out), "--tolerance", "0.5"]
+    assert main(argv) == 0
+    targets = len(TARGET.findall(out.read_text()))
+    n = len(load(plan_dir)[0]["i"])
+    note = capsys.readouterr().err.strip()
+    assert note == f"weldgen: RAPID module: {targets} targets for {n} samples written to {out}"
+    assert 2 <= targets < n
+
+
+def test_the_points_passed_in_change_nothing(plan_dir):
+    from weldgen.export import read_plan
+    from weldgen.export.rapid import decimate, interpolation_error, rapid_program, torch_points
+
+    plan = read_plan(plan_dir)
+    points = torch_points(plan)
+    kept = decimate(plan, 0.5)
+    assert decimate(plan, 0.5, points=points) == kept
+    program = rapid_program(plan, tolerance=0.5)
+    assert list(program.kept) == kept
+    worst = interpolation_error(plan, kept)
+    assert np.array_equal(interpolation_error(plan, kept, points=points), worst)
+    assert program.worst == worst.max() <= 0.5
+    assert program.text.count("CONST jointtarget") == len(kept)

@@ -1,0 +1,2 @@
+"""Tests of weldgen.layout: the cell keys a search varies, candidate evaluation, the
+search (in-process and on a Dask cluster)."""
