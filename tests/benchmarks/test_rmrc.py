@@ -1,7 +1,7 @@
 """The pseudoinverse baseline of the benchmarks (benchmarks/rmrc.py, benchmarks/chain.py).
 
 The Jacobian is judged against central differences of a forward kinematics written here
-(tests/dh_reference.py for the DH product, the track and tool composed in this file), on a
+(tests/support/dh_reference.py for the DH product, the track and tool composed in this file), on a
 chain with a skewed track, DH offsets and a rotated tool so that no axis alignment hides an
 error. Lengths in mm, angles in rad. No timings.
 """

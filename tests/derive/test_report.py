@@ -1,7 +1,7 @@
 """The derivation report (generated/REPORT.md, generated/report.json; issue 5).
 
 That both files are exactly what `make derive` writes is the golden test's job
-(tests/test_generated_golden.py compares every file of generated/). Here: every
+(tests/derive/test_generated_golden.py compares every file of generated/). Here: every
 "agrees" is backed by a residual <= 1e-9, every correction by one too, every numbered
 equation of the method is judged, and every same-work op count is at or below the
 paper's.

@@ -3,7 +3,7 @@ nothing written (issue 7, items 1, 3 and 6; docs/errors.md).
 
 The cell-file errors are found before any planning, so they run in-process and fast.
 The geometry, reach and output errors plan real cells on the NumPy backend, with a
-temporary cache for the per-cell kernels (tests/step1_support.py).
+temporary cache for the per-cell kernels (tests/support/seam_geometry.py).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The shared Step 1 must be the coordinator's own Step 1 bit for bit, the screened wrist
 must count what the constrained plan activates, and the objective must order layouts as
 documented. Metrics are recomputed here from the plan's arrays with the tests' own
-kinematics (tests/dh_reference.py).
+kinematics (tests/support/dh_reference.py).
 """
 
 from __future__ import annotations

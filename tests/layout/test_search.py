@@ -130,7 +130,7 @@ def _documented_objective(cell, p, w: Weights) -> float:
     """``J`` by the formula of docs/layout.md, for the plan ``p`` of ``cell`` made with the
     wrist constraint off, as the search screens it (``n_wrist`` counts ``|cos q5| >
     delta5``). ``rho``, ``H`` and ``cos q5`` come from the plan's joints through the tests'
-    own kinematics (tests/dh_reference.py); the case counts from the plan's track columns.
+    own kinematics (tests/support/dh_reference.py); the case counts from the plan's track columns.
     """
 
     def s(x: float) -> float:

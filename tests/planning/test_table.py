@@ -1,7 +1,7 @@
 """The table's forward chain (kernel ``table_pose``, weldgen.table.table_pose) and the
 branch scan (weldgen.table._choose_branches), judged with the tests' own code.
 
-The reference kinematics is tests/dh_reference.py (textbook DH links as products of
+The reference kinematics is tests/support/dh_reference.py (textbook DH links as products of
 elementary matrices, plain 4x4 products); the branch scan is compared bit for bit with a
 sample-by-sample loop of the continuity rule written here.
 """

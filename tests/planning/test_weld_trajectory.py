@@ -1,7 +1,7 @@
 """Step 1 (weldgen.weld_trajectory): seam geometry, weave, torch and the down-hand table.
 
 Every judgement recomputes from the cell's own numbers with the tests' NumPy code
-(tests/dh_reference.py, tests/step1_support.py), not with the runtime's kinematics.
+(tests/support/dh_reference.py, tests/support/seam_geometry.py), not with the runtime's kinematics.
 """
 
 from __future__ import annotations
@@ -137,7 +137,7 @@ def test_table_joints_fixed_and_wrapped(traj):
 
 
 def test_spiral_moves_the_table_continuously_through_180(traj):
-    """The layout of step1_support.SPIRAL_LAYOUT: theta2 passes 180 = -180 deg near
+    """The layout of seam_geometry.SPIRAL_LAYOUT: theta2 passes 180 = -180 deg near
     lam = 1000 where the normal passes the table's -roll axis; the motion has no jump."""
     q = traj.table_q_unwrapped
     step = np.abs(np.diff(q, axis=0)).max(axis=0)

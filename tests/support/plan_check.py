@@ -1,6 +1,6 @@
 """Independent judge of a plan: recompute every CONTRACT row property from cell.json.
 
-Uses only NumPy and the tests' own DH code (tests/dh_reference.py), never the
+Uses only NumPy and the tests' own DH code (tests/support/dh_reference.py), never the
 runtime's kinematics, so a bug shared by the derivation and the runtime shows.
 """
 
