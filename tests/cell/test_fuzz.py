@@ -21,15 +21,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import weldgen.kernels as kernels
-from tests.io.test_cli_errors import BASE
+from tests.support.cells import CONTRACT_CELL, per_cell_cache
 from tests.support.plan_check import check_plan
-from tests.support.seam_geometry import cell_cache
 from weldgen.cell import Cell, loads_cell, parse_cell
 from weldgen.cli import main
 from weldgen.errors import CellError
 
-VALID = tomllib.loads(BASE)
+VALID = tomllib.loads(CONTRACT_CELL)
 EXPRESSION_KEYS = {"part.surface", "seam.r", "seam.alpha", "seam.z"}
 
 
@@ -149,7 +147,7 @@ def _like(original: Any) -> st.SearchStrategy[Any]:
 @st.composite
 def edited_texts(draw: st.DrawFn) -> str:
     """The valid cell file with a few random character-level edits."""
-    text = BASE
+    text = CONTRACT_CELL
     for _ in range(draw(st.integers(1, 4))):
         at = draw(st.integers(0, len(text)))
         kind = draw(st.sampled_from(["insert", "delete", "replace"]))
@@ -228,13 +226,8 @@ def test_fuzz_random_mutations_of_a_valid_cell(data: dict[str, Any]) -> None:
 @pytest.fixture(scope="module")
 def numpy_cli() -> Iterator[None]:
     """NumPy kernels (no C compile per new seam) and the tests' per-cell cache."""
-    kernels.library("c"), kernels.library("numpy")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("WELDGEN_CACHE_DIR", str(cell_cache()))
-        mp.setenv("WELDGEN_BACKEND", "numpy")
-        kernels.library.cache_clear()
+    with per_cell_cache("numpy"):
         yield
-    kernels.library.cache_clear()
 
 
 @settings(

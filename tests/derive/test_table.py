@@ -8,6 +8,7 @@ import sympy as sp
 
 from derive import table as tb
 from derive.dh import rot_x
+from tests.support.dh_reference import random_rotation
 
 SECTION_V_DH = [(-np.pi / 2, 0.0, 0.0, 0.0), (np.pi / 2, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)]
 SECTION_V_FIXED: list[float | None] = [0.0, None, None]
@@ -222,8 +223,8 @@ def test_paper_route_psi_equation_holds_for_section_v(kernel):
     rng = np.random.default_rng(17)
     c = tb.table_constants(SECTION_V_DH, SECTION_V_FIXED)
     n = 1000
-    O_R_Torg = np.array([tb.random_rotation(rng) for _ in range(n)])
-    Tbl_R_Part = np.array([tb.random_rotation(rng) for _ in range(n)])
+    O_R_Torg = random_rotation(rng, n)
+    Tbl_R_Part = random_rotation(rng, n)
     a_part = rng.normal(size=(n, 3))
     a_part /= np.linalg.norm(a_part, axis=1, keepdims=True)
     S = np.array([_sur_frame(a, rng) for a in a_part])

@@ -3,7 +3,7 @@ nothing written (issue 7, items 1, 3 and 6; docs/errors.md).
 
 The cell-file errors are found before any planning, so they run in-process and fast.
 The geometry, reach and output errors plan real cells on the NumPy backend, with a
-temporary cache for the per-cell kernels (tests/support/seam_geometry.py).
+temporary cache for the per-cell kernels (tests/support/cells.py).
 """
 
 from __future__ import annotations
@@ -15,48 +15,16 @@ from pathlib import Path
 import pytest
 
 import weldgen.kernels as kernels
-from tests.support.seam_geometry import cell_cache
+from tests.support.cells import CONTRACT_CELL, contract_cell, make_seam, per_cell_cache
 from weldgen.cli import main
-
-#: A complete cell: the CONTRACT example (Section V) on a short stretch of its seam.
-BASE = """\
-[robot]
-model = "wv15"
-tool = { xyz = [0, 0, 300], rpy_deg = [0, 0, 0] }
-[track]
-origin = { xyz = [0, 0, 0], rpy_deg = [0, 0, 0] }
-axis = [0, 1, 0]
-limits = [-2000, 2000]
-[table]
-base = { xyz = [980, 0, 900], rpy_deg = [0, 0, 90] }
-part = { xyz = [0, 0, -1000], rpy_deg = [0, 0, 0] }
-[part]
-surface = "r - (z - 1000)**2/100**2 - 100"
-[seam]
-r = "(lam - 1000)**2/100**2 + 100"
-alpha = "2*pi/2000*lam"
-z = "lam"
-lam = [0, 200]
-[torch]
-beta1_deg = 15
-stickout = 15
-[process]
-speed = 10
-spacing = 4
-weave = { amplitude = 0, wavelength = 10 }
-[constraints]
-delta1 = 100
-delta5 = 0.98
-theta5 = true
-"""
 
 WV15_ROWS = ["[90, 0, 1000, 0]", "[0, 1000, 0, 0]", "[-90, 0, 0, 0]", "[90, 0, 1000, 0]",
              "[-90, 0, 0, 0]", "[0, 0, 0, 0]"]  # fmt: skip
 
 
 def edit(old: str, new: str) -> str:
-    assert old in BASE, old
-    return BASE.replace(old, new, 1)
+    assert old in CONTRACT_CELL, old
+    return CONTRACT_CELL.replace(old, new, 1)
 
 
 def dh(rows: list[str]) -> str:
@@ -159,21 +127,31 @@ def _assert_nothing_written(folder: Path, out: Path) -> None:
     assert not [p.name for p in folder.iterdir() if p.name.startswith(f".{out.name}.")]
 
 
+def _plan_refused(
+    folder: Path, capsys: pytest.CaptureFixture[str], text: str, *flags: str
+) -> tuple[Path, str, str]:
+    """``weldgen plan`` of ``text`` (written to folder/cell.toml) into folder/out with
+    ``flags``: asserts exit 2, nothing on stdout and nothing written; returns the cell
+    path, stderr and its error line."""
+    cell, out = folder / "cell.toml", folder / "out"
+    cell.write_text(text)
+    code, stdout, err = _run(["plan", str(cell), "-o", str(out), *flags], capsys)
+    assert code == 2
+    assert stdout == ""
+    message = _assert_one_error_line(err)
+    _assert_nothing_written(folder, out)
+    return cell, err, message
+
+
 @pytest.mark.parametrize(("text", "key", "problem"), [c[1:] for c in CELL_ERRORS],
                          ids=[c[0] for c in CELL_ERRORS])  # fmt: skip
 def test_cell_file_errors_exit_2_with_one_line_naming_the_key(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, key: str, problem: str
 ) -> None:
-    cell, out = tmp_path / "cell.toml", tmp_path / "out"
-    cell.write_text(text)
-    code, stdout, err = _run(["plan", str(cell), "-o", str(out), "--no-figures"], capsys)
-    assert code == 2
-    assert stdout == ""
+    cell, err, message = _plan_refused(tmp_path, capsys, text, "--no-figures")
     assert err.count("\n") == 1, err  # the loader fails before any progress message
-    message = _assert_one_error_line(err)
     assert message.startswith(f"{cell}: {key}: "), message
     assert problem in message, message
-    _assert_nothing_written(tmp_path, out)
 
 
 def test_a_hostile_expression_is_refused_without_running(
@@ -197,8 +175,8 @@ def test_file_level_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
         tmp_path / "missing.toml": "cannot read the cell file (No such file or directory)",
         tmp_path: "cannot read the cell file (Is a directory)",
     }
-    (tmp_path / "latin1.toml").write_bytes(BASE.replace("[0, 0, 300]", "[0, 0, 300]  # \xe9")
-                                          .encode("latin-1"))  # fmt: skip
+    latin1 = CONTRACT_CELL.replace("[0, 0, 300]", "[0, 0, 300]  # \xe9").encode("latin-1")
+    (tmp_path / "latin1.toml").write_bytes(latin1)
     cases[tmp_path / "latin1.toml"] = "the cell file is not valid UTF-8"
     (tmp_path / "syntax.toml").write_text(edit("stickout = 15", "stickout = "))
     cases[tmp_path / "syntax.toml"] = "TOML syntax error: "
@@ -214,27 +192,19 @@ def test_file_level_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
 
 
 @pytest.fixture
-def numpy_backend(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+def numpy_backend() -> Iterator[None]:
     """The NumPy kernels (no C compile per new seam) and a temporary per-cell cache."""
-    kernels.library("c"), kernels.library("numpy")  # the built-in kernels: user's cache
-    monkeypatch.setenv("WELDGEN_CACHE_DIR", str(cell_cache()))
-    monkeypatch.setenv("WELDGEN_BACKEND", "numpy")
-    kernels.library.cache_clear()
-    yield
-    kernels.library.cache_clear()
+    with per_cell_cache("numpy"):
+        yield
 
 
 def _seam(surface: str, r: str, alpha: str, z: str, lam: str) -> str:
-    text = re.sub(r'surface = "[^"]*"', f'surface = "{surface}"', BASE)
-    text = re.sub(r'\nr = "[^"]*"', f'\nr = "{r}"', text)
-    text = re.sub(r'alpha = "[^"]*"', f'alpha = "{alpha}"', text)
-    text = re.sub(r'\nz = "[^"]*"', f'\nz = "{z}"', text)
-    return re.sub(r"\nlam = \[[^\]]*\]", f"\nlam = {lam}", text)
+    return contract_cell(make_seam(surface, r, alpha, z, lam))
 
 
 def test_the_base_cell_of_these_tests_plans(numpy_backend: None, tmp_path: Path, capsys) -> None:
     cell, out = tmp_path / "cell.toml", tmp_path / "out"
-    cell.write_text(BASE)
+    cell.write_text(CONTRACT_CELL)
     code, stdout, err = _run(["plan", str(cell), "-o", str(out), "-q", "--no-figures"], capsys)
     assert code == 0
     assert "error" not in err and "warning" not in err
@@ -292,19 +262,13 @@ def test_planning_errors_exit_2_with_one_line_and_write_nothing(
     text: str,
     pattern: str,
 ) -> None:
-    cell, out = tmp_path / "cell.toml", tmp_path / "out"
-    cell.write_text(text)
-    code, stdout, err = _run(["plan", str(cell), "-o", str(out), "-q"], capsys)
-    assert code == 2
-    assert stdout == ""
-    message = _assert_one_error_line(err)
+    _cell, _err, message = _plan_refused(tmp_path, capsys, text, "-q")
     assert re.search(pattern, message), message
-    _assert_nothing_written(tmp_path, out)
 
 
 def test_output_errors(numpy_backend: None, tmp_path: Path, capsys) -> None:
     cell = tmp_path / "cell.toml"
-    cell.write_text(BASE)
+    cell.write_text(CONTRACT_CELL)
     a_file = tmp_path / "a_file"
     a_file.write_text("keep")
     full = tmp_path / "full"
@@ -330,7 +294,7 @@ def test_bad_backend_setting_is_a_clear_error(
     monkeypatch.setenv("WELDGEN_BACKEND", "fortran")
     kernels.library.cache_clear()
     cell = tmp_path / "cell.toml"
-    cell.write_text(BASE)
+    cell.write_text(CONTRACT_CELL)
     code, _, err = _run(["plan", str(cell), "-o", str(tmp_path / "out"), "-q"], capsys)
     assert code == 2
     assert _assert_one_error_line(err) == "WELDGEN_BACKEND must be 'c' or 'numpy', got 'fortran'"

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from tests.support.seam_geometry import SPIRAL, cell_cache, make_cell
+from tests.support.cells import SPIRAL, make_cell, per_cell_cache
 from weldgen import seam_kernels as sk
 from weldgen.kernels import library
 
@@ -88,7 +88,7 @@ def test_corrupted_entry_is_rebuilt(fresh_cache, damage):
 
 
 _C_RUN = (
-    "import numpy as np\nfrom tests.support.seam_geometry import make_cell\n"
+    "import numpy as np\nfrom tests.support.cells import make_cell\n"
     "from weldgen import seam_kernels as sk\n"
     "lib = sk.seam_library(make_cell(), backend='c')\n"
     "print(lib.backend, repr(float(lib.seam_frame(np.array([3.0]))[1][0, 0])))\n"
@@ -124,7 +124,7 @@ def test_c_extension_is_cached_in_the_entry_and_rebuilt_when_broken(fresh_cache,
 
 def test_key_is_independent_of_the_hash_seed_and_of_spacing():
     code = (
-        "from tests.support.seam_geometry import make_cell\n"
+        "from tests.support.cells import make_cell\n"
         "from weldgen.seam_kernels import cell_key\n"
         "c = make_cell()\nprint(cell_key(c.part.surface, c.seam.r, c.seam.alpha, c.seam.z))"
     )
@@ -154,9 +154,7 @@ def test_key_is_independent_of_the_hash_seed_and_of_spacing():
 
 @pytest.fixture(scope="module")
 def bumpy_libs():
-    library("c"), library("numpy")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("WELDGEN_CACHE_DIR", str(cell_cache()))
+    with per_cell_cache():
         cell = make_cell(BUMPY)
         yield cell, {be: sk.seam_library(cell, backend=be) for be in ("c", "numpy")}
 

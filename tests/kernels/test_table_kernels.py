@@ -6,15 +6,9 @@ import numpy as np
 import pytest
 from weldgen_derive import kernels_table
 
-from tests.support.dh_reference import chain, wrap
+from tests.support.dh_reference import chain, random_rotation, wrap
 
 SECTION_V = np.array([[-np.pi / 2, 0, 0, 0], [np.pi / 2, 0, 0, 0], [0, 0, 0, 0]], dtype=float)
-
-
-def _rot(rng: np.random.Generator, n: int) -> np.ndarray:
-    q, r = np.linalg.qr(rng.normal(size=(n, 3, 3)))
-    q = q * np.sign(np.diagonal(r, axis1=-2, axis2=-1))[:, None, :]
-    return np.where(np.linalg.det(q)[:, None, None] > 0, q, -q)
 
 
 def _constants(dh: np.ndarray, q1: float) -> list[np.ndarray]:
@@ -42,7 +36,7 @@ def test_both_branches_downhand_with_a_batch_and_shared_constants(kernels):
     dh = np.column_stack([rng.uniform(-np.pi, np.pi, 3), rng.uniform(-300, 300, (3, 2)),
                           rng.uniform(-np.pi, np.pi, 3)])  # fmt: skip
     q1 = float(rng.uniform(-np.pi, np.pi))
-    O_R_Torg, Tbl_R_Part = _rot(rng, 2)
+    O_R_Torg, Tbl_R_Part = random_rotation(rng, 2)
     q_true = np.column_stack([np.full(n, q1), rng.uniform(-np.pi, np.pi, (n, 2))])
     R_tbl = chain(q_true, dh)[:, :3, :3]
     a_part = np.einsum("ji,nkj,k->ni", Tbl_R_Part, R_tbl, O_R_Torg[2])  # reachable normals
@@ -104,7 +98,7 @@ def test_backends_agree():
     rng = np.random.default_rng(8)
     a = rng.normal(size=(500, 3))
     S = _sur_frames(a / np.linalg.norm(a, axis=-1, keepdims=True), rng)
-    O, T = _rot(rng, 2)
+    O, T = random_rotation(rng, 2)
     args = (O, *_constants(SECTION_V, 0.3), T, S)
     c, py = library("c"), library("numpy")
     for x, y in zip(c.table_downhand(*args), py.table_downhand(*args), strict=True):

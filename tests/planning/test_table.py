@@ -16,7 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tests.support.dh_reference import chain, wrap
+from tests.support.dh_reference import chain, random_rotation, wrap
 from weldgen import table as tb
 from weldgen.cell import Table
 from weldgen.kernels import library
@@ -27,16 +27,9 @@ TURN = 2 * np.pi
 # ------------------------------------------------------------------------ fixtures
 
 
-def _rotation(rng: np.random.Generator, n: int | None = None) -> np.ndarray:
-    shape = (3, 3) if n is None else (n, 3, 3)
-    q, r = np.linalg.qr(rng.normal(size=shape))
-    q = q * np.sign(np.diagonal(r, axis1=-2, axis2=-1))[..., None, :]
-    return np.where(np.linalg.det(q)[..., None, None] > 0, q, -q)
-
-
 def _rigid(rng: np.random.Generator) -> np.ndarray:
     T = np.eye(4)
-    T[:3, :3], T[:3, 3] = _rotation(rng), rng.uniform(-1500, 1500, 3)
+    T[:3, :3], T[:3, 3] = random_rotation(rng), rng.uniform(-1500, 1500, 3)
     return T
 
 
@@ -123,7 +116,7 @@ def test_pose_kernel_against_the_tests_own_dh_chain(kernels, rows):
         n = 64
         qa, qb = rng.uniform(-3 * TURN, 3 * TURN, (2, n))
         q = _joints(table, qa, qb)
-        R_sur, p = _rotation(rng, n), rng.uniform(-400, 400, (n, 3))
+        R_sur, p = random_rotation(rng, n), rng.uniform(-400, 400, (n, 3))
         sur_T_tool, tool = _rigid(rng), _rigid(rng)
         pose = tb.table_pose(table, kernels, q, R_sur, p, sur_T_tool, np.linalg.inv(tool))
         ref = _reference(table, q, R_sur, p, sur_T_tool, tool)
@@ -176,7 +169,7 @@ def test_branches_kernel_is_table_downhand_without_psi(kernels):
         table = _table(rng, rows)
         consts = tb.table_constants(table)
         shared = [table.base[:3, :3], consts.C0, consts.C1, consts.C2, table.part[:3, :3]]
-        S = _rotation(rng, 3000)  # reachable normals and unreachable ones (acos clamped)
+        S = random_rotation(rng, 3000)  # reachable normals and unreachable ones (acos clamped)
         qa, qb, _psi, abd, _ab2, _disc, axis = kernels.table_downhand(*shared, S)
         *lean, cs = kernels.table_branches(*shared, S)
         for got, want in zip(lean, (qa, qb, abd, axis), strict=True):
@@ -197,7 +190,7 @@ def test_pose_from_the_branches_cos_sin_is_the_pose_of_their_angles(kernels):
         n = 300
         consts = tb.table_constants(table)
         shared = [table.base[:3, :3], consts.C0, consts.C1, consts.C2, table.part[:3, :3]]
-        S, p = _rotation(rng, n), rng.uniform(-300, 300, (n, 3))
+        S, p = random_rotation(rng, n), rng.uniform(-300, 300, (n, 3))
         sur_T_tool, tool = _rigid(rng), _rigid(rng)
         qa2, qb2, _abd, _axis, cs2 = kernels.table_branches(*shared, S)
         for k in (0, 1):
@@ -226,7 +219,7 @@ def test_lazy_frames_are_cached_read_only_and_not_fields(kernels):
     table = _table(rng, 3)
     n = 40
     q = _joints(table, *rng.uniform(-4, 4, (2, n)))
-    R_sur, p = _rotation(rng, n), rng.uniform(-300, 300, (n, 3))
+    R_sur, p = random_rotation(rng, n), rng.uniform(-300, 300, (n, 3))
     sur_T_tool, tool = _rigid(rng), _rigid(rng)
     pose = tb.table_pose(table, kernels, q, R_sur, p, sur_T_tool, np.linalg.inv(tool))
     fields = {f.name for f in dataclasses.fields(pose)}
@@ -253,7 +246,8 @@ def test_pose_backends_agree(rows, seed, scale):
     table = _table(rng, rows)
     n = 50
     q = _joints(table, *rng.uniform(-10, 10, (2, n)))
-    args = (q, _rotation(rng, n), scale * rng.uniform(-1, 1, (n, 3)), _rigid(rng), _rigid(rng))
+    R_sur = random_rotation(rng, n)
+    args = (q, R_sur, scale * rng.uniform(-1, 1, (n, 3)), _rigid(rng), _rigid(rng))
     c = tb.table_pose(table, library("c"), *args)
     py = tb.table_pose(table, library("numpy"), *args)
     for name in (*(f.name for f in dataclasses.fields(c)), *_LAZY):

@@ -15,17 +15,9 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
+from tests.support.cells import SPIRAL, make_cell, make_seam, per_cell_cache
 from tests.support.dh_reference import wrap
-from tests.support.seam_geometry import (
-    SPIRAL,
-    O_T_part,
-    angle_to_up,
-    cell_cache,
-    fd_gradient,
-    make_cell,
-    seam_fn,
-    surface_fn,
-)
+from tests.support.seam_geometry import O_T_part, angle_to_up, fd_gradient, seam_fn, surface_fn
 from weldgen.errors import WeldgenError
 from weldgen.geometry_errors import (
     SeamOffSurfaceError,
@@ -34,7 +26,6 @@ from weldgen.geometry_errors import (
     TableError,
     TableUnreachableError,
 )
-from weldgen.kernels import library
 from weldgen.weld_trajectory import weld_trajectory
 
 K = 2 * np.pi / 2000
@@ -42,9 +33,7 @@ K = 2 * np.pi / 2000
 
 @pytest.fixture(scope="module", autouse=True)
 def _cell_cache():
-    library("c"), library("numpy")  # the built-in kernels stay in the user's cache
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("WELDGEN_CACHE_DIR", str(cell_cache()))
+    with per_cell_cache():
         yield
 
 
@@ -137,7 +126,7 @@ def test_table_joints_fixed_and_wrapped(traj):
 
 
 def test_spiral_moves_the_table_continuously_through_180(traj):
-    """The layout of seam_geometry.SPIRAL_LAYOUT: theta2 passes 180 = -180 deg near
+    """The layout of cells.SPIRAL_LAYOUT: theta2 passes 180 = -180 deg near
     lam = 1000 where the normal passes the table's -roll axis; the motion has no jump."""
     q = traj.table_q_unwrapped
     step = np.abs(np.diff(q, axis=0)).max(axis=0)
@@ -354,12 +343,9 @@ def test_weave_is_sideways_on_the_surface_and_down_hand():
 # ---------------------------------------------------------------------------- errors
 
 
-def _seam(surface: str, r: str, alpha: str, z: str, lam: str) -> dict[str, str]:
-    return {"surface": surface, "r": r, "alpha": alpha, "z": z, "lam": lam}
-
-
 def test_off_surface_seam_names_the_worst_lam():
-    cell = make_cell(_seam("r - 100", "100 + 0.001*sin(pi*lam/10)", "lam/100", "lam", "[0, 10]"))
+    seam = make_seam("r - 100", "100 + 0.001*sin(pi*lam/10)", "lam/100", "lam", "[0, 10]")
+    cell = make_cell(seam)
     with pytest.raises(SeamOffSurfaceError, match=r"lam = 5\b.*0\.001 mm") as err:
         weld_trajectory(cell)
     assert err.value.lam == pytest.approx(5.0, abs=1e-9)
@@ -368,14 +354,14 @@ def test_off_surface_seam_names_the_worst_lam():
 
 
 def test_stopping_seam_names_the_lam():
-    cell = make_cell(_seam("r - 100", "100", "0", "(lam - 1)**3", "[0, 2]"))
+    cell = make_cell(make_seam("r - 100", "100", "0", "(lam - 1)**3", "[0, 2]"))
     with pytest.raises(SeamStopsError, match=r"stops at lam = 1\b") as err:
         weld_trajectory(cell)
     assert err.value.lam == 1.0
 
 
 def test_vanishing_gradient_is_an_error():
-    cell = make_cell(_seam("(r - 100)**2", "100", "lam/100", "lam", "[0, 10]"))
+    cell = make_cell(make_seam("(r - 100)**2", "100", "lam/100", "lam", "[0, 10]"))
     with pytest.raises(SurfaceGradientError, match="gradient of surf vanishes"):
         weld_trajectory(cell)
 
@@ -431,7 +417,7 @@ def _pose(xyz, rpy) -> str:
 
 angles = st.floats(-180.0, 180.0, allow_nan=False)
 coords = st.floats(-800.0, 800.0, allow_nan=False)
-HELIX = _seam("r - 150 - 0.2*z", "150 + 0.2*40*lam", "lam", "40*lam", "[0, 7]")
+HELIX = make_seam("r - 150 - 0.2*z", "150 + 0.2*40*lam", "lam", "40*lam", "[0, 7]")
 
 
 def _check_invariants(cell, traj) -> None:
@@ -517,8 +503,8 @@ def test_random_seams(r0, slope, turns, rise, wobble, part_rpy):
     z_lo, z_hi = min(0.0, rise) - wobble, max(0.0, rise) + wobble
     assume(min(r0 + slope * z_lo, r0 + slope * z_hi) >= 30.0)  # off the cone's apex
     z = f"{rise!r}*lam + {wobble!r}*sin(3*lam)"
-    seam = _seam(f"r - {r0!r} - {slope!r}*z", f"{r0!r} + {slope!r}*({z})",
-                 f"2*pi*{turns!r}*lam", z, "[0, 1]")  # fmt: skip
+    seam = make_seam(f"r - {r0!r} - {slope!r}*z", f"{r0!r} + {slope!r}*({z})",
+                     f"2*pi*{turns!r}*lam", z, "[0, 1]")  # fmt: skip
     cell = make_cell(seam, table=f"part = {_pose((0, 0, 100), part_rpy)}")
     traj = weld_trajectory(cell, backend="numpy")  # the Section V table reaches every normal
     _check_invariants(cell, traj)
@@ -544,7 +530,7 @@ def test_subnormal_coefficient_does_not_turn_the_normal_by_180_deg(slope, backen
     the double range (1e-324 and 1e324); printed separately they gave a_sur = (0, 0, -c).
     The seam kernels now derive such rationals as Floats (weldgen.seam_kernels)."""
     z = "0.0*lam + 0.0*sin(3*lam)"
-    seam = _seam(f"r - 60.0 - {slope}*z", f"60.0 + {slope}*({z})", "2*pi*1.0*lam", z, "[0, 1]")
+    seam = make_seam(f"r - 60.0 - {slope}*z", f"60.0 + {slope}*({z})", "2*pi*1.0*lam", z, "[0, 1]")
     cell = make_cell(seam, table=f"part = {_pose((0, 0, 100), (0, 0, 0))}")
     traj = weld_trajectory(cell, backend=backend)
     _check_invariants(cell, traj)

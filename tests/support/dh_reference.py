@@ -91,6 +91,18 @@ def torch_in_part(
     return np.einsum("nij,nkj->nki", part_T_O[:, :3, :3], pts) + part_T_O[:, None, :3, 3]
 
 
+def random_rotation(rng: np.random.Generator, n: int | None = None) -> np.ndarray:
+    """Random proper rotation matrices, (3, 3), or (n, 3, 3) with ``n``.
+
+    The Q factor of a Gaussian matrix with the signs of R's diagonal taken out (uniform
+    over O(3)), negated where its determinant is -1.
+    """
+    shape = (3, 3) if n is None else (n, 3, 3)
+    q, r = np.linalg.qr(rng.normal(size=shape))
+    q = q * np.sign(np.diagonal(r, axis1=-2, axis2=-1))[..., None, :]
+    return np.where(np.linalg.det(q)[..., None, None] > 0, q, -q)
+
+
 def wrap(x: np.ndarray) -> np.ndarray:
     """Angles to (-pi, pi]."""
     return -((-np.asarray(x) + np.pi) % (2 * np.pi) - np.pi)

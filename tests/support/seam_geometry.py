@@ -1,4 +1,4 @@
-"""Shared helpers of the Step 1 tests: a per-session cell cache and the tests' own geometry.
+"""The tests' own seam geometry (eq. 6, the down-hand condition of Step 1) from a cell's numbers.
 
 Everything that judges the runtime here is plain NumPy (plus SymPy ``lambdify`` of the
 cell's own expressions) and never calls weldgen's kinematics.
@@ -6,57 +6,13 @@ cell's own expressions) and never calls weldgen's kinematics.
 
 from __future__ import annotations
 
-import atexit
-import shutil
-import tempfile
 from collections.abc import Callable
-from functools import cache
-from pathlib import Path
 
 import numpy as np
 import sympy as sp
 
 from tests.support.dh_reference import chain
-from weldgen.cell import Cell, loads_cell
-
-#: The paper's skewed pipe and spiral seam (eqs. 51-53).
-SPIRAL = {
-    "surface": "r - (z - 1000)**2/100**2 - 100",
-    "r": "(lam - 1000)**2/100**2 + 100",
-    "alpha": "2*pi/2000*lam",
-    "z": "lam",
-    "lam": "[0, 2000]",
-}
-
-#: Layout for the spiral: the Section V table (default base at x = 1500), the pipe
-#: mounted with its axis horizontal in the table top (``rpy_deg = [0, -90, 0]``:
-#: part x -> Tbl z) and 200 mm above it.  The normal at lam = 1000 (alpha = pi,
-#: z = 1000) is part -x = Tbl -z, the table's -roll axis, so the pitch theta2 passes
-#: 180 deg = -180 deg there.
-SPIRAL_LAYOUT = "part = { xyz = [0, 0, 200], rpy_deg = [0, -90, 0] }"
-
-
-def cell_toml(seam: dict[str, str], table: str = SPIRAL_LAYOUT, extra: str = "") -> str:
-    return (
-        f'[table]\n{table}\n[part]\nsurface = "{seam["surface"]}"\n'
-        f'[seam]\nr = "{seam["r"]}"\nalpha = "{seam["alpha"]}"\nz = "{seam["z"]}"\n'
-        f"lam = {seam['lam']}\n{extra}"
-    )
-
-
-def make_cell(seam: dict[str, str] = SPIRAL, table: str = SPIRAL_LAYOUT, extra: str = "") -> Cell:
-    return loads_cell(cell_toml(seam, table, extra))
-
-
-@cache
-def cell_cache() -> Path:
-    """One temporary WELDGEN_CACHE_DIR for the whole test session (removed at exit)."""
-    path = Path(tempfile.mkdtemp(prefix="weldgen-test-cells-"))
-    atexit.register(shutil.rmtree, path, ignore_errors=True)
-    return path
-
-
-# ------------------------------------------------------------ the tests' own geometry
+from weldgen.cell import Cell
 
 
 def O_T_part(cell: Cell, q: np.ndarray) -> np.ndarray:
