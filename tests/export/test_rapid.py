@@ -25,6 +25,7 @@ ROUND_MM = 1e-4  # 6 decimals on deg and mm: about 2e-5 mm at the torch, well be
 
 @pytest.fixture(scope="module")
 def plan_dir(planned_example) -> Path:
+    """The example at 10 mm spacing (the other export tests share one at 20 mm)."""
     return planned_example(10).plan
 
 

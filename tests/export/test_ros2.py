@@ -10,14 +10,10 @@ import numpy as np
 import pytest
 
 from tests.support.plan_check import load
+from tests.support.plans import MOVING_JOINTS
 from weldgen.cli import main
 
 yaml = pytest.importorskip("yaml")
-
-
-@pytest.fixture(scope="module")
-def plan_dir(planned_example) -> Path:
-    return planned_example(20).plan
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +44,7 @@ def test_joint_names_are_the_urdfs_moving_joints(message, plan_dir, tmp_path):
 def test_positions_and_times_equal_the_trajectory(message, plan_dir):
     cols, cell, _ = load(plan_dir)
     names = message["joint_names"]
-    assert names == ["track", "q1", "q2", "q3", "q4", "q5", "q6", "table_2", "table_3"]
+    assert names == MOVING_JOINTS
     want = np.column_stack(
         [cols["track_d"] / 1000.0]
         + [cols[f"q{i}"] for i in range(1, 7)]

@@ -10,8 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.support.cells import make_seam, seam_sections
 from tests.support.dh_reference import chain, part_pose, track_pose
 from tests.support.plan_check import load
+from tests.support.plans import MOVING_JOINTS
 from weldgen.cell import load_cell
 from weldgen.cli import main
 
@@ -35,14 +37,7 @@ base = { xyz = [1500, 200, 600], rpy_deg = [0, 0, 90] }
 dh = [[-90, 50, 100, 10], [90, 0, 30, 0], [0, 0, 200, -15]]
 fixed = { 1 = 12.5 }
 part = { xyz = [10, 0, -500], rpy_deg = [180, 0, 45] }
-[part]
-surface = "r - 100"
-[seam]
-r = "100"
-alpha = "lam/100"
-z = "lam"
-lam = [0, 600]
-"""
+""" + seam_sections(make_seam("r - 100", "100", "lam/100", "lam", "[0, 600]"))
 
 
 @pytest.fixture(scope="module")
@@ -57,11 +52,6 @@ def tricky(tmp_path_factory) -> tuple[Path, Path]:
 def planned(planned_example):
     """The example planned at 20 mm: its cell file and plan folder (shared: read only)."""
     return planned_example(20)
-
-
-@pytest.fixture(scope="module")
-def plan_dir(planned) -> Path:
-    return planned.plan
 
 
 def _urdf_pose(robot, link: str) -> np.ndarray:
@@ -89,17 +79,7 @@ def test_fk_of_the_urdf_equals_the_cells_at_random_joint_values(tricky):
     toml, urdf = tricky
     cell = load_cell(toml)
     robot = yourdfpy.URDF.load(str(urdf), load_meshes=False, build_scene_graph=True)
-    assert robot.actuated_joint_names == [
-        "track",
-        "q1",
-        "q2",
-        "q3",
-        "q4",
-        "q5",
-        "q6",
-        "table_2",
-        "table_3",
-    ]
+    assert robot.actuated_joint_names == MOVING_JOINTS
     rng = np.random.default_rng(9)
     n = 25
     d = rng.uniform(*cell.track.limits, n)

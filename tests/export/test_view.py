@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.support.plans import MOVING_JOINTS
 from weldgen.cli import main
 
 WIDTH, HEIGHT = 1280, 800
@@ -64,11 +65,6 @@ def _png_rgb(path: Path) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def plan_dir(planned_example) -> Path:
-    return planned_example(20).plan
-
-
-@pytest.fixture(scope="module")
 def page(plan_dir, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("view") / "view.html"
     assert main(["view", str(plan_dir), "-o", str(out), "-q"]) == 0
@@ -83,17 +79,7 @@ def test_the_page_is_self_contained(page):
     data = json.loads(re.search(r'id="weldgen-data">(.*?)</script>', html, re.S)[1])
     frames = data["frames"]
     assert len(frames["s"]) == data["samples"] == 110  # below MAX_FRAMES: every sample
-    assert [p["name"] for p in data["plots"]] == [
-        "track",
-        "q1",
-        "q2",
-        "q3",
-        "q4",
-        "q5",
-        "q6",
-        "table_2",
-        "table_3",
-    ]
+    assert [p["name"] for p in data["plots"]] == MOVING_JOINTS
     assert len(page.read_bytes()) < 500_000
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from itertools import pairwise
 
 import numpy as np
@@ -108,25 +109,43 @@ def test_errors(speed, lam0, lam1, spacing, match):
         sample_equal_arc_length(speed, lam0, lam1, spacing)
 
 
-@settings(max_examples=25, deadline=None)
-@given(
-    r=st.floats(10.0, 500.0),
-    ecc=st.floats(0.0, 0.9),
-    lam1=st.floats(0.5, 12.0),
-    spacing=st.floats(0.3, 40.0),
-)
-def test_random_speeds(r, ecc, lam1, spacing):
+#: Hypothesis strategies of a wavy seam (see :func:`_sample_wavy`) on ``lam`` in [0, lam1].
+WAVY = {"r": st.floats(10.0, 500.0), "ecc": st.floats(0.0, 0.9), "lam1": st.floats(0.5, 12.0)}
+
+
+def _sample_wavy(
+    r: float, ecc: float, lam1: float, spacing: Callable[[float], float]
+) -> tuple[ArcLength, float, np.ndarray, np.ndarray]:
+    """The arc length of a wavy seam, speed ``r (1 + ecc cos 3 lam)`` (mm per unit of lam)
+    on [0, lam1], sampled at ``spacing(exact length)`` mm.
+
+    Asserts that the samples' arc lengths, recomputed (to 1e-10) and exact
+    (``r (lam + ecc sin(3 lam) / 3)``, to 2e-9), are ``s``, both relative to
+    ``max(1, length / 1000 mm)``. Returns the arc length, the exact length (mm) and the
+    samples ``lam, s``.
+    """
+
     def speed(lam: np.ndarray) -> np.ndarray:
         return r * (1 + ecc * np.cos(3 * lam)) + 0.0 * lam
 
-    exact = r * (lam1 + ecc * np.sin(3 * lam1) / 3)
+    def exact_s(lam):
+        return r * (lam + ecc * np.sin(3 * lam) / 3)
+
+    exact = exact_s(lam1)
     al = arc_length(speed, 0.0, lam1)
+    lam, s = al.sample(spacing(exact))
+    scale = max(1.0, exact / 1e3)
+    assert np.abs(al.s(lam) - s).max() <= 1e-10 * scale
+    assert np.abs(exact_s(lam) - s).max() <= 2e-9 * scale
+    return al, exact, lam, s
+
+
+@settings(max_examples=25, deadline=None)
+@given(**WAVY, spacing=st.floats(0.3, 40.0))
+def test_random_speeds(r, ecc, lam1, spacing):
+    al, exact, _lam, s = _sample_wavy(r, ecc, lam1, lambda _length: spacing)
     assert abs(al.total - exact) <= 1e-9 * max(1.0, exact / 1e3)
-    lam, s = al.sample(spacing)
     assert s.size == int(np.floor((exact + 1e-10) / spacing)) + 1
-    assert np.abs(al.s(lam) - s).max() <= 1e-10 * max(1.0, exact / 1e3)
-    exact_s = r * (lam + ecc * np.sin(3 * lam) / 3)
-    assert np.abs(exact_s - s).max() <= 2e-9 * max(1.0, exact / 1e3)
 
 
 def test_weave_projection_on_the_pipe():
@@ -289,23 +308,8 @@ def test_speed_error_in_the_chain_names_the_lam_newton_names():
 
 
 @settings(max_examples=25, deadline=None)
-@given(
-    r=st.floats(10.0, 500.0),
-    ecc=st.floats(0.0, 0.9),
-    lam1=st.floats(0.5, 12.0),
-    count=st.integers(200, 20_000),
-)
+@given(**WAVY, count=st.integers(200, 20_000))
 def test_random_speeds_finely_sampled(r, ecc, lam1, count):
     """The chained inversion (ascending targets, more than 128) against the exact s."""
-
-    def speed(lam: np.ndarray) -> np.ndarray:
-        return r * (1 + ecc * np.cos(3 * lam)) + 0.0 * lam
-
-    exact = r * (lam1 + ecc * np.sin(3 * lam1) / 3)
-    al = arc_length(speed, 0.0, lam1)
-    lam, s = al.sample(exact / count)
-    scale = max(1.0, exact / 1e3)
-    assert np.abs(al.s(lam) - s).max() <= 1e-10 * scale
-    exact_s = r * (lam + ecc * np.sin(3 * lam) / 3)
-    assert np.abs(exact_s - s).max() <= 2e-9 * scale
+    _al, _exact, lam, _s = _sample_wavy(r, ecc, lam1, lambda length: length / count)
     assert np.all(np.diff(lam) > 0)

@@ -9,6 +9,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from tests.support.cells import SPIRAL, seam_sections
 from tests.support.plan_check import check_plan
 from weldgen.cli import main
 
@@ -22,13 +23,7 @@ limits = [-2500, 2500]
 [table]
 base = {{ xyz = [{bx}, {by}, {bz}], rpy_deg = [0, 0, {byaw}] }}
 part = {{ xyz = [{px}, 0, -1000], rpy_deg = [{proll}, {ppitch}, 0] }}
-[part]
-surface = "r - (z - 1000)**2/100**2 - 100"
-[seam]
-r = "(lam - 1000)**2/100**2 + 100"
-alpha = "2*pi/2000*lam"
-z = "lam"
-lam = [{lam0}, {lam1}]
+""" + seam_sections({**SPIRAL, "lam": "[{lam0}, {lam1}]"}) + """\
 [torch]
 beta1_deg = {beta1}
 beta2_deg = {beta2}
