@@ -1,4 +1,4 @@
-"""Interoperability: the cell and its plan in other tools' formats (issue 9).
+"""Interoperability: the cell and its plan in other tools' formats.
 
 - :func:`urdf_text`: the whole cell as URDF (metres, radians), joint names ``track``,
   ``q1``..``q6``, ``table_1``..``table_K`` (:mod:`weldgen.export.names`);
@@ -13,8 +13,8 @@ Inputs: :func:`read_plan` (a plan folder: ``cell.json`` + ``trajectory.csv``) an
 docs/view.md.
 """
 
+from ..errors import ExportError
 from .cell_geometry import CellGeometry, load_geometry
-from .errors import ExportError
 from .names import moving_joint_names
 from .plan_data import PlanData, read_plan
 from .rapid import RapidModule, decimate, rapid_module, rapid_program

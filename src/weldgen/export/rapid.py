@@ -1,4 +1,4 @@
-"""A plan as an ABB RAPID module: ``MoveAbsJ`` through ``jointtarget`` s (issue 9).
+"""A plan as an ABB RAPID module: ``MoveAbsJ`` through ``jointtarget`` s.
 
 Each target holds the arm joints ``q1..q6`` in degrees (weldgen's DH angles) and, as
 external axes (``extax``), the track in mm (``eax_a``, a linear axis) and the moving
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import __version__
-from .errors import ExportError
+from ..errors import ExportError
 from .kinematics import torch_points_in_part
 from .names import table_joint_name
 from .plan_data import PlanData

@@ -1,6 +1,6 @@
 """The layout objective: what makes one placement of table and track better than another.
 
-A candidate's plan (:func:`weldgen.coordinator.plan` over the whole seam) is reduced to
+A candidate's plan (:func:`weldgen.planning.coordinator.plan` over the whole seam) is reduced to
 a few numbers (:func:`measure`, :class:`Metrics`), and those to one objective ``J`` to
 be minimised (:func:`objective`; ``docs/layout.md`` gives the formula):
 
@@ -23,7 +23,6 @@ speed``).
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from dataclasses import dataclass
 from typing import Final
@@ -31,9 +30,9 @@ from typing import Final
 import numpy as np
 
 from ..cell import Cell
-from ..coordinator import Plan
-from ..track import LIMIT, Q5, T1
-from .errors import LayoutError
+from ..errors import LayoutError, did_you_mean
+from ..planning.coordinator import Plan
+from ..planning.track import LIMIT, Q5, T1
 
 __all__ = ["Metrics", "Weights", "failure_objective", "measure", "objective", "parse_weights"]
 
@@ -78,8 +77,7 @@ def parse_weights(specs: list[str] | None, base: Weights | None = None) -> Weigh
             if not eq:
                 raise LayoutError(f"--weights {item}: expected NAME=VALUE, e.g. wrist=2")
             if name not in names:
-                close = difflib.get_close_matches(name, names, n=1)
-                hint = f" (did you mean `{close[0]}`?)" if close else ""
+                hint = did_you_mean(name, names)
                 raise LayoutError(
                     f"--weights {item}: unknown weight{hint}; weights are {', '.join(names)}"
                 )

@@ -1,0 +1,270 @@
+"""The paper's per-sample algorithm (Steps 1-8) over a whole seam: ``plan(cell)``.
+
+Step 1 (:func:`weldgen.planning.weld_trajectory.weld_trajectory`): weld point, down-hand
+table, torch pose, and the flange pose ``O_T_6 = O_T_tool tool^-1``; the WV15's
+wrist centre is the flange origin. Steps 2-6 (:func:`weldgen.planning.track.resolve_track`):
+the track. Step 7: ``B_T_6 = O_T_B(d)^-1 O_T_6`` and the closed-form IK (kernel
+``arm_ik_on_track``), solved once at the Stage 2 track positions, whose ``rho`` and
+``cos q5`` are the measures the shoulder and wrist stages check (eqs. 23, 48), and again
+only where those stages move the track. Of its branches one is followed along the seam:
+
+* shoulder and elbow: ``+`` and ``+`` (the arm faces its wrist centre; at
+  ``H = C`` theta3 = 30 deg, the paper's good manoeuvrability posture);
+* wrist: the branch continuing the previous sample (the two wrist branches are
+  ``(q4, q5, q6)`` and ``(q4 + pi, -q5, q6 + pi)``; the one nearer the previous
+  sample's angles is kept), starting with the smaller ``|q4|``.
+
+Joint angles are returned continuous along the seam (unwrapped), starting in
+``(-pi, pi]``. Every stage is vectorised over the samples; only the wrist
+constraint's root finding runs per sample, on the samples where it is active.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..cell import Cell, Track, arm_model_dh
+from ..cell._messages import cell_error, show
+from ..errors import UnreachableError
+from ..geometry.angles import unwrap, wrapped_step
+from ..geometry.masks import runs
+from ..kernels import library
+from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
+from .track import CASES, TrackResolution, resolve_track
+from .weld_trajectory import WeldTrajectory, weld_trajectory
+
+__all__ = ["Plan", "check_arm", "plan"]
+
+FloatArray = NDArray[np.float64]
+PAIR = 0  # (shoulder, elbow) = (+, +): the pair arm_ik_on_track computes
+_REACH_TOL = 1e-9  # mm
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """Every axis's motion for a seam (N samples; mm, rad, s).
+
+    Attributes
+    ----------
+    weld : WeldTrajectory
+        Step 1 (seam, table, psi, torch).
+    track : TrackResolution
+        Steps 2-6 (track position and case per sample).
+    track_d : (N,) track position, mm.
+    q : (N, 6) arm joints, rad, continuous along the seam.
+    wrist : (N,) int8, the wrist branch followed: 0 ``+``, 1 ``-``.
+    H, rho, cos_q5 : (N,) singularity measures of the final pose (eqs. 18, 23, 48).
+    reachable : (N,) bool.
+    timings : seconds per stage.
+    track_model : the cell's track (for :attr:`O_T_B`).
+
+    ``branch`` (labels) and ``O_T_B`` are computed on first use.
+    """
+
+    weld: WeldTrajectory
+    track: TrackResolution
+    track_d: FloatArray
+    q: FloatArray
+    wrist: NDArray[np.int8]
+    H: FloatArray
+    rho: FloatArray
+    cos_q5: FloatArray
+    reachable: NDArray[np.bool_]
+    backend: str
+    track_model: Track
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def case(self) -> list[str]:
+        return [CASES[c] for c in self.track.case]
+
+    @cached_property
+    def branch(self) -> list[str]:
+        """(N,) labels like ``"+-+"`` (shoulder, elbow, wrist)."""
+        labels = np.array(BRANCH_LABELS[2 * PAIR : 2 * PAIR + 2])
+        return labels[self.wrist].tolist()
+
+    @cached_property
+    def O_T_B(self) -> FloatArray:
+        """(N, 4, 4) arm base frame in the world, ``O_T_B(d)`` (CONTRACT [track]), mm."""
+        return self.track_model.base_pose(self.track_d)
+
+
+def _wrist_continuity(q_pair: FloatArray, wrist_singular: NDArray[np.bool_]) -> NDArray[np.int8]:
+    """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips.
+
+    At each sample the branch nearer the previous sample's (least sum of wrapped joint
+    steps) is kept. The two branches share ``q1 .. q3``, and away from the wrist
+    singularity the ``-`` branch is ``(q4 +- pi, -q5, q6 +- pi)``: the wrapped step to
+    the other branch is then ``pi - |step|`` for ``q4`` and ``q6`` and
+    ``|wrap(q5 + q5_prev)|`` for ``q5``, so one set of steps decides both comparisons.
+    Next to a ``wrist_singular`` sample (``q4`` conventional there) that symmetry fails,
+    and the rule is followed sample by sample from the branch chosen before.
+    """
+    plus, minus = q_pair[:, 0, 3:], q_pair[:, 1, 3:]
+    n = len(plus)
+    if n == 0:
+        return np.zeros(0, dtype=np.int8)
+    flips = np.empty(n, dtype=np.int8)
+    flips[0] = abs(minus[0, 0]) < abs(plus[0, 0])
+    step = np.abs(wrapped_step(np.diff(plus, axis=0)))
+    q5 = plus[:, 1]
+    same = step[:, 0] + step[:, 1] + step[:, 2]
+    other = (np.pi - step[:, 0]) + np.abs(wrapped_step(q5[1:] + q5[:-1])) + (np.pi - step[:, 2])
+    flips[1:] = other < same
+    chosen = np.bitwise_xor.accumulate(flips)
+    near = np.flatnonzero(wrist_singular[1:] | wrist_singular[:-1]) + 1
+    if near.size == 0:
+        return chosen
+    toggles = np.zeros(n, dtype=np.int8)
+    fix = 0  # the correction of ``chosen`` from the last corrected sample on
+    for i in near.tolist():
+        before = int(chosen[i - 1]) ^ fix
+        prev = q_pair[i - 1, before, 3:]
+        cost = np.abs(wrapped_step(q_pair[i, :, 3:] - prev)).sum(axis=-1)
+        now = before if cost[before] <= cost[1 - before] else 1 - before
+        if now != int(chosen[i]) ^ fix:
+            toggles[i] = 1
+            fix ^= 1
+    return chosen ^ np.bitwise_xor.accumulate(toggles)
+
+
+def _diagnose_reach(cell: Cell, weld: WeldTrajectory, res: TrackResolution, H: FloatArray) -> None:
+    reach = cell.robot.reach
+    never = res.H_min > reach + _REACH_TOL
+    limited = (~never) & (reach + _REACH_TOL < H)
+    parts = []
+    for mask, why, deficit in (
+        (never, "no track position reaches them", res.H_min - reach),
+        (limited, "the track limits keep the arm out of reach", H - reach),
+    ):
+        for a, end in runs(mask):
+            b = end - 1
+            worst = float(deficit[a:end].max())
+            parts.append(
+                f"samples {a}-{b} (s = {weld.s[a]:.1f}..{weld.s[b]:.1f} mm): {why}; "
+                f"short by up to {worst:.3f} mm beyond a2 + d4 = {reach:g} mm"
+            )
+    if parts:
+        raise UnreachableError("weld points out of reach: " + "; ".join(parts[:5]))
+
+
+_DH_NAMES = ("alpha_deg", "a", "d", "offset_deg")
+_ARM_TOL = 1e-9  # rad and mm
+
+
+def check_arm(cell: Cell) -> None:
+    """Refuse a ``[robot] dh`` other than the WV15's: the generated arm kernels (closed-form
+    IK, FK, measures) are those of the built-in WV15 (Table 1) alone.
+
+    Raises
+    ------
+    CellError
+        Code ``unsupported-arm``, naming the first differing entry, e.g. ``[robot] dh[1][1]``.
+    """
+    wv15 = arm_model_dh("wv15")
+    dh = np.asarray(cell.robot.dh, dtype=float)
+    bad = np.argwhere(~(np.abs(dh - wv15) <= _ARM_TOL))
+    if bad.size:
+        i, j = (int(v) for v in bad[0])
+        to_file = np.degrees if j in (0, 3) else float
+        err = cell_error(
+            f"robot.dh[{i}][{j}]",
+            "unsupported-arm",
+            what=f"{_DH_NAMES[j]} of joint {i + 1}",
+            expected=show(float(to_file(wv15[i, j]))),
+            value=show(float(to_file(dh[i, j]))),
+        )
+        err.source = cell.source
+        raise err
+
+
+def plan(
+    cell: Cell,
+    *,
+    backend: str | None = None,
+    allow_unreachable: bool = False,
+    progress: Callable[[str], None] | None = None,
+    weld: WeldTrajectory | None = None,
+) -> Plan:
+    """Run Steps 1-8 for every sample of ``cell``'s seam.
+
+    Raises
+    ------
+    weldgen.errors.GeometryError
+        From Step 1 (seam off the surface, table cannot make it down-hand, ...).
+    UnreachableError
+        Some weld points cannot be reached from any track position within the
+        limits (unless ``allow_unreachable``): the message names the samples and
+        the reach deficit in mm.
+    CellError
+        ``[robot] dh`` is not the WV15's (:func:`check_arm`).
+
+    ``weld`` reuses a Step 1 result of the same cell (e.g. to compare constraint
+    settings, which do not change Step 1).
+    """
+    check_arm(cell)
+    say = progress or (lambda _msg: None)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    if weld is None:
+        say("step 1: seam, table and torch")
+        weld = weld_trajectory(cell, backend=backend)
+    timings["step1_seam_table_torch"] = time.perf_counter() - t0
+    lib = library(backend)
+
+    t = time.perf_counter()
+    O_T_6 = weld.O_T_flange
+    P_w, a_w = O_T_6[:, :3, 3], O_T_6[:, :3, 2]
+    origin = np.asarray(cell.track.origin, dtype=float)
+    on_track = (origin[:3, :3], origin[:3, 3], cell.track.axis, EPS_LEN, EPS_ANG)
+    ik: dict[str, object] = {"seconds": 0.0}
+
+    def measures_at(d: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Step 7 at the Stage 2 track positions; its rho and cos q5 serve Steps 3-6."""
+        t_ik = time.perf_counter()
+        out = lib.arm_ik_on_track(O_T_6, d, *on_track)
+        ik.update(d=d, out=out, seconds=time.perf_counter() - t_ik)
+        return out.rho, np.cos(out.q[:, 0, 4])
+
+    say(f"steps 2-6: track for {len(P_w)} samples")
+    res = resolve_track(
+        cell, np.ascontiguousarray(P_w), np.ascontiguousarray(a_w), lib, pair=PAIR,
+        measures_at=measures_at,
+    )  # fmt: skip
+    timings["steps2_6_track"] = time.perf_counter() - t - float(ik["seconds"])
+
+    t = time.perf_counter()
+    sol = ik["out"]
+    moved = np.flatnonzero(res.d != ik["d"])  # Steps 3-6 moved the track: solve again there
+    if moved.size:
+        again = lib.arm_ik_on_track(O_T_6[moved], res.d[moved], *on_track)
+        for whole, part in zip(sol, again, strict=True):
+            whole[moved] = part
+    pair, status, H, rho = sol.q, sol.status, sol.H, sol.rho  # type: ignore[attr-defined]
+    reachable = (status[:, 0] & STATUS_UNREACHED) == 0
+    if not allow_unreachable:
+        _diagnose_reach(cell, weld, res, H)
+    wrist = _wrist_continuity(pair, (status[:, 1] & STATUS_WRIST_SINGULAR) != 0)
+    q = unwrap(pair[np.arange(len(wrist)), wrist])
+    timings["step7_ik"] = time.perf_counter() - t + float(ik["seconds"])
+    return Plan(
+        weld=weld,
+        track=res,
+        track_d=res.d,
+        q=q,
+        wrist=wrist,
+        H=H,
+        rho=rho,
+        cos_q5=np.cos(q[:, 4]),
+        reachable=reachable,
+        backend=lib.backend,
+        track_model=cell.track,
+        timings=timings,
+    )

@@ -1,0 +1,186 @@
+"""The down-hand positioner table at run time (Section II eqs. 14-15, Section V).
+
+For every sample the table turns the part so that the outward surface normal at the weld
+point points up (world ``+z``, down-hand welding). :func:`solve_table_pose` does it in
+three steps, one module each:
+
+* :mod:`.constants`: the cell's table to the kernels' constant factors (NumPy);
+* :mod:`.continuity`: both branches of the joints by the generated kernel
+  ``table_branches``, then one per sample by the continuity rule (docs/table.md);
+* :mod:`.pose`: the forward chain of the chosen joints by the kernel ``table_pose``.
+
+A sample whose normal misses world ``+z`` by more than ``DOWNHAND_TOL`` (the normal
+cannot be made vertical) is an error naming the samples and the angle. The kernels
+``table_downhand`` and ``table_psi`` are the derivation's full forms, judged by its
+checks and the tests; the run time calls ``table_branches``, ``table_free_qb`` and
+``table_pose``.
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...cell import Table
+from ...errors import TableUnreachableError
+from ...geometry.angles import wrap_angle
+from ...geometry.masks import index_runs
+from ...kernels import KernelLibrary
+from .._arrays import frozen
+from .constants import (
+    TableConstants,
+    TableTransforms,
+    full_joint_vector,
+    kernel_constants,
+    q_fixed_of,
+    table_constants,
+    table_fk,
+    table_transforms,
+)
+from .continuity import AXIS_TOL, FREE_TOL, continuous_joints
+from .pose import TableMotion, TablePose, joint_cos_sin, table_pose, table_pose_from_cs
+
+__all__ = [
+    "AXIS_TOL",
+    "DOWNHAND_TOL",
+    "FREE_TOL",
+    "TableConstants",
+    "TableMotion",
+    "TablePose",
+    "TableTransforms",
+    "joint_cos_sin",
+    "q_fixed_of",
+    "solve_table",
+    "solve_table_pose",
+    "table_constants",
+    "table_fk",
+    "table_pose",
+    "table_pose_from_cs",
+    "table_transforms",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Largest accepted angle between the normal and world +z, rad.
+DOWNHAND_TOL: Final = 1e-9
+
+
+def _sample_ranges(idx: NDArray[np.intp], limit: int = 3) -> str:
+    """``"3..7, 12, 20..25"`` for sorted sample indices (at most ``limit`` runs)."""
+    runs = index_runs(idx)
+    text = ", ".join(f"{a}" if a == b else f"{a}..{b}" for a, b in runs[:limit])
+    return text + (", ..." if len(runs) > limit else "")
+
+
+def _wrapped_joints(q: FloatArray, q_fixed: tuple[float | None, ...]) -> FloatArray:
+    """``wrap_angle(q)`` (N, K), a fixed joint's column wrapped once."""
+    out = np.empty_like(q)
+    for i, value in enumerate(q_fixed):
+        if value is not None:
+            out[:, i] = wrap_angle(q[:1, i])
+        else:
+            wrap_angle(q[:, i], out=out[:, i])
+    return out
+
+
+def solve_table(
+    table: Table, R_part_sur: FloatArray, lib: KernelLibrary, *, lam: FloatArray | None = None
+) -> TableMotion:
+    """Table joints that make every sample down-hand, continuous along the seam.
+
+    :func:`solve_table_pose` without the weld points, torch and tool (its
+    :class:`TablePose` is dropped).
+
+    Parameters
+    ----------
+    table
+        The cell's table: base ``O_T_Torg``, DH rows, fixed joints, ``Tbl_T_Part``.
+    R_part_sur : (N, 3, 3)
+        Sur frames ``[n_sur o_sur a_sur]`` in the part frame, in seam order.
+    lib
+        The built-in kernels (group ``table``).
+    lam : (N,), optional
+        Seam parameters, only to name the samples in error messages.
+
+    Returns
+    -------
+    TableMotion
+
+    Raises
+    ------
+    TableError
+        Not exactly two free joints.
+    TableUnreachableError
+        At some samples no joint values make the normal vertical (eq. 14).
+    """
+    return solve_table_pose(table, R_part_sur, lib, lam=lam)[0]
+
+
+def solve_table_pose(
+    table: Table,
+    R_part_sur: FloatArray,
+    lib: KernelLibrary,
+    *,
+    point: FloatArray | None = None,
+    sur_T_tool: FloatArray | None = None,
+    tool_T_flange: FloatArray | None = None,
+    lam: FloatArray | None = None,
+) -> tuple[TableMotion, TablePose]:
+    """The down-hand table joints (eqs. 14-15) and the forward chain they give.
+
+    The joints by ``table_branches`` (of ``table_downhand``) and the continuity rule of
+    docs/table.md; then one ``table_pose`` pass (:func:`table_pose_from_cs`, with
+    the chosen branches' cosines and sines) gives the part frame, the world weld points,
+    ``psi``, the flange and the down-hand error, which is checked against
+    ``DOWNHAND_TOL``.
+
+    Parameters
+    ----------
+    table, R_part_sur, lib, lam
+        As for :func:`solve_table`.
+    point, sur_T_tool, tool_T_flange
+        As for :func:`table_pose` (the weld points, mm; the torch and the inverse tool).
+
+    Returns
+    -------
+    (TableMotion, TablePose)
+        ``TableMotion.psi`` and ``O_T_part`` are the pose's.
+
+    Raises
+    ------
+    TableError, TableUnreachableError
+        As :func:`solve_table`.
+    """
+    consts = table_constants(table)
+    shared = kernel_constants(table, consts)
+    R_part_sur = np.ascontiguousarray(R_part_sur, dtype=float)
+    joints = continuous_joints(lib, shared, R_part_sur)
+    n = R_part_sur.shape[0]
+    q_fixed = q_fixed_of(table)
+    q = full_joint_vector(q_fixed, joints.qa, joints.qb)
+    cs = joints.cos_sin()
+    pose = table_pose_from_cs(table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange)
+    miss = pose.downhand_error
+    bad = np.flatnonzero(~(miss <= DOWNHAND_TOL))
+    if bad.size:
+        where = "" if lam is None else f", lam {lam[bad[0]]:.6g}..{lam[bad[-1]]:.6g}"
+        raise TableUnreachableError(
+            f"[table]: the table cannot make the surface normal vertical (down-hand) at "
+            f"{bad.size} of {n} samples (i = {_sample_ranges(bad)}{where}): the normal misses "
+            f"world +z by up to {np.degrees(np.nanmax(miss[bad])):.6g} deg; change [table] base, "
+            "[table] part or the table's DH rows",
+            samples=tuple(bad.tolist()),
+            miss=float(np.nanmax(miss[bad])),
+        )
+    motion = TableMotion(
+        q=frozen(_wrapped_joints(q, q_fixed)),
+        q_unwrapped=frozen(q),
+        psi=pose.psi,
+        branch=frozen(joints.branch),
+        cs=frozen(cs),
+        O_T_part=pose.O_T_part,
+        Tbl_T_Part=pose.Tbl_T_Part,
+    )
+    return motion, pose

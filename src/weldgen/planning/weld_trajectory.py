@@ -1,0 +1,282 @@
+"""Step 1 of the paper's algorithm: the weld trajectory in the world, made down-hand.
+
+For every sample of a cell's seam (equal arc length, constant weld speed, eq. 54):
+the weld point and sur frame on the part (with weave, eqs. 6-13), the table joints
+that make the surface normal point up (eqs. 14-15, branch chosen for continuity), the
+rotation ``psi`` of the sur frame about world z, the world weld point and sur frame,
+and the world pose of the torch tip ``Sph(beta1, beta2, r_stk)``.
+
+Pipeline: :func:`weldgen.kernels.cell_kernels.seam_library` (per-cell kernels, cached),
+:func:`weldgen.planning.seam.sample_seam`, :func:`weldgen.planning.table.solve_table_pose`
+(the joints by ``table_branches`` and the continuity rule of docs/table.md, then
+everything after them, the part frame, the world weld point and the flange, in one pass
+of the generated kernel ``table_pose``; the torch is
+:func:`weldgen.planning.torch_frame.sur_T_tool`). The world sur frame and the torch tip,
+constant transforms of those, are computed when first asked for
+(:attr:`WeldTrajectory.O_R_sur`, :attr:`WeldTrajectory.O_T_tool`).  Frames and
+conventions: docs/conventions.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..cell import Cell
+from ..geometry.rigid import rigid_inverse
+from ..kernels import KernelLibrary, library
+from ..kernels.cell_kernels import seam_library
+from ._arrays import frozen, frozen_product
+from .seam import SeamSamples, sample_seam
+from .table import (
+    TableMotion,
+    TablePose,
+    TableTransforms,
+    solve_table_pose,
+    table_pose_from_cs,
+)
+from .torch_frame import sur_T_tool
+
+__all__ = [
+    "WeldTrajectory",
+    "assemble_weld_trajectory",
+    "solve_downhand_table",
+    "table_pose_of_motion",
+    "weld_trajectory",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class WeldTrajectory:
+    """Per-sample Step 1 arrays (read-only; N samples, K table joints; mm, rad, s).
+
+    The fields are what Step 1 computes; ``O_R_sur`` and ``O_T_tool`` are properties
+    made from them on first access (cached; a copy with sliced fields, e.g. by
+    ``dataclasses.replace``, makes its own from its own fields).
+
+    Attributes
+    ----------
+    lam : (N,)
+        Seam parameter.
+    s : (N,)
+        Arc length along the nominal seam, mm (``i * spacing``).
+    t : (N,)
+        Time, s (``s / speed``).
+    length : float
+        Length of the nominal seam, mm.
+    part_point : (N, 3)
+        Weld point (weave included, on the surface), part frame, mm.
+    part_normal : (N, 3)
+        Outward unit surface normal at ``part_point``, part frame.
+    part_R_sur : (N, 3, 3)
+        Sur frame ``[n_sur o_sur a_sur]`` (columns) in the part frame.
+    table_q : (N, K)
+        Every table joint (fixed ones included), rad, wrapped to ``(-pi, pi]``.
+    table_q_unwrapped : (N, K)
+        The same, continuous along the seam.
+    table_branch : (N,) int8
+        ``0`` / ``1``: branch ``sigma = +1`` / ``-1`` of the table IK; ``-1``: previous
+        ``q_b`` kept (see :mod:`weldgen.planning.table`).
+    psi : (N,)
+        Rotation of the sur frame about world z (eq. 14), rad, ``(-pi, pi]``.
+    O_T_part : (N, 4, 4)
+        Part frame in the world ``O_T_Torg prod(table DH) Tbl_T_Part``, mm.
+    world_point : (N, 3)
+        Weld point in the world O, mm.
+    O_T_flange : (N, 4, 4)
+        Flange (frame 6 of the arm) in the world, ``O_T_tool inv(robot.tool)``, mm: the
+        pose the arm's IK is solved for (Steps 2-7).
+    flange_T_tool : tuple of 4 tuples of 4 floats
+        The robot's tool (``[robot] tool``, the torch tip in the flange frame), mm: a cell
+        constant, kept as a tuple so that code slicing the per-sample array fields
+        (``dataclasses.fields``, ``dataclasses.replace``) leaves it whole.
+    downhand_error : (N,)
+        Angle between the world normal and world +z, rad (recomputed by forward
+        kinematics; at most ``weldgen.planning.table.DOWNHAND_TOL``).
+    backend : str
+        Kernel backend used, ``"c"`` (built-in and seam kernels in C) or ``"numpy"``.
+    O_R_sur : (N, 3, 3)
+        Property, computed on first access: see :attr:`O_R_sur`.
+    O_T_tool : (N, 4, 4)
+        Property, computed on first access: see :attr:`O_T_tool`.
+    """
+
+    lam: FloatArray
+    s: FloatArray
+    t: FloatArray
+    length: float
+    part_point: FloatArray
+    part_normal: FloatArray
+    part_R_sur: FloatArray
+    table_q: FloatArray
+    table_q_unwrapped: FloatArray
+    table_branch: NDArray[np.int8]
+    psi: FloatArray
+    O_T_part: FloatArray
+    world_point: FloatArray
+    O_T_flange: FloatArray
+    flange_T_tool: tuple[tuple[float, ...], ...]
+    downhand_error: FloatArray
+    backend: str
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples N."""
+        return int(self.lam.shape[0])
+
+    @cached_property
+    def O_R_sur(self) -> FloatArray:
+        """(N, 3, 3) sur frame in the world (from the table forward kinematics); equals
+        ``Rz(psi)`` (down-hand) to round-off. Computed on first access as
+        ``O_T_part[:, :3, :3] @ part_R_sur`` (cached, read-only)."""
+        return frozen_product(self.O_T_part[:, :3, :3], self.part_R_sur)
+
+    @cached_property
+    def O_T_tool(self) -> FloatArray:
+        """(N, 4, 4) torch tip pose in the world, ``O_T_sur sur_T_tool``, mm; the weld
+        point is ``tip + stickout * z_tool``. Computed on first access as
+        ``O_T_flange @ flange_T_tool`` (cached, read-only)."""
+        return frozen_product(self.O_T_flange, np.array(self.flange_T_tool, dtype=float))
+
+
+def weld_trajectory(cell: Cell, *, backend: str | None = None) -> WeldTrajectory:
+    """Step 1 for ``cell``: every sample's world weld point, sur frame, torch and table.
+
+    Parameters
+    ----------
+    cell
+        A validated cell (:func:`weldgen.cell.load_cell`).
+    backend
+        ``"c"``, ``"numpy"`` or None (default: C where possible, ``WELDGEN_BACKEND``).
+
+    Returns
+    -------
+    WeldTrajectory
+
+    Raises
+    ------
+    weldgen.errors.GeometryError
+        The seam leaves the surface, the surface has no normal, the seam stops, or the
+        table cannot make the normal vertical (the message names where).
+    """
+    builtin = library(backend)
+    seam_kernels = seam_library(cell, backend=backend)
+    seam = sample_seam(cell, seam_kernels)
+    motion, pose = solve_downhand_table(cell, seam, builtin)
+    both_c = builtin.backend == seam_kernels.backend == "c"
+    out = assemble_weld_trajectory(cell, seam, motion, pose, both_c=both_c)
+    _check_outputs(out, pose.rz_error)
+    return out
+
+
+def _tool_frames(cell: Cell) -> tuple[FloatArray, FloatArray]:
+    """``sur_T_tool`` (Sph(beta1, beta2, r_stk)) and ``tool_T_flange = inv(robot.tool)``
+    (:func:`weldgen.geometry.rigid.rigid_inverse`), 4x4, mm."""
+    torch = cell.torch
+    tool_T_flange = rigid_inverse(cell.robot.tool)
+    return sur_T_tool(torch.beta1, torch.beta2, torch.stickout), tool_T_flange
+
+
+def solve_downhand_table(
+    cell: Cell, seam: SeamSamples, lib: KernelLibrary
+) -> tuple[TableMotion, TablePose]:
+    """The down-hand table joints of ``cell`` along ``seam`` (eqs. 14-15) and the forward
+    chain they give (table top, world weld points and sur frames, torch tip, flange).
+
+    Raises
+    ------
+    weldgen.errors.TableError, weldgen.errors.TableUnreachableError
+        See :func:`weldgen.planning.table.solve_table_pose`.
+    """
+    sur_T, tool_T_flange = _tool_frames(cell)
+    return solve_table_pose(
+        cell.table, seam.R_part_sur, lib, point=seam.point, sur_T_tool=sur_T,
+        tool_T_flange=tool_T_flange, lam=seam.lam,
+    )  # fmt: skip
+
+
+def table_pose_of_motion(
+    cell: Cell,
+    seam: SeamSamples,
+    motion: TableMotion,
+    lib: KernelLibrary,
+    *,
+    transforms: TableTransforms | None = None,
+) -> TablePose:
+    """The forward chain of ``cell`` for joints already solved (``motion``, e.g. of a
+    layout candidate with the same table rotations but another base position, part
+    position or torch): one ``table_pose`` pass from the joints' cosines and sines
+    ``motion.cs`` (the values :func:`solve_downhand_table` used), no down-hand check.
+    ``transforms``: :func:`weldgen.planning.table.table_transforms` of ``cell.table``, if the
+    caller keeps it (see :func:`weldgen.planning.table.table_pose_from_cs`)."""
+    sur_T, tool_T_flange = _tool_frames(cell)
+    return table_pose_from_cs(
+        cell.table, lib, motion.cs, seam.R_part_sur, seam.point, sur_T, tool_T_flange,
+        transforms=transforms,
+    )  # fmt: skip
+
+
+def assemble_weld_trajectory(
+    cell: Cell,
+    seam: SeamSamples,
+    motion: TableMotion,
+    pose: TablePose,
+    *,
+    both_c: bool,
+) -> WeldTrajectory:
+    """The :class:`WeldTrajectory` of ``cell`` from its seam samples, table joints and the
+    forward chain of those joints (:func:`solve_downhand_table` or :func:`table_pose_of_motion`).
+
+    The last part of :func:`weld_trajectory`, shared with the layout search, which
+    samples the seam once and reuses the joints between candidates of equal table
+    rotations. ``psi`` is the pose's (eq. 14). ``both_c`` says the built-in and the seam
+    kernels ran in C.
+    """
+    return WeldTrajectory(
+        lam=seam.lam,
+        s=seam.s,
+        t=seam.t,
+        length=seam.length,
+        part_point=seam.point,
+        part_normal=frozen(seam.normal),
+        part_R_sur=seam.R_part_sur,
+        table_q=motion.q,
+        table_q_unwrapped=motion.q_unwrapped,
+        table_branch=motion.branch,
+        psi=pose.psi,
+        O_T_part=pose.O_T_part,
+        world_point=pose.world_point,
+        O_T_flange=pose.O_T_flange,
+        flange_T_tool=tuple(tuple(map(float, row)) for row in np.asarray(cell.robot.tool)),
+        downhand_error=pose.downhand_error,
+        backend="c" if both_c else "numpy",
+    )
+
+
+def _check_outputs(traj: WeldTrajectory, rz_error: FloatArray, tol: float = 1e-9) -> None:
+    """Internal consistency: every array finite, the world sur frame ``Rz(psi)`` (eq. 14).
+
+    ``rz_error``: the Frobenius norm of ``O_R_sur - Rz(psi)`` per sample (kernel ``table_pose``). An
+    array is finite when its sum of squares is (one BLAS pass, no temporary; it would
+    overflow only for entries beyond 1e150, themselves a fault). The seam and table
+    checks before this raise a :class:`GeometryError` for every faulty input, so a
+    failure here is a bug.
+    """
+    bad = []
+    for f in dataclasses.fields(traj):  # the stored arrays (not the frames made from them)
+        k, v = f.name, getattr(traj, f.name)
+        if isinstance(v, np.ndarray) and v.dtype.kind == "f":
+            flat = v.reshape(-1)
+            if not np.isfinite(np.dot(flat, flat)):
+                bad.append(k)
+    if bad:
+        raise RuntimeError(f"internal error: non-finite Step 1 outputs {bad}")
+    err = float(np.max(rz_error, initial=0.0))
+    if not err <= tol:
+        raise RuntimeError(f"internal error: the world sur frame differs from Rz(psi) by {err:.3g}")
