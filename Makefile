@@ -23,8 +23,10 @@ derive: $(STAMP)
 derive-check: $(STAMP)
 	$(BIN)/python -m weldgen_derive --check
 
+## lint: ruff, and the import contracts of pyproject.toml (the layers of docs/architecture.md)
 lint: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports
 
 ## test: lint, then the whole suite (includes the golden diff of generated/)
 test: $(STAMP) lint
