@@ -29,7 +29,7 @@ def test_fk_matches_independent_dh_product(kernels, configs):
 def test_ik_round_trip_and_generating_configuration(kernels, configs):
     T = chain(configs, WV15_DH)
     q, status = kernels.arm_ik(T, *EPS)
-    valid = (status & 9) == 0
+    valid = (status & arm.STATUS_UNREACHED) == 0
     assert valid.any(axis=1).all()
     (T_back,) = kernels.arm_fk(q)
     dpos = np.abs(T_back[..., :3, 3] - T[:, None, :3, 3]).max(axis=-1)
@@ -96,7 +96,7 @@ def test_good_manoeuvrability_gives_30_and_150_degrees(kernels):
     T = np.broadcast_to(np.eye(4), (len(p), 4, 4)).copy()
     T[:, :3, 3] = p
     q, status = kernels.arm_ik(T, *EPS)
-    ok = (status & 9) == 0
+    ok = (status & arm.STATUS_UNREACHED) == 0
     assert ok.all()
     np.testing.assert_allclose(np.degrees(q[:, [0, 1, 4, 5], 2]), 30.0, atol=1e-9)
     np.testing.assert_allclose(np.degrees(q[:, [2, 3, 6, 7], 2]), 150.0, atol=1e-9)
@@ -111,9 +111,9 @@ def test_wrist_singularity_is_flagged_valid_and_closes(kernels):
     T = _pose(q0)
     q, status = kernels.arm_ik(T, *EPS)
     # The generating (shoulder, elbow) = (+, +) pair is singular on both wrist branches.
-    singular = (status & 4) != 0
+    singular = (status & arm.STATUS_WRIST_SINGULAR) != 0
     assert singular[[0, 1]].all()
-    valid = (status & 9) == 0
+    valid = (status & arm.STATUS_UNREACHED) == 0
     assert valid.all()
     (T_back,) = kernels.arm_fk(q)
     assert np.abs(T_back - T).max() <= 1e-9
@@ -130,8 +130,8 @@ def test_shoulder_singularity_is_flagged_valid_and_closes(kernels):
     T = _pose(q0)
     assert np.hypot(T[0, 3], T[1, 3]) < 1e-9
     q, status = kernels.arm_ik(T, *EPS)
-    assert ((status & 2) != 0).all()
-    valid = (status & 9) == 0
+    assert ((status & arm.STATUS_SHOULDER_SINGULAR) != 0).all()
+    valid = (status & arm.STATUS_UNREACHED) == 0
     assert valid.any()
     (T_back,) = kernels.arm_fk(q)
     assert np.abs(T_back[valid] - T).max() <= 1e-9
@@ -142,7 +142,7 @@ def test_out_of_reach_is_invalid_and_finite(kernels):
     T = np.eye(4)
     T[:3, 3] = [3000.0, 500.0, 1200.0]  # H > a2 + d4
     q, status = kernels.arm_ik(T, *EPS)
-    assert ((status & 1) != 0).all()
+    assert ((status & arm.STATUS_OUT_OF_REACH) != 0).all()
     assert np.isfinite(q).all()
     _, valid = arm.ik(T)
     assert not valid.any()

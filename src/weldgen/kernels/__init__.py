@@ -24,7 +24,7 @@ from typing import Any
 from ..errors import ConfigurationError
 from ._cbuild import build_c_module, cache_dir
 from ._library import KernelLibrary
-from ._manifest import Manifest, load_manifest, result_type
+from ._manifest import Manifest, load_manifest, result_type, status_bits
 
 __all__ = [
     "KernelLibrary",
@@ -33,6 +33,7 @@ __all__ = [
     "library",
     "load_library",
     "result_type",
+    "status_bits",
 ]
 
 

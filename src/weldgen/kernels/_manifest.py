@@ -20,6 +20,7 @@ __all__ = [
     "generated_dir",
     "load_manifest",
     "result_type",
+    "status_bits",
 ]
 
 
@@ -41,6 +42,8 @@ class OutSpec:
     shape: tuple[int, ...]
     ctype: str
     doc: str
+    #: Named bits of an ``int`` status output, ``(name, value)`` in the order of value.
+    bits: tuple[tuple[str, int], ...] = ()
 
     @property
     def size(self) -> int:
@@ -96,13 +99,35 @@ def load_manifest(root: Path | None = None) -> Manifest:
                     for a in k["inputs"]
                 ),
                 outputs=tuple(
-                    OutSpec(o["name"], tuple(o["shape"]), o["ctype"], o["doc"])
+                    OutSpec(
+                        o["name"],
+                        tuple(o["shape"]),
+                        o["ctype"],
+                        o["doc"],
+                        tuple(sorted(o.get("bits", {}).items(), key=lambda kv: kv[1])),
+                    )
                     for o in k["outputs"]
                 ),
                 ops=k["ops"],
                 c_prototypes=tuple(k["c_prototypes"]),
             )
     return Manifest(root, tuple(data["groups"]), kernels)
+
+
+@cache
+def status_bits(kernel: str, output: str = "status") -> dict[str, int]:
+    """The named bits of the shipped kernel ``kernel``'s int output ``output``, as the
+    derivation declared them in ``generated/kernels.json`` (e.g. ``{"OUT_OF_REACH": 1}``).
+
+    Raises KeyError if the kernel, the output or its bits are not in the manifest.
+    """
+    spec = load_manifest().kernels[kernel]
+    for o in spec.outputs:
+        if o.name == output:
+            if not o.bits:
+                raise KeyError(f"kernel {kernel}: output {output} declares no bits")
+            return dict(o.bits)
+    raise KeyError(f"kernel {kernel} has no output {output!r}")
 
 
 @cache

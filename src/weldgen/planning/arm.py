@@ -20,7 +20,7 @@ from typing import Final
 
 import numpy as np
 
-from ..kernels import library
+from ..kernels import library, status_bits
 
 __all__ = [
     "BRANCH_LABELS",
@@ -40,12 +40,16 @@ __all__ = [
 
 #: Branch labels (shoulder, elbow, wrist) in kernel order.
 BRANCH_LABELS: Final = ("+++", "++-", "+-+", "+--", "-++", "-+-", "--+", "---")
-STATUS_OUT_OF_REACH: Final = 1
-STATUS_SHOULDER_SINGULAR: Final = 2
-STATUS_WRIST_SINGULAR: Final = 4
-STATUS_ELBOW_FOLDED: Final = 8
+#: The status bits of kernel ``arm_ik`` (and ``arm_ik_on_track``), named by the
+#: derivation in ``generated/kernels.json``: out of reach, shoulder singular (theta1
+#: free), wrist singular (theta4 free), wrist centre on the shoulder (elbow folded).
+_IK_BITS: Final = status_bits("arm_ik")
+STATUS_OUT_OF_REACH: Final = _IK_BITS["OUT_OF_REACH"]
+STATUS_SHOULDER_SINGULAR: Final = _IK_BITS["SHOULDER_SINGULAR"]
+STATUS_WRIST_SINGULAR: Final = _IK_BITS["WRIST_SINGULAR"]
+STATUS_ELBOW_FOLDED: Final = _IK_BITS["ELBOW_FOLDED"]
 #: The bits that make a branch invalid (it does not reach the pose); singular branches
-#: (bits 2 and 4) still reach it.
+#: (shoulder or wrist singular) still reach it.
 STATUS_UNREACHED: Final = STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED
 #: Default singularity tolerances: mm for rho and H, unitless for |sin theta5|.
 EPS_LEN: Final = 1e-9

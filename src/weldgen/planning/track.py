@@ -45,7 +45,7 @@ from scipy.optimize import brentq
 
 from ..cell import Cell
 from ..geometry.masks import runs
-from ..kernels import KernelLibrary
+from ..kernels import KernelLibrary, status_bits
 
 __all__ = ["CASES", "TrackResolution", "resolve_track"]
 
@@ -53,13 +53,13 @@ CASES = ("ta", "tb", "t1", "q5", "limit")
 TA, TB, T1, Q5, LIMIT = range(5)
 _GRID = 257
 _EPS_LEN = 1e-9
-#: Status bits of the kernel ``track_solve`` (generated/kernels.json): 1 ``Delta < 0``, no
-#: track position makes ``H = C`` (``d_ta = d_tb``); 2 ``rho > delta1`` on the whole
-#: track; 4 the track along the arm's z axis (``rho`` constant); 8 a degenerate axis.
-STATUS_NO_TA: Final = 1
-STATUS_RHO_ABOVE_DELTA1: Final = 2
-STATUS_AXIS_ALONG_Z: Final = 4
-STATUS_DEGENERATE_AXIS: Final = 8
+#: Status bits of the kernel ``track_solve``, named by the derivation in
+#: ``generated/kernels.json``: ``H_OUT_OF_REACH`` (``Delta < 0``: no track position makes
+#: ``H = C``, ``d_ta = d_tb``), ``RHO_OUT_OF_REACH`` (``rho > delta1`` on the whole track),
+#: ``AXIS_ALONG_Z`` (the track along the arm's z axis, ``rho`` constant),
+#: ``AXIS_DEGENERATE`` (a track axis of zero length).
+_SOLVE_BITS: Final = status_bits("track_solve")
+STATUS_NO_TA: Final = _SOLVE_BITS["H_OUT_OF_REACH"]
 _ZOOMS = 5  # refinements of the best wrist margin, each 128 times finer
 _REFINED_MINIMA = 3  # local minima of the wrist margin on the grid refined per sample
 _REACH_MARGIN = 1e-6  # mm: a refined best-margin position keeps H <= reach - this
