@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from weldgen.cell import Track
+from weldgen.cell import Cell, Track
+from weldgen.export.cell_geometry import from_cell as geometry_of
 from weldgen.geometry.dh import dh_fixed
 from weldgen.geometry.rigid import homogeneous, rot_z
 
@@ -90,15 +91,11 @@ class Chain:
     limits: FloatArray
 
     @classmethod
-    def from_cell(cls, cell) -> Chain:
-        """The chain of a :class:`weldgen.cell.Cell` (already in mm and rad)."""
-        return cls(
-            origin=np.asarray(cell.track.origin, dtype=float),
-            axis=np.asarray(cell.track.axis, dtype=float),
-            dh=np.asarray(cell.robot.dh, dtype=float),
-            tool=np.asarray(cell.robot.tool, dtype=float),
-            limits=np.asarray(cell.track.limits, dtype=float),
-        )
+    def from_cell(cls, cell: Cell) -> Chain:
+        """The chain of a :class:`weldgen.cell.Cell` (already in mm and rad), read through
+        :func:`weldgen.export.cell_geometry.from_cell`."""
+        g = geometry_of(cell)
+        return cls(g.track_origin, g.track_axis, g.arm_dh, g.tool, g.track_limits)
 
     @property
     def constants(self) -> FloatArray:

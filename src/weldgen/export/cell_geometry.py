@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..cell import Cell, Track, load_cell
+from ..cell import Cell, Table, Track, load_cell
 from ..errors import ExportError
 
 __all__ = ["CellGeometry", "from_cell", "from_cell_json", "load_geometry", "read_cell_json"]
@@ -72,14 +72,19 @@ class CellGeometry:
     source: str = "<cell>"
 
     @property
+    def table(self) -> Table:
+        """The table part of the geometry as a :class:`weldgen.cell.Table`."""
+        return Table(self.table_base, self.table_dh, self.table_fixed, self.table_part)
+
+    @property
     def n_table(self) -> int:
         """Number of table joints K, fixed ones included."""
-        return int(self.table_dh.shape[0])
+        return self.table.n_joints
 
     @property
     def table_free(self) -> tuple[int, ...]:
         """1-based numbers of the table joints that move, ascending."""
-        return tuple(j for j in range(1, self.n_table + 1) if j not in self.table_fixed)
+        return self.table.free_joints
 
     def track_pose(self, d: np.ndarray) -> np.ndarray:
         """``O_T_B(d)`` for track positions ``d`` (mm) of shape (...,): (..., 4, 4)."""
