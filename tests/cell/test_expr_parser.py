@@ -200,29 +200,37 @@ def test_hostile_input_is_refused_quickly_without_side_effects(
     assert capsys.readouterr() == ("", "")
 
 
-@pytest.mark.parametrize(
-    ("text", "reason"),
-    [
-        ("1/0", "infinite"),
-        ("log(0)", "infinite"),
-        ("lam + 1/0", "infinite"),
-        ("lam/(lam - lam)", "infinite"),
-        ("0**-1", "infinite"),
-        ("tan(pi/2)", "infinite"),
-        ("atan2(0, 0)", "undefined"),
-        ("sqrt(-1)", "complex"),
-        ("log(-1)", "complex"),
-        ("acos(2)", "outside the real domain"),
-        ("(-8)**(1/3)", "outside the real domain"),
-        ("exp(1000)", "too large"),
-        ("sinh(1000)*lam", "too large"),
-        ("1e400", "too large"),
-        ("exp(exp(lam - lam + 100))", "too large"),
-    ],
-)
-def test_constants_must_be_finite_reals(text: str, reason: str) -> None:
+# (text, error code, what the problem says): constants that are not finite reals, and
+# syntax errors, which give the position
+REFUSED_WITH_REASON: list[tuple[str, str, str]] = [
+    ("1/0", "expr-not-real", "infinite"),
+    ("log(0)", "expr-not-real", "infinite"),
+    ("lam + 1/0", "expr-not-real", "infinite"),
+    ("lam/(lam - lam)", "expr-not-real", "infinite"),
+    ("0**-1", "expr-not-real", "infinite"),
+    ("tan(pi/2)", "expr-not-real", "infinite"),
+    ("atan2(0, 0)", "expr-not-real", "undefined"),
+    ("sqrt(-1)", "expr-not-real", "complex"),
+    ("log(-1)", "expr-not-real", "complex"),
+    ("acos(2)", "expr-not-real", "outside the real domain"),
+    ("(-8)**(1/3)", "expr-not-real", "outside the real domain"),
+    ("exp(1000)", "expr-not-real", "too large"),
+    ("sinh(1000)*lam", "expr-not-real", "too large"),
+    ("1e400", "expr-not-real", "too large"),
+    ("exp(exp(lam - lam + 100))", "expr-not-real", "too large"),
+    ("lam +", "expr-syntax", "column"),
+    ("lam )", "expr-syntax", "column 5"),
+    ("(lam", "expr-syntax", "column"),
+    ("lam lam", "expr-syntax", "column"),
+    (" lam\n+ 1", "expr-syntax", "line 2, column 1"),
+]
+
+
+@pytest.mark.parametrize(("text", "code", "reason"), REFUSED_WITH_REASON)
+def test_refused_with_code_and_reason(text: str, code: str, reason: str) -> None:
+    """Constants must be finite reals; syntax errors give the position."""
     err = refused(text)
-    assert err.code == "expr-not-real"
+    assert err.code == code
     assert reason in err.problem
 
 
@@ -267,22 +275,6 @@ def test_tree_depth_is_guarded() -> None:
 def test_non_string_is_refused(value: object) -> None:
     err = refused(value)
     assert err.code == "expr-type"
-
-
-@pytest.mark.parametrize(
-    ("text", "where"),
-    [
-        ("lam +", "column"),
-        ("lam )", "column 5"),
-        ("(lam", "column"),
-        ("lam lam", "column"),
-        (" lam\n+ 1", "line 2, column 1"),
-    ],
-)
-def test_syntax_errors_give_the_position(text: str, where: str) -> None:
-    err = refused(text)
-    assert err.code == "expr-syntax"
-    assert where in err.problem
 
 
 def test_errors_name_key_piece_position_and_reason() -> None:
