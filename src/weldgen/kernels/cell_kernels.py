@@ -1,14 +1,14 @@
 """Per-cell seam kernels: the user's seam and surface, derived once and cached on disk.
 
 The surface ``surf(r, alpha, z)`` and the seam ``r(lam), alpha(lam), z(lam)`` of a
-cell are derived by SymPy (``weldgen_derive.groups.cell``, from ``derive/seam.py``:
-weld point eq. 6, sur frame eqs. 8-11, ``ds/dlam`` eq. 54, the on-surface residual,
-``F`` and ``grad F`` for the weave projection), emitted as C and NumPy kernels by
-``weldgen_derive.codegen`` and loaded as a :class:`~weldgen.kernels.KernelLibrary` with
-the kernels ``seam_speed``, ``seam_frame`` and ``surface_F``, on the same backend as
-the built-in kernels (C where a compiler exists).  Deriving takes a few seconds, so a
-message is printed on stderr when it happens; loading a cached entry takes
-milliseconds.
+cell are derived by SymPy (``weldgen_derive.groups.cell``, from
+``weldgen_derive.derivations.seam``: weld point eq. 6, sur frame eqs. 8-11, ``ds/dlam``
+eq. 54, the on-surface residual, ``F`` and ``grad F`` for the weave projection),
+emitted as C and NumPy kernels by ``weldgen_derive.codegen`` and loaded as a
+:class:`~weldgen.kernels.KernelLibrary` with the kernels ``seam_speed``, ``seam_frame``
+and ``surface_F``, on the same backend as the built-in kernels (C where a compiler
+exists).  Deriving takes a few seconds, so a message is printed on stderr when it
+happens; loading a cached entry takes milliseconds.
 
 The cache
 ---------
@@ -16,8 +16,9 @@ Location: ``<cache>/cells/<key>/``, where ``<cache>`` is
 :func:`weldgen.kernels.cache_dir` (``$WELDGEN_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/weldgen``, else ``~/.cache/weldgen``) and ``<key>`` is the SHA-256
 of :data:`FORMAT_VERSION`, the SymPy version, the ``srepr`` of the four parsed
-expressions and the text of the derivation sources (``derive/seam.py``,
-``derive/cell_kernels.py``, ``derive/codegen/*.py``, ``derive/templates/*.j2``).  A
+expressions and the text of the derivation sources (``weldgen_derive.seam_sources()``:
+``derivations/seam.py``, ``groups/cell.py``, ``codegen/*.py``, ``codegen/templates/*.j2``
+of the derivation package).  A
 second run with the same expressions therefore does not re-derive, and a changed
 derivation never loads a stale entry.
 
@@ -277,7 +278,7 @@ def seam_library_for(
     -------
     KernelLibrary
         Kernels ``seam_speed(lam)``, ``seam_frame(lam)``, ``surface_F(p, alpha_ref)``
-        (see ``derive/cell_kernels.py``).  Loaded libraries are memoised per entry
+        (see ``weldgen_derive.groups.cell``).  Loaded libraries are memoised per entry
         folder and backend for the life of the process (:func:`clear_loaded`).
     """
     builtin = library(backend)

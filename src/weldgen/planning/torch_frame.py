@@ -1,8 +1,9 @@
 """The torch (tool) frame relative to the sur frame: ``Sph(beta1, beta2, r_stk)`` (Section II).
 
-Convention (docs/conventions.md, "Torch / tool frame"; derived in ``derive/torch.py``):
-the tool frame's z axis is the torch axis, pointing from the torch tip toward the weld
-point, and the weld point is ``tip + stickout * z_tool``.  In the sur frame
+Convention (docs/conventions.md, "Torch / tool frame"; derived in
+``weldgen_derive.derivations.torch_frame``): the tool frame's z axis is the torch axis,
+pointing from the torch tip toward the weld point, and the weld point is
+``tip + stickout * z_tool``.  In the sur frame
 ``[n_sur o_sur a_sur]``:
 
     ``sur_R_tool = Rz(beta2) Rx(-beta1) Rx(pi)``,  ``tip = -stickout * z_tool``,

@@ -10,10 +10,9 @@ three steps, one module each:
 * :mod:`.pose`: the forward chain of the chosen joints by the kernel ``table_pose``.
 
 A sample whose normal misses world ``+z`` by more than ``DOWNHAND_TOL`` (the normal
-cannot be made vertical) is an error naming the samples and the angle. The kernels
-``table_downhand`` and ``table_psi`` are the derivation's full forms, judged by its
-checks and the tests; the run time calls ``table_branches``, ``table_free_qb`` and
-``table_pose``.
+cannot be made vertical) is an error naming the samples and the angle. The run time
+calls the kernels ``table_branches``, ``table_free_qb`` and ``table_pose`` (derived by
+:mod:`weldgen_derive.derivations.table`).
 """
 
 from __future__ import annotations
@@ -130,7 +129,7 @@ def solve_table_pose(
 ) -> tuple[TableMotion, TablePose]:
     """The down-hand table joints (eqs. 14-15) and the forward chain they give.
 
-    The joints by ``table_branches`` (of ``table_downhand``) and the continuity rule of
+    The joints by ``table_branches`` (both branches of eq. 14) and the continuity rule of
     docs/table.md; then one ``table_pose`` pass (:func:`table_pose_from_cs`, with
     the chosen branches' cosines and sines) gives the part frame, the world weld points,
     ``psi``, the flange and the down-hand error, which is checked against

@@ -17,7 +17,7 @@ With ``A_i = Rz(theta_i + off_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` (docs/conventions
 
 and ``C0, C1, C2`` are the same products of the rotation parts alone. The runtime owns
 this step (NumPy, :mod:`weldgen.geometry`); it gives the same numbers, bit for bit, as the
-derivation's own NumPy check of it (``weldgen_derive.table``), the products being taken
+derivation's own NumPy check of it (``weldgen_derive.derivations.table``), the products being taken
 in the same order with the same cosines.
 """
 
