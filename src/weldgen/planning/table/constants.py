@@ -174,18 +174,12 @@ def full_joint_vector(
     q_fixed: tuple[float | None, ...], qa: FloatArray, qb: FloatArray
 ) -> FloatArray:
     """All table joints ``(..., K)``, rad: the fixed values, ``qa`` and ``qb`` (broadcast
-    together) in the two free joints' places."""
-    qa = np.asarray(qa, float)
-    qb = np.asarray(qb, float)
-    shape = np.broadcast(qa, qb).shape
-    free = [i for i, q in enumerate(q_fixed) if q is None]
-    out = np.empty((*shape, len(q_fixed)))
-    for i, q in enumerate(q_fixed):
-        if q is not None:
-            out[..., i] = q
-    out[..., free[0]] = qa
-    out[..., free[1]] = qb
-    return out
+    together) in the two free joints' places (the ``None`` entries of ``q_fixed``)."""
+    qa, qb = np.broadcast_arrays(np.asarray(qa, float), np.asarray(qb, float))
+    a, b = (i for i, q in enumerate(q_fixed) if q is None)
+    columns = [np.full(qa.shape, 0.0 if q is None else q) for q in q_fixed]
+    columns[a], columns[b] = qa, qb
+    return np.stack(columns, axis=-1)
 
 
 def kernel_constants(table: Table, consts: TableConstants) -> list[FloatArray]:
