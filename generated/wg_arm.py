@@ -27,9 +27,9 @@ def arm_fk(q):
     T : (..., 4, 4) double
         pose B_T_6 of the flange in the arm base frame B, row-major 4x4, mm
     """
-    q = numpy.asarray(q, dtype=numpy.float64)
+    q, = (numpy.asarray(a, dtype=numpy.float64) for a in (q,))
     batch = numpy.broadcast_shapes(q.shape[:q.ndim - 1])
-    T = numpy.empty(batch + (4, 4), dtype=numpy.float64)
+    T, = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((4, 4), numpy.float64),))
     with numpy.errstate(all="ignore"):
         t0 = numpy.sin(q[..., 5])
         t1 = numpy.sin(q[..., 0])
@@ -106,12 +106,9 @@ def arm_ik(T, eps_len, eps_ang):
     status : (..., 8) int
         bit mask per branch: 1 out of reach, 2 shoulder singular (theta1 free), 4 wrist singular (theta4 free), 8 wrist centre on the shoulder
     """
-    T = numpy.asarray(T, dtype=numpy.float64)
-    eps_len = numpy.asarray(eps_len, dtype=numpy.float64)
-    eps_ang = numpy.asarray(eps_ang, dtype=numpy.float64)
+    T, eps_len, eps_ang = (numpy.asarray(a, dtype=numpy.float64) for a in (T, eps_len, eps_ang))
     batch = numpy.broadcast_shapes(T.shape[:T.ndim - 2])
-    q = numpy.empty(batch + (8, 6), dtype=numpy.float64)
-    status = numpy.empty(batch + (8,), dtype=numpy.int32)
+    q, status = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((8, 6), numpy.float64), ((8,), numpy.int32)))
     with numpy.errstate(all="ignore"):
         t0 = eps_len**2
         t1 = T[..., 0, 3]**2 + T[..., 1, 3]**2
@@ -302,18 +299,9 @@ def arm_ik_on_track(O_T_6, d, O_R_B, o, u, eps_len, eps_ang):
     rho : (...) double
         wrist centre off the z0 axis, mm (eq. 23)
     """
-    O_T_6 = numpy.asarray(O_T_6, dtype=numpy.float64)
-    d = numpy.asarray(d, dtype=numpy.float64)
-    O_R_B = numpy.asarray(O_R_B, dtype=numpy.float64)
-    o = numpy.asarray(o, dtype=numpy.float64)
-    u = numpy.asarray(u, dtype=numpy.float64)
-    eps_len = numpy.asarray(eps_len, dtype=numpy.float64)
-    eps_ang = numpy.asarray(eps_ang, dtype=numpy.float64)
+    O_T_6, d, O_R_B, o, u, eps_len, eps_ang = (numpy.asarray(a, dtype=numpy.float64) for a in (O_T_6, d, O_R_B, o, u, eps_len, eps_ang))
     batch = numpy.broadcast_shapes(O_T_6.shape[:O_T_6.ndim - 2], d.shape[:d.ndim - 0])
-    q = numpy.empty(batch + (2, 6), dtype=numpy.float64)
-    status = numpy.empty(batch + (2,), dtype=numpy.int32)
-    H = numpy.empty(batch + (), dtype=numpy.float64)
-    rho = numpy.empty(batch + (), dtype=numpy.float64)
+    q, status, H, rho = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((2, 6), numpy.float64), ((2,), numpy.int32), ((), numpy.float64), ((), numpy.float64)))
     with numpy.errstate(all="ignore"):
         B_T_6_0_0 = O_R_B[0, 0]*O_T_6[..., 0, 0] + O_R_B[1, 0]*O_T_6[..., 1, 0] + O_R_B[2, 0]*O_T_6[..., 2, 0]
         B_T_6_0_2 = O_R_B[0, 0]*O_T_6[..., 0, 2] + O_R_B[1, 0]*O_T_6[..., 1, 2] + O_R_B[2, 0]*O_T_6[..., 2, 2]
@@ -422,13 +410,9 @@ def arm_measures(p, a, eps_len):
     cos_q5 : (..., 4) double
         cos theta5 for (s1, s3) = ++ +- -+ --
     """
-    p = numpy.asarray(p, dtype=numpy.float64)
-    a = numpy.asarray(a, dtype=numpy.float64)
-    eps_len = numpy.asarray(eps_len, dtype=numpy.float64)
+    p, a, eps_len = (numpy.asarray(a, dtype=numpy.float64) for a in (p, a, eps_len))
     batch = numpy.broadcast_shapes(p.shape[:p.ndim - 1], a.shape[:a.ndim - 1])
-    H = numpy.empty(batch + (), dtype=numpy.float64)
-    rho = numpy.empty(batch + (), dtype=numpy.float64)
-    cos_q5 = numpy.empty(batch + (4,), dtype=numpy.float64)
+    H, rho, cos_q5 = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((), numpy.float64), ((), numpy.float64), ((4,), numpy.float64)))
     with numpy.errstate(all="ignore"):
         t0 = p[..., 2] - 1000
         t1 = t0**2

@@ -45,18 +45,9 @@ def table_branches(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur):
     cs : (..., 2, 4) double
         per branch (cos q_a, sin q_a, cos q_b, sin q_b), algebraic (no library call); NaN where the angle is free
     """
-    O_R_Torg = numpy.asarray(O_R_Torg, dtype=numpy.float64)
-    C0 = numpy.asarray(C0, dtype=numpy.float64)
-    C1 = numpy.asarray(C1, dtype=numpy.float64)
-    C2 = numpy.asarray(C2, dtype=numpy.float64)
-    Tbl_R_Part = numpy.asarray(Tbl_R_Part, dtype=numpy.float64)
-    Part_R_sur = numpy.asarray(Part_R_sur, dtype=numpy.float64)
+    O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur = (numpy.asarray(a, dtype=numpy.float64) for a in (O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur))
     batch = numpy.broadcast_shapes(Part_R_sur.shape[:Part_R_sur.ndim - 2])
-    qa = numpy.empty(batch + (2,), dtype=numpy.float64)
-    qb = numpy.empty(batch + (2,), dtype=numpy.float64)
-    abd = numpy.empty(batch + (3,), dtype=numpy.float64)
-    axis_a_norm2 = numpy.empty(batch + (2,), dtype=numpy.float64)
-    cs = numpy.empty(batch + (2, 4), dtype=numpy.float64)
+    qa, qb, abd, axis_a_norm2, cs = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((2,), numpy.float64), ((2,), numpy.float64), ((3,), numpy.float64), ((2,), numpy.float64), ((2, 4), numpy.float64)))
     with numpy.errstate(all="ignore"):
         t0 = C0[0, 0]*O_R_Torg[2, 0] + C0[1, 0]*O_R_Torg[2, 1] + C0[2, 0]*O_R_Torg[2, 2]
         t1 = Part_R_sur[..., 0, 2]*Tbl_R_Part[0, 0] + Part_R_sur[..., 1, 2]*Tbl_R_Part[0, 1] + Part_R_sur[..., 2, 2]*Tbl_R_Part[0, 2]
@@ -148,18 +139,9 @@ def table_free_qb(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur, qb):
     residual : (...) double
         A cos q_b + B sin q_b + D; 0: q_b makes the normal vertical
     """
-    O_R_Torg = numpy.asarray(O_R_Torg, dtype=numpy.float64)
-    C0 = numpy.asarray(C0, dtype=numpy.float64)
-    C1 = numpy.asarray(C1, dtype=numpy.float64)
-    C2 = numpy.asarray(C2, dtype=numpy.float64)
-    Tbl_R_Part = numpy.asarray(Tbl_R_Part, dtype=numpy.float64)
-    Part_R_sur = numpy.asarray(Part_R_sur, dtype=numpy.float64)
-    qb = numpy.asarray(qb, dtype=numpy.float64)
+    O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur, qb = (numpy.asarray(a, dtype=numpy.float64) for a in (O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur, qb))
     batch = numpy.broadcast_shapes(Part_R_sur.shape[:Part_R_sur.ndim - 2], qb.shape[:qb.ndim - 0])
-    qa = numpy.empty(batch + (), dtype=numpy.float64)
-    psi = numpy.empty(batch + (), dtype=numpy.float64)
-    axis_a_norm2 = numpy.empty(batch + (), dtype=numpy.float64)
-    residual = numpy.empty(batch + (), dtype=numpy.float64)
+    qa, psi, axis_a_norm2, residual = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((), numpy.float64), ((), numpy.float64), ((), numpy.float64), ((), numpy.float64)))
     with numpy.errstate(all="ignore"):
         t0 = C0[0, 0]*O_R_Torg[2, 0] + C0[1, 0]*O_R_Torg[2, 1] + C0[2, 0]*O_R_Torg[2, 2]
         t1 = Part_R_sur[..., 0, 2]*Tbl_R_Part[0, 0] + Part_R_sur[..., 1, 2]*Tbl_R_Part[0, 1] + Part_R_sur[..., 2, 2]*Tbl_R_Part[0, 2]
@@ -237,20 +219,9 @@ def table_pose(O_T0, T1, T2_Part, sur_T_flange, cs, Part_R_sur, p):
     rz_error : (...) double
         Frobenius norm of R_F - Rz(psi) (0 when down-hand, eq. 14)
     """
-    O_T0 = numpy.asarray(O_T0, dtype=numpy.float64)
-    T1 = numpy.asarray(T1, dtype=numpy.float64)
-    T2_Part = numpy.asarray(T2_Part, dtype=numpy.float64)
-    sur_T_flange = numpy.asarray(sur_T_flange, dtype=numpy.float64)
-    cs = numpy.asarray(cs, dtype=numpy.float64)
-    Part_R_sur = numpy.asarray(Part_R_sur, dtype=numpy.float64)
-    p = numpy.asarray(p, dtype=numpy.float64)
+    O_T0, T1, T2_Part, sur_T_flange, cs, Part_R_sur, p = (numpy.asarray(a, dtype=numpy.float64) for a in (O_T0, T1, T2_Part, sur_T_flange, cs, Part_R_sur, p))
     batch = numpy.broadcast_shapes(cs.shape[:cs.ndim - 1], Part_R_sur.shape[:Part_R_sur.ndim - 2], p.shape[:p.ndim - 1])
-    O_T_part = numpy.empty(batch + (4, 4), dtype=numpy.float64)
-    world_point = numpy.empty(batch + (3,), dtype=numpy.float64)
-    psi = numpy.empty(batch + (), dtype=numpy.float64)
-    downhand_error = numpy.empty(batch + (), dtype=numpy.float64)
-    O_T_flange = numpy.empty(batch + (4, 4), dtype=numpy.float64)
-    rz_error = numpy.empty(batch + (), dtype=numpy.float64)
+    O_T_part, world_point, psi, downhand_error, O_T_flange, rz_error = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((4, 4), numpy.float64), ((3,), numpy.float64), ((), numpy.float64), ((), numpy.float64), ((4, 4), numpy.float64), ((), numpy.float64)))
     with numpy.errstate(all="ignore"):
         after_qa_0_0 = O_T0[0, 0]*cs[..., 0] + O_T0[0, 1]*cs[..., 1]
         after_qa_0_1 = -O_T0[0, 0]*cs[..., 1] + O_T0[0, 1]*cs[..., 0]

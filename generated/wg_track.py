@@ -57,24 +57,9 @@ def track_solve(P_w, a_w, R_o, o, u, C, delta1):
     status : (...) int
         bit mask: 1 Delta < 0 (d_ta = d_tb), 2 disc1 < 0 (rho > delta1 on the whole track; d_t1 = argmin rho), 4 track along the arm's z axis (rho constant; d_t1 = d_tb), 8 degenerate axis |u|^2 < 1e-12
     """
-    P_w = numpy.asarray(P_w, dtype=numpy.float64)
-    a_w = numpy.asarray(a_w, dtype=numpy.float64)
-    R_o = numpy.asarray(R_o, dtype=numpy.float64)
-    o = numpy.asarray(o, dtype=numpy.float64)
-    u = numpy.asarray(u, dtype=numpy.float64)
-    C = numpy.asarray(C, dtype=numpy.float64)
-    delta1 = numpy.asarray(delta1, dtype=numpy.float64)
+    P_w, a_w, R_o, o, u, C, delta1 = (numpy.asarray(a, dtype=numpy.float64) for a in (P_w, a_w, R_o, o, u, C, delta1))
     batch = numpy.broadcast_shapes(P_w.shape[:P_w.ndim - 1], a_w.shape[:a_w.ndim - 1])
-    alpha = numpy.empty(batch + (3,), dtype=numpy.float64)
-    beta = numpy.empty(batch + (3,), dtype=numpy.float64)
-    d_tb = numpy.empty(batch + (), dtype=numpy.float64)
-    Delta = numpy.empty(batch + (), dtype=numpy.float64)
-    d_ta = numpy.empty(batch + (2,), dtype=numpy.float64)
-    H_min = numpy.empty(batch + (), dtype=numpy.float64)
-    disc1 = numpy.empty(batch + (), dtype=numpy.float64)
-    d_t1 = numpy.empty(batch + (2,), dtype=numpy.float64)
-    a_B = numpy.empty(batch + (3,), dtype=numpy.float64)
-    status = numpy.empty(batch + (), dtype=numpy.int32)
+    alpha, beta, d_tb, Delta, d_ta, H_min, disc1, d_t1, a_B, status = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((3,), numpy.float64), ((3,), numpy.float64), ((), numpy.float64), ((), numpy.float64), ((2,), numpy.float64), ((), numpy.float64), ((), numpy.float64), ((2,), numpy.float64), ((3,), numpy.float64), ((), numpy.int32)))
     with numpy.errstate(all="ignore"):
         t0 = P_w[..., 0] - o[0]
         t1 = P_w[..., 1] - o[1]
@@ -156,18 +141,9 @@ def track_eval(P_w, a_w, d, R_o, o, u, eps_len):
     cos_q5 : (..., 4) double
         cos theta5 for (s1, s3) = ++ +- -+ -- (eq. 48); 1 where H < eps_len; meaningful for H <= a2 + d4
     """
-    P_w = numpy.asarray(P_w, dtype=numpy.float64)
-    a_w = numpy.asarray(a_w, dtype=numpy.float64)
-    d = numpy.asarray(d, dtype=numpy.float64)
-    R_o = numpy.asarray(R_o, dtype=numpy.float64)
-    o = numpy.asarray(o, dtype=numpy.float64)
-    u = numpy.asarray(u, dtype=numpy.float64)
-    eps_len = numpy.asarray(eps_len, dtype=numpy.float64)
+    P_w, a_w, d, R_o, o, u, eps_len = (numpy.asarray(a, dtype=numpy.float64) for a in (P_w, a_w, d, R_o, o, u, eps_len))
     batch = numpy.broadcast_shapes(P_w.shape[:P_w.ndim - 1], a_w.shape[:a_w.ndim - 1], d.shape[:d.ndim - 0])
-    p = numpy.empty(batch + (3,), dtype=numpy.float64)
-    H = numpy.empty(batch + (), dtype=numpy.float64)
-    rho = numpy.empty(batch + (), dtype=numpy.float64)
-    cos_q5 = numpy.empty(batch + (4,), dtype=numpy.float64)
+    p, H, rho, cos_q5 = (numpy.empty(batch + shape, dtype=dtype) for shape, dtype in (((3,), numpy.float64), ((), numpy.float64), ((), numpy.float64), ((4,), numpy.float64)))
     with numpy.errstate(all="ignore"):
         t0 = P_w[..., 0] - d*u[0] - o[0]
         t1 = P_w[..., 1] - d*u[1] - o[1]
