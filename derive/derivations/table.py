@@ -91,7 +91,7 @@ through the normal column instead; the triangular equation is then in ``q_b`` an
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -128,6 +128,7 @@ __all__ = [
 
 Mat = sp.ImmutableMatrix
 FloatArray = NDArray[np.float64]
+Links = tuple[FloatArray, ...]  # the factors of one DH link, multiplied left to right
 E_Z = sp.ImmutableMatrix([0, 0, 1])
 
 
@@ -580,16 +581,47 @@ def table_constants(
         If the lengths differ or the number of variable joints is not two.
     """
     a, b = _variable_joints(dh_rows, q_fixed)
-    mats = [np.eye(3), np.eye(3), np.eye(3)]
+    return TableConstants(*_split_chain(dh_rows, q_fixed, _rz, _rotation_links), a, b)
+
+
+def _rotation_links(theta: float | None, d: float, a: float, alpha: float) -> Links:
+    """The rotation part of one DH link: ``Rz(theta) Rx(alpha)``, or ``Rx(alpha)`` alone
+    after a variable joint (``theta is None``)."""
+    return (_rx(alpha),) if theta is None else (_rz(theta), _rx(alpha))
+
+
+def _rigid_links(theta: float | None, d: float, a: float, alpha: float) -> Links:
+    """One whole DH link ``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (4x4, mm), with ``theta = 0``
+    after a variable joint (``theta is None``)."""
+    return (_dh_matrix(0.0 if theta is None else theta, d, a, alpha),)
+
+
+def _split_chain(
+    dh_rows: Sequence[Sequence[float]],
+    q_fixed: Sequence[float | None],
+    rz: Callable[[float], FloatArray],
+    links: Callable[[float | None, float, float, float], Links],
+) -> list[FloatArray]:
+    """The DH chain cut at its two variable joints into three constant factors.
+
+    Each fixed row contributes ``links(theta_i + off_i, d_i, a_i, alpha_i)``; a variable
+    row closes the current factor with ``rz(off_i)`` and opens the next with
+    ``links(None, d_i, a_i, alpha_i)``. The products are taken left to right, one factor
+    at a time. Rows as :func:`table_constants`; ``q_fixed`` has exactly two ``None``.
+    """
+    size = rz(0.0).shape[0]
+    mats = [np.eye(size) for _ in range(3)]
     seg = 0
-    for (alpha, _a, _d, offset), q in zip(dh_rows, q_fixed, strict=True):
+    for (alpha, a, d, offset), q in zip(dh_rows, q_fixed, strict=True):
         if q is None:  # a variable joint closes one factor and opens the next
-            mats[seg] = mats[seg] @ _rz(offset)
+            mats[seg] = mats[seg] @ rz(offset)
             seg += 1
-            mats[seg] = mats[seg] @ _rx(alpha)
+            factors = links(None, d, a, alpha)
         else:
-            mats[seg] = mats[seg] @ _rz(float(q) + offset) @ _rx(alpha)
-    return TableConstants(mats[0], mats[1], mats[2], a, b)
+            factors = links(float(q) + offset, d, a, alpha)
+        for f in factors:
+            mats[seg] = mats[seg] @ f
+    return mats
 
 
 def _rz4(t: float) -> FloatArray:
@@ -644,33 +676,16 @@ def table_transforms(
     (offsets excluded). Arguments and errors as :func:`table_constants`.
     """
     ia, ib = _variable_joints(dh_rows, q_fixed)
-    mats = [np.eye(4), np.eye(4), np.eye(4)]
-    seg = 0
-    for (alpha, a, d, offset), q in zip(dh_rows, q_fixed, strict=True):
-        if q is None:  # a variable joint closes one factor and opens the next
-            mats[seg] = mats[seg] @ _rz4(offset)
-            seg += 1
-            mats[seg] = mats[seg] @ _dh_matrix(0.0, d, a, alpha)
-        else:
-            mats[seg] = mats[seg] @ _dh_matrix(float(q) + offset, d, a, alpha)
-    return TableTransforms(mats[0], mats[1], mats[2], ia, ib)
+    return TableTransforms(*_split_chain(dh_rows, q_fixed, _rz4, _rigid_links), ia, ib)
 
 
 def full_joint_vector(
     q_fixed: Sequence[float | None], qa: FloatArray, qb: FloatArray
 ) -> FloatArray:
     """All table joints ``(..., K)``: the fixed values with ``qa``, ``qb`` in the two gaps."""
-    qa = np.asarray(qa, float)
-    qb = np.asarray(qb, float)
-    shape = np.broadcast(qa, qb).shape
-    free = [i for i, q in enumerate(q_fixed) if q is None]
-    out = np.empty((*shape, len(q_fixed)))
-    for i, q in enumerate(q_fixed):
-        if q is not None:
-            out[..., i] = q
-    out[..., free[0]] = qa
-    out[..., free[1]] = qb
-    return out
+    free = iter((qa, qb))
+    joints = [np.asarray(next(free) if q is None else q, dtype=float) for q in q_fixed]
+    return np.stack(np.broadcast_arrays(*joints), axis=-1)
 
 
 # ------------------------------------------------------------------ numeric check
