@@ -44,12 +44,12 @@ def fold_piecewise(print_: Callable[[sp.Basic], str], expr: sp.Piecewise, select
     return text
 
 
-class CPrinter(C99CodePrinter):
-    """C99 printer; ``slots`` maps a Symbol to the C text that reads it."""
+class _SlotPrinter:
+    """What both printers share: an input symbol prints as its slot text, a rational or
+    float as a double literal, ``Max``/``Min`` as nested two-argument calls."""
 
-    def __init__(self, slots: Mapping[sp.Symbol, str]) -> None:
-        # No math.h macros (M_PI, ...): they are not C99; constants print as literals.
-        super().__init__({"strict": False, "math_macros": {}})
+    def __init__(self, slots: Mapping[sp.Symbol, str], settings: dict) -> None:
+        super().__init__(settings)
         self._slots = dict(slots)
 
     def _print_Symbol(self, expr: sp.Symbol) -> str:
@@ -57,6 +57,24 @@ class CPrinter(C99CodePrinter):
 
     def _print_Rational(self, expr: sp.Rational) -> str:
         return float_literal(expr)
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return float_literal(expr)
+
+    def _minmax(self, name: str, args: tuple[sp.Expr, ...]) -> str:
+        """``name(name(a0, a1), a2)...``: the arguments folded left to right."""
+        text = self._print(args[0])
+        for a in args[1:]:
+            text = f"{name}({text}, {self._print(a)})"
+        return text
+
+
+class CPrinter(_SlotPrinter, C99CodePrinter):
+    """C99 printer; ``slots`` maps a Symbol to the C text that reads it."""
+
+    def __init__(self, slots: Mapping[sp.Symbol, str]) -> None:
+        # No math.h macros (M_PI, ...): they are not C99; constants print as literals.
+        super().__init__(slots, {"strict": False, "math_macros": {}})
 
     def _print_NumberSymbol(self, expr: sp.NumberSymbol) -> str:
         return float_literal(float(expr))
@@ -68,9 +86,6 @@ class CPrinter(C99CodePrinter):
     _print_Catalan = _print_NumberSymbol
 
     def _print_Integer(self, expr: sp.Integer) -> str:
-        return float_literal(expr)
-
-    def _print_Float(self, expr: sp.Float) -> str:
         return float_literal(expr)
 
     def _print_Pow(self, expr: sp.Pow) -> str:
@@ -94,17 +109,11 @@ class CPrinter(C99CodePrinter):
         return fold_piecewise(self._print, expr, "weldgen_pick")
 
     def _print_Max(self, expr: sp.Max) -> str:
+        # fmax/fmin are library calls without -ffast-math; these are inline selects
         return self._minmax("weldgen_max", expr.args)
 
     def _print_Min(self, expr: sp.Min) -> str:
         return self._minmax("weldgen_min", expr.args)
-
-    def _minmax(self, name: str, args: tuple[sp.Expr, ...]) -> str:
-        # fmax/fmin are library calls without -ffast-math; these are inline selects
-        text = self._print(args[0])
-        for a in args[1:]:
-            text = f"{name}({text}, {self._print(a)})"
-        return text
 
     def _print_atan2(self, expr: sp.atan2) -> str:
         # derive/codegen/fastmath.py: emitted with the kernels, a few ulp from the C library's
@@ -118,21 +127,11 @@ class CPrinter(C99CodePrinter):
         return "0"
 
 
-class NumpyPrinter(NumPyPrinter):
+class NumpyPrinter(_SlotPrinter, NumPyPrinter):
     """NumPy printer; ``slots`` maps a Symbol to the Python text that reads it."""
 
     def __init__(self, slots: Mapping[sp.Symbol, str]) -> None:
-        super().__init__({"fully_qualified_modules": True, "strict": False})
-        self._slots = dict(slots)
-
-    def _print_Symbol(self, expr: sp.Symbol) -> str:
-        return self._slots.get(expr) or super()._print_Symbol(expr)
-
-    def _print_Rational(self, expr: sp.Rational) -> str:
-        return float_literal(expr)
-
-    def _print_Float(self, expr: sp.Float) -> str:
-        return float_literal(expr)
+        super().__init__(slots, {"fully_qualified_modules": True, "strict": False})
 
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:
         return fold_piecewise(self._print, expr, "numpy.where")
@@ -143,15 +142,7 @@ class NumpyPrinter(NumPyPrinter):
         return super()._print_Pow(expr)
 
     def _print_Max(self, expr: sp.Max) -> str:
-        args = [self._print(a) for a in expr.args]
-        text = args[0]
-        for a in args[1:]:
-            text = f"numpy.maximum({text}, {a})"
-        return text
+        return self._minmax("numpy.maximum", expr.args)
 
     def _print_Min(self, expr: sp.Min) -> str:
-        args = [self._print(a) for a in expr.args]
-        text = args[0]
-        for a in args[1:]:
-            text = f"numpy.minimum({text}, {a})"
-        return text
+        return self._minmax("numpy.minimum", expr.args)
