@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
+from weldgen_derive.audit.equations.table import section_v_forms
 from weldgen_derive.derivations import table as tb
-from weldgen_derive.derivations.dh import rot_x
 
 from tests.support.dh_reference import random_rotation
 
@@ -97,17 +97,8 @@ def test_section_v_constants():
 def test_section_v_reduction_symbolic():
     """With O_R_Torg = Tbl_R_Part = I: A = m_y, B = m_x, D = 0, q3 = atan2(m_x, m_y) + s pi/2,
     q2 = atan2(s sqrt(m_x^2 + m_y^2), m_z)."""
-    eye = sp.ImmutableMatrix(sp.eye(3))
-    inp = tb.TableInputs(
-        O_R_Torg=eye,
-        C0=sp.ImmutableMatrix(rot_x(-sp.pi / 2)),
-        C1=sp.ImmutableMatrix(rot_x(sp.pi / 2)),
-        C2=eye,
-        Tbl_R_Part=eye,
-    )
-    f = tb.derive_downhand(inp)
-    mx, my, mz = inp.Part_R_sur[:, 2]
-    s = inp.sigma
+    f, (mx, my, mz) = section_v_forms()
+    s = f.inputs.sigma
     assert sp.simplify(f.A - my) == 0
     assert sp.simplify(f.B - mx) == 0
     assert f.D == 0

@@ -14,7 +14,7 @@ from ...derivations.verify import random_rotation
 from ..evidence import Evidence, Row
 from ._common import SEED, latex_eq
 
-__all__ = ["table_rows"]
+__all__ = ["section_v_forms", "table_rows"]
 
 _SECTION_V_DH = [(-np.pi / 2, 0.0, 0.0, 0.0), (np.pi / 2, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)]
 _SECTION_V_FIXED: list[float | None] = [0.0, None, None]
@@ -55,7 +55,10 @@ def _section_v_psi_equation(n: int) -> np.ndarray:
     return np.concatenate(out)
 
 
-def _section_v_forms() -> tuple[table.DownhandForms, sp.Matrix]:
+def section_v_forms() -> tuple[table.DownhandForms, sp.Matrix]:
+    """:func:`~weldgen_derive.derivations.table.derive_downhand` on the Section V table
+    (``C0 = Rx(-pi/2)``, ``C1 = Rx(pi/2)``, ``O_R_Torg = C2 = Tbl_R_Part = I``), and the
+    symbolic normal ``m`` (the third column of ``Part_R_sur``, 3x1) it is written in."""
     eye = sp.ImmutableMatrix(sp.eye(3))
     inp = table.TableInputs(
         O_R_Torg=eye,
@@ -76,7 +79,7 @@ def table_rows() -> list[Row]:
     A, B, D = table.triangular_coefficients(C1, w, h)
     c_row = dict(zip(C1[2, :], sp.symbols("c_x c_y c_z"), strict=True))  # c = C1^T e_z
     trig = sp.Eq(A * sp.cos(qb) + B * sp.sin(qb) + D, 0).xreplace(c_row)
-    f5, m = _section_v_forms()
+    f5, m = section_v_forms()
     sigma = f5.inputs.sigma
     mx, my, mz = m
     th3 = sp.atan2(mx, my) + sigma * sp.pi / 2
