@@ -56,9 +56,7 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
     tsub[sym.eps_len] = eps_len.symbols()[0]
     tsub[sym.eps_ang] = eps_ang.symbols()[0]
     branches = arm.ik_branches(sym, ik)
-    bindings = tuple((b, e.subs(nums).subs(tsub)) for b, e in branches.bindings)
-    q_exprs = [e.subs(nums).subs(tsub) for qb in branches.q for e in qb]
-    status = [e.subs(nums).subs(tsub) for e in branches.status]
+    bindings, q_exprs, status = _bound_branches(branches, nums, tsub, 8)
     ik_kernel = Kernel(
         name="arm_ik",
         doc="all eight closed-form IK branches of the WV15, branch b = (shoulder, elbow, wrist) "
@@ -69,14 +67,10 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
         bindings=bindings,
         outputs=(
             Output("q", (8, 6), tuple(q_exprs), doc="theta1..theta6 of each branch, rad"),
-            Output(
-                "status",
-                (8,),
-                tuple(status),
-                ctype="int",
-                doc="bit mask per branch: 1 out of reach, 2 shoulder singular (theta1 free), "
+            _ik_status(
+                status,
+                "bit mask per branch: 1 out of reach, 2 shoulder singular (theta1 free), "
                 "4 wrist singular (theta4 free), 8 wrist centre on the shoulder",
-                bits=arm.IK_STATUS_BITS,
             ),
         ),
     )
@@ -109,6 +103,29 @@ def group(dims: dict[str, int] | None = None) -> KernelGroup:
         "arm",
         "Cybotech WV15 arm: FK, IK, singularity measures",
         (fk, ik_kernel, on_track, measures),
+    )
+
+
+def _bound_branches(
+    branches: arm.ArmIKBranches,
+    nums: dict[sp.Symbol, int],
+    tsub: dict[sp.Symbol, sp.Expr],
+    n: int,
+) -> tuple[tuple[tuple[sp.Symbol, sp.Expr], ...], list[sp.Expr], list[sp.Expr]]:
+    """The IK bindings, the joints of the first ``n`` branches (``6 n`` expressions, branch
+    by branch) and their status masks, with the arm's numbers ``nums`` and then the
+    kernel's input slots ``tsub`` substituted."""
+    bindings = tuple((b, e.subs(nums).subs(tsub)) for b, e in branches.bindings)
+    q_exprs = [e.subs(nums).subs(tsub) for qb in branches.q[:n] for e in qb]
+    status = [e.subs(nums).subs(tsub) for e in branches.status[:n]]
+    return bindings, q_exprs, status
+
+
+def _ik_status(status: list[sp.Expr], doc: str) -> Output:
+    """The ``status`` output of an IK kernel: one int bit mask per branch, its bits named
+    by :data:`weldgen_derive.derivations.arm.IK_STATUS_BITS`."""
+    return Output(
+        "status", (len(status),), tuple(status), ctype="int", doc=doc, bits=arm.IK_STATUS_BITS
     )
 
 
@@ -145,9 +162,7 @@ def _ik_on_track_kernel(
             b = sp.Symbol(f"B_T_6_{i}_{j}", real=True)
             pose.append((b, R_B6[i, j] if j < 3 else p_B[i]))
             tsub[sym.T[i, j]] = b
-    ik_b = tuple((b, e.subs(nums).subs(tsub)) for b, e in branches.bindings)
-    q_exprs = [e.subs(nums).subs(tsub) for qb in branches.q[:2] for e in qb]
-    status = [e.subs(nums).subs(tsub) for e in branches.status[:2]]
+    ik_b, q_exprs, status = _bound_branches(branches, nums, tsub, 2)
     px, py = tsub[sym.T[0, 3]], tsub[sym.T[1, 3]]
     H, rho = sp.sqrt(branches.Hsq), sp.sqrt(px**2 + py**2)
     return Kernel(
@@ -160,14 +175,7 @@ def _ik_on_track_kernel(
         bindings=(*pose, *ik_b),  # the emitter drops those of the other elbow
         outputs=(
             Output("q", (2, 6), tuple(q_exprs), doc="theta1..theta6 of +++ and ++-, rad"),
-            Output(
-                "status",
-                (2,),
-                tuple(status),
-                ctype="int",
-                doc="bit mask as arm_ik's",
-                bits=arm.IK_STATUS_BITS,
-            ),
+            _ik_status(status, "bit mask as arm_ik's"),
             Output("H", (), (H,), doc="shoulder to wrist centre, mm (eq. 18)"),
             Output("rho", (), (rho,), doc="wrist centre off the z0 axis, mm (eq. 23)"),
         ),

@@ -17,6 +17,7 @@ Kernels (part frame, mm, rad; see :mod:`..derivations.seam` for the conventions)
 from __future__ import annotations
 
 from collections.abc import Iterable
+from functools import partial
 
 import sympy as sp
 
@@ -68,32 +69,22 @@ def _output(name: str, shape: tuple[int, ...], exprs: Iterable[sp.Expr], doc: st
 def seam_group(
     surface: sp.Expr | str, r: sp.Expr | str, alpha: sp.Expr | str, z: sp.Expr | str
 ) -> KernelGroup:
-    """Kernel specs of one seam on one surface (see the module docstring).
-
-    Parameters
-    ----------
-    surface
-        ``surf(r, alpha, z)``, ``surf < 0`` inside the material (part frame, mm, rad).
-    r, alpha, z
-        The seam (eq. 9) in ``lam``.
-    """
+    """Kernel specs of one seam on one surface (see the module docstring); the arguments
+    as :func:`weldgen_derive.derivations.seam.derive_seam`."""
     forms = seam.derive_seam(surface, r, alpha, z)
     lam = Arg("lam", doc="seam parameter")
     speed = _output("speed", (), [forms.speed], "ds/dlam, mm per unit lam (eq. 54)")
-    seam_speed = Kernel(
+    seam_kernel = partial(Kernel, derivations=(seam.derive_seam,), inputs=(lam,))
+    seam_speed = seam_kernel(
         name="seam_speed",
         doc="arc-length integrand ds/dlam = sqrt(r'^2 + r^2 alpha'^2 + z'^2)",
-        derivations=(seam.derive_seam,),
         equations="eq. 54",
-        inputs=(lam,),
         outputs=(speed,),
     )
-    seam_frame = Kernel(
+    seam_frame = seam_kernel(
         name="seam_frame",
         doc="weld point, sur frame [n o a] and fault measures of the seam at lam",
-        derivations=(seam.derive_seam,),
         equations="eqs. 6, 8-11, 54",
-        inputs=(lam,),
         outputs=(
             _output("cyl", (3,), [forms.r, forms.alpha, forms.z], "(r mm, alpha rad, z mm)"),
             _output("P", (3,), forms.P, "weld point Part_P_sur, mm, part frame (eq. 6)"),
