@@ -96,15 +96,12 @@ class Evidence:
         return self.n == 0
 
     def to_json(self) -> dict:
-        return {
-            "bound": self.bound,
-            "n": self.n,
-            "unit": self.unit,
-            "over": self.over,
-            "nonreal": self.nonreal,
-            "symbolic": self.symbolic,
-            "text": self.text,
-        }
+        """The fields and ``symbolic``, by name, in report order."""
+        return {name: getattr(self, name) for name in _EVIDENCE_JSON}
+
+
+#: The keys of :meth:`Evidence.to_json`, in the order report.json lists them.
+_EVIDENCE_JSON = ("bound", "n", "unit", "over", "nonreal", "symbolic", "text")
 
 
 def _numeric_text(b: float, n: int, unit: str, over: str, nonreal: int) -> str:
