@@ -25,11 +25,11 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class ArgSpec:
+class _Slot:
+    """A named, shaped kernel argument: ``shape`` is per sample, ``()`` for a scalar."""
+
     name: str
     shape: tuple[int, ...]
-    batched: bool
-    doc: str
 
     @property
     def size(self) -> int:
@@ -37,17 +37,21 @@ class ArgSpec:
 
 
 @dataclass(frozen=True)
-class OutSpec:
-    name: str
-    shape: tuple[int, ...]
+class ArgSpec(_Slot):
+    """A kernel input; ``batched`` inputs carry a leading batch axis."""
+
+    batched: bool
+    doc: str
+
+
+@dataclass(frozen=True)
+class OutSpec(_Slot):
+    """A kernel output of C type ``ctype`` (``double`` or ``int``)."""
+
     ctype: str
     doc: str
     #: Named bits of an ``int`` status output, ``(name, value)`` in the order of value.
     bits: tuple[tuple[str, int], ...] = ()
-
-    @property
-    def size(self) -> int:
-        return prod(self.shape)
 
     @property
     def dtype(self) -> type[np.generic]:
