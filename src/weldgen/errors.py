@@ -1,13 +1,10 @@
-"""Every error class of weldgen, in one place (docs/errors.md lists them all).
+"""Every error class of weldgen and the helpers that word their messages.
 
-Every error a user can cause (a bad cell file, a bad expression, a geometry the table
-cannot make down-hand, an unreachable weld point, an output folder that cannot be
-written, ...) is a :class:`WeldgenError`; the command line prints its message and exits
-with :attr:`WeldgenError.exit_code`. :class:`Interrupted` is a ``KeyboardInterrupt``
-(exit status ``128 + signum``). Anything else escaping the program is a bug.
-
-Geometry errors (Step 1: the seam, its surface and the table) are
-:class:`GeometryError` subclasses, each naming where along the seam it happens.
+Every error a user can cause is a :class:`WeldgenError` (exit status
+:attr:`WeldgenError.exit_code`); Step 1's are :class:`GeometryError` subclasses;
+:class:`Interrupted` is a ``KeyboardInterrupt``. Helpers: :func:`one_line`,
+:func:`did_you_mean`, :func:`format_key`. docs/errors.md lists every class and message,
+with its cause and fix.
 """
 
 from __future__ import annotations
@@ -266,15 +263,8 @@ class TableUnreachableError(GeometryError):
 
 
 class SeamKernelError(GeometryError):
-    """The per-cell seam kernels cannot be built from the cell's expressions, or lose a
-    constant to the range of double precision.
-
-    Raised when the derivation fails on the expressions (the surface is not a finite
-    real number along the whole seam, e.g. ``sqrt(r - 150)`` on a seam ``r = 100``; a
-    number overflows a double), or when the kernels give a sur frame whose axes are not
-    unit vectors. The parser refuses constants above ``1e150`` in magnitude, and exact
-    constants with long numerators or denominators are derived in floating point, so
-    the second case is a last line of defence.
+    """The per-cell seam kernels cannot be derived from the cell's expressions, or give a
+    sur frame whose axes are not unit vectors (docs/errors.md, ``SeamKernelError``).
 
     Attributes
     ----------
@@ -290,8 +280,8 @@ class SeamKernelError(GeometryError):
 class SeamSpeedError(WeldgenError, ValueError):
     """``ds/dlam`` is zero, nearly zero or not finite at :attr:`lam` (the seam stops).
 
-    Raised by the arc-length sampling (:mod:`weldgen.planning.arc_length`); the seam
-    sampling reports it as :class:`SeamStopsError` (docs/errors.md).
+    Raised by :mod:`weldgen.planning.arc_length`; the seam sampling re-raises it as
+    :class:`SeamStopsError` (docs/errors.md).
 
     Attributes
     ----------
@@ -320,15 +310,10 @@ class _OneLine:
 
 
 class ExportError(_OneLine, WeldgenError):
-    """A plan folder (``trajectory.csv``, ``cell.json``) or cell that cannot be exported.
-
-    The message is one line naming the file and, where there is one, the key or column:
-    ``out/cell.json: [robot] dh: expected 6 rows of 4 numbers, got 5 row(s)``.
-    """
+    """A plan folder (``trajectory.csv``, ``cell.json``) or cell that cannot be exported;
+    one line naming the file and the key or column (docs/errors.md, ``ExportError``)."""
 
 
 class LayoutError(_OneLine, WeldgenError):
-    """A ``weldgen layout`` setting that cannot be used: a ``--vary`` key that is not a
-    layout key, an empty or non-numeric range, an unknown weight, a Dask cluster that
-    cannot be reached or Dask not installed. The message is one line naming the option.
-    """
+    """A ``weldgen layout`` setting that cannot be used; one line naming the option
+    (docs/errors.md, ``LayoutError``; docs/layout.md, *Errors*)."""

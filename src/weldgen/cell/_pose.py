@@ -1,4 +1,8 @@
-"""Cell-file poses (``xyz`` + roll-pitch-yaw in degrees) as 4x4 homogeneous matrices."""
+"""Cell-file poses (``xyz`` mm + roll-pitch-yaw in degrees) as 4x4 homogeneous matrices.
+
+Public names: :func:`pose_matrix`, :func:`rotation_rpy_deg`; the convention is in
+docs/conventions.md, "Rotation and pose convention".
+"""
 
 from __future__ import annotations
 
@@ -13,11 +17,7 @@ __all__ = ["pose_matrix", "rotation_rpy_deg"]
 
 
 def _cos_sin_deg(angle_deg: float) -> tuple[float, float]:
-    """``(cos, sin)`` of an angle in degrees, exact at multiples of 90 degrees.
-
-    Exactness matters: ``cos(radians(90))`` is ``6.1e-17``, which would leave
-    tiny off-axis terms in poses that are meant to be axis-aligned.
-    """
+    """``(cos, sin)`` of an angle in degrees, exactly 0 or ±1 at multiples of 90 degrees."""
     quarter, remainder = divmod(angle_deg, 90.0)
     if remainder == 0.0:
         return ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))[int(quarter) % 4]
@@ -31,8 +31,8 @@ def rotation_rpy_deg(roll_deg: float, pitch_deg: float, yaw_deg: float) -> np.nd
     Parameters
     ----------
     roll_deg, pitch_deg, yaw_deg : float
-        Angles about x, y and z, degrees. Rotations are active and applied to
-        the fixed axes in the order roll, pitch, yaw (CONTRACT.md, conventions).
+        Angles about the fixed axes x, y and z, degrees; active rotations
+        (docs/conventions.md, "Rotation and pose convention").
 
     Returns
     -------

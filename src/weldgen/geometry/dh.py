@@ -1,14 +1,9 @@
-"""Standard Denavit-Hartenberg transforms at run time (NumPy): one chain for every user.
+"""Standard Denavit-Hartenberg transforms (NumPy): the one DH link and chain of weldgen.
 
-Convention (docs/conventions.md): a DH row is ``[alpha, a, d, offset]`` (rad, mm, mm, rad)
-and joint ``i`` at value ``q_i`` (rad) contributes
-
-    ``A_i(q_i) = Rz(q_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``,
-
-the 4x4 homogeneous transform from DH frame ``i`` to DH frame ``i - 1`` (lengths in mm).
-A chain ``base A_1 A_2 ... A_n`` maps DH frame ``n`` into the frame of ``base``. Used by
-the table (its constant factors, :mod:`weldgen.planning.table.constants`, and its forward
-kinematics), the exports and the benchmarks' own chain. Cosines and sines are NumPy's.
+Public names: :func:`dh_link`, :func:`dh_fixed`, :func:`dh_chain`. A DH row is
+``[alpha, a, d, offset]`` (rad, mm, mm, rad) and ``A_i(q_i) = Rz(q_i + offset_i) Tz(d_i)
+Tx(a_i) Rx(alpha_i)`` maps DH frame ``i`` to DH frame ``i - 1``; the form is in
+docs/conventions.md, "DH form".
 """
 
 from __future__ import annotations
@@ -22,7 +17,7 @@ FloatArray = NDArray[np.float64]
 
 
 def dh_link(theta: ArrayLike, alpha: float, a: float, d: float, offset: float) -> FloatArray:
-    """``Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)`` in closed form, shape ``(..., 4, 4)``.
+    """``A(theta) = Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)``, shape ``(..., 4, 4)``.
 
     Parameters
     ----------
@@ -31,7 +26,12 @@ def dh_link(theta: ArrayLike, alpha: float, a: float, d: float, offset: float) -
     alpha, offset : float
         Twist and joint offset, rad.
     a, d : float
-        Link length and link offset, mm (the translation column is in these units).
+        Link length and link offset, mm.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4, 4)
+        DH frame ``i`` in DH frame ``i - 1``, mm.
     """
     th = np.asarray(theta, dtype=float) + offset
     ct, st, ca, sa = np.cos(th), np.sin(th), np.cos(alpha), np.sin(alpha)
@@ -44,8 +44,10 @@ def dh_link(theta: ArrayLike, alpha: float, a: float, d: float, offset: float) -
 
 
 def dh_fixed(alpha: float, a: float, d: float) -> FloatArray:
-    """The joint-independent part ``Tz(d) Tx(a) Rx(alpha)`` of a DH row (4x4; a, d in mm,
-    alpha in rad): ``A_i(q) = Rz(q + offset) dh_fixed(alpha, a, d)``."""
+    """The joint-independent part ``Tz(d) Tx(a) Rx(alpha)`` of a DH row, shape (4, 4).
+
+    ``a``, ``d`` in mm, ``alpha`` in rad; ``A_i(q) = Rz(q + offset) dh_fixed(alpha, a, d)``.
+    """
     c, s = np.cos(alpha), np.sin(alpha)
     return np.array([[1.0, 0.0, 0.0, a], [0.0, c, -s, 0.0], [0.0, s, c, d], [0.0, 0.0, 0.0, 1.0]])
 
@@ -60,8 +62,8 @@ def dh_chain(q: ArrayLike, dh: ArrayLike, *, base: ArrayLike | None = None) -> F
     dh : (n, 4)
         DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad).
     base : (4, 4), optional
-        The pose the chain starts from (mm), e.g. ``O_T_Torg`` for the table; the identity
-        when omitted, so the result is then DH frame ``n`` in DH frame ``0``.
+        The pose the chain starts from, mm (``O_T_Torg`` for the table); the identity
+        when omitted, so that the result is DH frame ``n`` in DH frame ``0``.
 
     Returns
     -------

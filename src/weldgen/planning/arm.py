@@ -1,17 +1,10 @@
-"""The arm: forward and inverse kinematics of the Cybotech WV15 (Table 1).
+"""The arm: forward and inverse kinematics of the Cybotech WV15 (Table 1, eqs. 16-24).
 
-Thin, validated wrappers over the generated kernels ``arm_fk``, ``arm_ik`` and
-``arm_measures`` (derive/arm.py). Frames: ``B`` is the arm base frame, frame 6
-the flange (standard DH, docs/conventions.md). Lengths in mm, angles in rad.
-
-Branches are numbered ``b = 4 i1 + 2 i3 + i5`` with ``i = 0`` for a ``+`` sign and
-``1`` for ``-``, the signs being (shoulder, elbow, wrist):
-
-* shoulder ``+``: ``theta1 = atan2(py, px)``, the arm faces its wrist centre
-  (``H1 = +rho``); ``-``: ``theta1`` is that plus pi;
-* elbow ``+``: ``cos theta3 >= 0`` (``theta3 = 30 deg`` at ``H = C``); ``-``: the other
-  elbow (``150 deg``);
-* wrist ``+``: ``sin theta5 >= 0``; ``-``: ``sin theta5 <= 0``.
+Validated wrappers over the generated kernels ``arm_fk``, ``arm_ik`` and ``arm_measures``
+(``weldgen_derive.derivations.arm``): :func:`fk`, :func:`ik`, :func:`ik_status`,
+:func:`measures`, :class:`PoseIK`, the branch labels and the ``STATUS_*`` bits. ``B`` is
+the arm base frame, frame 6 the flange; mm and rad. Frames, the branch numbering
+``b = 4 i1 + 2 i3 + i5`` and the singular choices are in docs/conventions.md, "Arm".
 """
 
 from __future__ import annotations
@@ -40,9 +33,8 @@ __all__ = [
 
 #: Branch labels (shoulder, elbow, wrist) in kernel order.
 BRANCH_LABELS: Final = ("+++", "++-", "+-+", "+--", "-++", "-+-", "--+", "---")
-#: The status bits of kernel ``arm_ik`` (and ``arm_ik_on_track``), named by the
-#: derivation in ``generated/kernels.json``: out of reach, shoulder singular (theta1
-#: free), wrist singular (theta4 free), wrist centre on the shoulder (elbow folded).
+#: The status bits of kernel ``arm_ik`` (and ``arm_ik_on_track``), named in
+#: ``generated/kernels.json`` (docs/conventions.md, "Arm", singular poses).
 _IK_BITS: Final = status_bits("arm_ik")
 STATUS_OUT_OF_REACH: Final = _IK_BITS["OUT_OF_REACH"]
 STATUS_SHOULDER_SINGULAR: Final = _IK_BITS["SHOULDER_SINGULAR"]
@@ -57,8 +49,7 @@ EPS_ANG: Final = 1e-12
 
 
 def _check_model(model: str | None) -> None:
-    """Raise ValueError unless ``model`` is None or a built-in arm (``weldgen.cell``'s
-    ``ARM_MODELS``, imported here only when a model is named: the cell loader is heavy)."""
+    """Raise ValueError unless ``model`` is None or a built-in arm (``weldgen.cell.ARM_MODELS``)."""
     if model is None:
         return
     from ..cell import ARM_MODELS
@@ -97,12 +88,31 @@ def ik_status(
 ) -> tuple[np.ndarray, np.ndarray]:
     """All eight closed-form IK branches with their status bit masks (eqs. 17-24).
 
-    Returns ``q`` of shape ``(..., 8, 6)`` and ``status`` of shape ``(..., 8)``:
-    bit 1 out of reach (eq. 19), 2 shoulder singular (``rho < eps_len``: theta1
-    free, 0 chosen on the ``+`` shoulder and pi on the ``-``), 4 wrist singular
-    (``|sin theta5| < eps_ang``: theta4 free, 0 chosen, theta6 carries the sum),
-    8 wrist centre on the shoulder (``H < eps_len``). The outputs are always finite
-    for finite input; out-of-reach branches hold the fully stretched arm.
+    Parameters
+    ----------
+    T : array_like, shape (..., 4, 4)
+        Flange poses ``B_T_6``, mm.
+    model : str, optional
+        Built-in arm model; default ``"wv15"``.
+    eps_len : float
+        Singularity tolerance on ``rho`` and ``H``, mm.
+    eps_ang : float
+        Singularity tolerance on ``|sin theta5|``.
+
+    Returns
+    -------
+    q : ndarray, shape (..., 8, 6)
+        theta1..theta6 per branch (:data:`BRANCH_LABELS` order), rad; finite for finite
+        input (an out-of-reach branch holds the fully stretched arm).
+    status : ndarray of int, shape (..., 8)
+        ``STATUS_OUT_OF_REACH`` (eq. 19), ``STATUS_SHOULDER_SINGULAR``,
+        ``STATUS_WRIST_SINGULAR``, ``STATUS_ELBOW_FOLDED``; the free-angle choices are in
+        docs/conventions.md, "Arm".
+
+    Raises
+    ------
+    ValueError
+        Unknown ``model``, a tolerance not positive, or a pose with NaN or infinity.
     """
     _check_model(model)
     _check_tolerances(eps_len, eps_ang)
@@ -128,9 +138,13 @@ def ik(
     q : ndarray, shape (..., 8, 6)
         theta1..theta6 of the eight branches (:data:`BRANCH_LABELS` order), rad.
     valid : ndarray of bool, shape (..., 8)
-        True where the branch reaches the pose (neither out of reach nor with the
-        wrist centre on the shoulder). Singular but reachable branches are valid,
-        with the free angle chosen as documented in :func:`ik_status`.
+        True where the branch reaches the pose (no :data:`STATUS_UNREACHED` bit);
+        singular but reachable branches are valid.
+
+    Raises
+    ------
+    ValueError
+        As :func:`ik_status`.
     """
     q, status = ik_status(T, model, eps_len=eps_len, eps_ang=eps_ang)
     valid = (status & STATUS_UNREACHED) == 0
@@ -161,11 +175,9 @@ def measures(
 class PoseIK:
     """Inverse kinematics one pose per call, for loops that cannot batch (eqs. 17-24).
 
-    The same kernel and results as :func:`ik`, without its per-call validation,
-    broadcasting and allocation: the buffers are allocated once and the generated scalar
-    C function (``weldgen_arm_ik``) is called directly (the NumPy kernel on that
-    backend). The returned arrays are this object's buffers, overwritten by the next
-    call: copy them to keep them. One object per thread.
+    The same kernel and results as :func:`ik` for one (4, 4) pose, calling the scalar
+    kernel ``weldgen_arm_ik`` directly. The returned arrays are this object's buffers,
+    overwritten by the next call: copy them to keep them. One object per thread.
 
     Parameters
     ----------

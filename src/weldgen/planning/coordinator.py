@@ -1,22 +1,10 @@
-"""The paper's per-sample algorithm (Steps 1-8) over a whole seam: ``plan(cell)``.
+"""The paper's per-sample algorithm (Steps 1-8) over a whole seam: :func:`plan`.
 
-Step 1 (:func:`weldgen.planning.weld_trajectory.weld_trajectory`): weld point, down-hand
-table, torch pose, and the flange pose ``O_T_6 = O_T_tool tool^-1``; the WV15's
-wrist centre is the flange origin. Steps 2-6 (:func:`weldgen.planning.track.resolve_track`):
-the track. Step 7: ``B_T_6 = O_T_B(d)^-1 O_T_6`` and the closed-form IK (kernel
-``arm_ik_on_track``), solved once at the Stage 2 track positions, whose ``rho`` and
-``cos q5`` are the measures the shoulder and wrist stages check (eqs. 23, 48), and again
-only where those stages move the track. Of its branches one is followed along the seam:
-
-* shoulder and elbow: ``+`` and ``+`` (the arm faces its wrist centre; at
-  ``H = C`` theta3 = 30 deg, the paper's good manoeuvrability posture);
-* wrist: the branch continuing the previous sample (the two wrist branches are
-  ``(q4, q5, q6)`` and ``(q4 + pi, -q5, q6 + pi)``; the one nearer the previous
-  sample's angles is kept), starting with the smaller ``|q4|``.
-
-Joint angles are returned continuous along the seam (unwrapped), starting in
-``(-pi, pi]``. Every stage is vectorised over the samples; only the wrist
-constraint's root finding runs per sample, on the samples where it is active.
+Public names: :class:`Plan`, :func:`plan`, :func:`check_arm`. Step 1 is
+:mod:`weldgen.planning.weld_trajectory`, Steps 2-6 :mod:`weldgen.planning.track`, Step 7
+the closed-form IK on the track (kernel ``arm_ik_on_track``, eqs. 17-24). The steps and
+the branch rules are in docs/architecture.md, "The plan, step by step", and
+docs/conventions.md, "Arm".
 """
 
 from __future__ import annotations
@@ -92,20 +80,15 @@ class Plan:
 
     @cached_property
     def O_T_B(self) -> FloatArray:
-        """(N, 4, 4) arm base frame in the world, ``O_T_B(d)`` (CONTRACT [track]), mm."""
+        """(N, 4, 4) arm base frame in the world, ``O_T_B(d)``, mm (docs/conventions.md)."""
         return self.track_model.base_pose(self.track_d)
 
 
 def _wrist_continuity(q_pair: FloatArray, wrist_singular: NDArray[np.bool_]) -> NDArray[np.int8]:
-    """Wrist branch index (0 = ``+``, 1 = ``-``) per sample by parity of flips.
+    """Wrist branch index (0 = ``+``, 1 = ``-``) per sample, the one nearer the previous.
 
-    At each sample the branch nearer the previous sample's (least sum of wrapped joint
-    steps) is kept. The two branches share ``q1 .. q3``, and away from the wrist
-    singularity the ``-`` branch is ``(q4 +- pi, -q5, q6 +- pi)``: the wrapped step to
-    the other branch is then ``pi - |step|`` for ``q4`` and ``q6`` and
-    ``|wrap(q5 + q5_prev)|`` for ``q5``, so one set of steps decides both comparisons.
-    Next to a ``wrist_singular`` sample (``q4`` conventional there) that symmetry fails,
-    and the rule is followed sample by sample from the branch chosen before.
+    ``q_pair`` (N, 2, 6): the ``+`` and ``-`` wrist branches, rad; ``wrist_singular``
+    (N,). The rule is in docs/architecture.md, "The plan, step by step" (Step 7).
     """
     plus, minus = q_pair[:, 0, 3:], q_pair[:, 1, 3:]
     n = len(plus)
@@ -195,6 +178,23 @@ def plan(
 ) -> Plan:
     """Run Steps 1-8 for every sample of ``cell``'s seam.
 
+    Parameters
+    ----------
+    cell
+        A validated cell.
+    backend
+        ``"c"``, ``"numpy"`` or None (the default backend).
+    allow_unreachable
+        Plan anyway when some weld points are out of reach (``Plan.reachable`` False there).
+    progress
+        Called with a one-line message at the start of each step.
+    weld
+        A Step 1 result of the same cell to reuse (constraint settings do not change it).
+
+    Returns
+    -------
+    Plan
+
     Raises
     ------
     weldgen.errors.GeometryError
@@ -205,9 +205,6 @@ def plan(
         the reach deficit in mm.
     CellError
         ``[robot] dh`` is not the WV15's (:func:`check_arm`).
-
-    ``weld`` reuses a Step 1 result of the same cell (e.g. to compare constraint
-    settings, which do not change Step 1).
     """
     check_arm(cell)
     say = progress or (lambda _msg: None)

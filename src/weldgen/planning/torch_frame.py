@@ -1,18 +1,8 @@
-"""The torch (tool) frame relative to the sur frame: ``Sph(beta1, beta2, r_stk)`` (Section II).
+"""The torch tip frame in the sur frame, ``Sph(beta1, beta2, r_stk)`` (Section II, Fig. 5).
 
-Convention (docs/conventions.md, "Torch / tool frame"; derived in
-``weldgen_derive.derivations.torch_frame``): the tool frame's z axis is the torch axis,
-pointing from the torch tip toward the weld point, and the weld point is
-``tip + stickout * z_tool``.  In the sur frame
-``[n_sur o_sur a_sur]``:
-
-    ``sur_R_tool = Rz(beta2) Rx(-beta1) Rx(pi)``,  ``tip = -stickout * z_tool``,
-
-so ``beta1 = beta2 = 0`` points the torch straight into the surface (``z_tool = -a_sur``);
-``beta1`` is the angle between the torch axis line and the surface normal, positive
-``beta1`` puts the tip ahead of the weld point along ``+o_sur`` (a drag angle, Section V
-item 8's ``Rot(x, -beta1)``), and ``beta2`` turns the torch about the normal.
-NumPy only; lengths in mm, angles in rad.
+Public names: :func:`sur_T_tool`, :func:`torch_pose`. NumPy only; lengths in mm, angles in
+rad. The frame, the signs of ``beta1`` and ``beta2`` and the torch axis direction are in
+docs/conventions.md, "Torch / tool frame".
 """
 
 from __future__ import annotations
@@ -72,5 +62,10 @@ def torch_pose(O_T_sur: FloatArray, torch: Torch) -> FloatArray:
         The sur frame at the weld point in the world O.
     torch
         The cell's torch (``beta1``, ``beta2`` rad, ``stickout`` mm).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4, 4)
+        ``O_T_tool``, the torch tip frame in O, mm.
     """
     return np.asarray(O_T_sur, dtype=float) @ sur_T_tool(torch.beta1, torch.beta2, torch.stickout)

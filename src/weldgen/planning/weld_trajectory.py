@@ -1,20 +1,11 @@
 """Step 1 of the paper's algorithm: the weld trajectory in the world, made down-hand.
 
-For every sample of a cell's seam (equal arc length, constant weld speed, eq. 54):
-the weld point and sur frame on the part (with weave, eqs. 6-13), the table joints
-that make the surface normal point up (eqs. 14-15, branch chosen for continuity), the
-rotation ``psi`` of the sur frame about world z, the world weld point and sur frame,
-and the world pose of the torch tip ``Sph(beta1, beta2, r_stk)``.
-
-Pipeline: :func:`weldgen.kernels.cell_kernels.seam_library` (per-cell kernels, cached),
-:func:`weldgen.planning.seam.sample_seam`, :func:`weldgen.planning.table.solve_table_pose`
-(the joints by ``table_branches`` and the continuity rule of docs/table.md, then
-everything after them, the part frame, the world weld point and the flange, in one pass
-of the generated kernel ``table_pose``; the torch is
-:func:`weldgen.planning.torch_frame.sur_T_tool`). The world sur frame and the torch tip,
-constant transforms of those, are computed when first asked for
-(:attr:`WeldTrajectory.O_R_sur`, :attr:`WeldTrajectory.O_T_tool`).  Frames and
-conventions: docs/conventions.md.
+Public names: :class:`WeldTrajectory`, :func:`weld_trajectory`,
+:func:`solve_downhand_table`, :func:`table_pose_of_motion`,
+:func:`assemble_weld_trajectory`. Per sample of a cell's seam: the weld point and sur
+frame (eqs. 6-13, 54), the table joints (eqs. 14-15), ``psi``, the world weld point, the
+torch tip and the flange. The pipeline is in docs/architecture.md, "The plan, step by
+step"; frames in docs/conventions.md.
 """
 
 from __future__ import annotations
@@ -56,9 +47,8 @@ FloatArray = NDArray[np.float64]
 class WeldTrajectory:
     """Per-sample Step 1 arrays (read-only; N samples, K table joints; mm, rad, s).
 
-    The fields are what Step 1 computes; ``O_R_sur`` and ``O_T_tool`` are properties
-    made from them on first access (cached; a copy with sliced fields, e.g. by
-    ``dataclasses.replace``, makes its own from its own fields).
+    ``O_R_sur`` and ``O_T_tool`` are cached properties made from the fields; a copy made
+    by ``dataclasses.replace`` makes its own from its own fields.
 
     Attributes
     ----------
@@ -82,7 +72,7 @@ class WeldTrajectory:
         The same, continuous along the seam.
     table_branch : (N,) int8
         ``0`` / ``1``: branch ``sigma = +1`` / ``-1`` of the table IK; ``-1``: previous
-        ``q_b`` kept (see :mod:`weldgen.planning.table`).
+        ``q_b`` kept (docs/table.md).
     psi : (N,)
         Rotation of the sur frame about world z (eq. 14), rad, ``(-pi, pi]``.
     O_T_part : (N, 4, 4)
@@ -93,18 +83,17 @@ class WeldTrajectory:
         Flange (frame 6 of the arm) in the world, ``O_T_tool inv(robot.tool)``, mm: the
         pose the arm's IK is solved for (Steps 2-7).
     flange_T_tool : tuple of 4 tuples of 4 floats
-        The robot's tool (``[robot] tool``, the torch tip in the flange frame), mm: a cell
-        constant, kept as a tuple so that code slicing the per-sample array fields
-        (``dataclasses.fields``, ``dataclasses.replace``) leaves it whole.
+        The robot's tool (``[robot] tool``, the torch tip in the flange frame), mm; a
+        tuple, so that slicing the array fields leaves it whole.
     downhand_error : (N,)
         Angle between the world normal and world +z, rad (recomputed by forward
         kinematics; at most ``weldgen.planning.table.DOWNHAND_TOL``).
     backend : str
         Kernel backend used, ``"c"`` (built-in and seam kernels in C) or ``"numpy"``.
     O_R_sur : (N, 3, 3)
-        Property, computed on first access: see :attr:`O_R_sur`.
+        Cached property: see :attr:`O_R_sur`.
     O_T_tool : (N, 4, 4)
-        Property, computed on first access: see :attr:`O_T_tool`.
+        Cached property: see :attr:`O_T_tool`.
     """
 
     lam: FloatArray
@@ -132,16 +121,14 @@ class WeldTrajectory:
 
     @cached_property
     def O_R_sur(self) -> FloatArray:
-        """(N, 3, 3) sur frame in the world (from the table forward kinematics); equals
-        ``Rz(psi)`` (down-hand) to round-off. Computed on first access as
-        ``O_T_part[:, :3, :3] @ part_R_sur`` (cached, read-only)."""
+        """(N, 3, 3) sur frame in the world, ``O_T_part[:, :3, :3] @ part_R_sur``; equals
+        ``Rz(psi)`` (eq. 14) to round-off. Read-only."""
         return frozen_product(self.O_T_part[:, :3, :3], self.part_R_sur)
 
     @cached_property
     def O_T_tool(self) -> FloatArray:
-        """(N, 4, 4) torch tip pose in the world, ``O_T_sur sur_T_tool``, mm; the weld
-        point is ``tip + stickout * z_tool``. Computed on first access as
-        ``O_T_flange @ flange_T_tool`` (cached, read-only)."""
+        """(N, 4, 4) torch tip pose in the world, ``O_T_sur sur_T_tool``, mm, as
+        ``O_T_flange @ flange_T_tool``. Read-only."""
         return frozen_product(self.O_T_flange, np.array(self.flange_T_tool, dtype=float))
 
 
@@ -186,8 +173,21 @@ def _tool_frames(cell: Cell) -> tuple[FloatArray, FloatArray]:
 def solve_downhand_table(
     cell: Cell, seam: SeamSamples, lib: KernelLibrary
 ) -> tuple[TableMotion, TablePose]:
-    """The down-hand table joints of ``cell`` along ``seam`` (eqs. 14-15) and the forward
-    chain they give (table top, world weld points and sur frames, torch tip, flange).
+    """The down-hand table joints of ``cell`` along ``seam`` (eqs. 14-15) and their
+    forward chain (table top, world weld points and sur frames, torch tip, flange).
+
+    Parameters
+    ----------
+    cell
+        A validated cell.
+    seam
+        Its seam samples (:func:`weldgen.planning.seam.sample_seam`).
+    lib
+        The built-in kernels.
+
+    Returns
+    -------
+    (TableMotion, TablePose)
 
     Raises
     ------
@@ -209,12 +209,25 @@ def table_pose_of_motion(
     *,
     transforms: TableTransforms | None = None,
 ) -> TablePose:
-    """The forward chain of ``cell`` for joints already solved (``motion``, e.g. of a
-    layout candidate with the same table rotations but another base position, part
-    position or torch): one ``table_pose`` pass from the joints' cosines and sines
-    ``motion.cs`` (the values :func:`solve_downhand_table` used), no down-hand check.
-    ``transforms``: :func:`weldgen.planning.table.table_transforms` of ``cell.table``, if the
-    caller keeps it (see :func:`weldgen.planning.table.table_pose_from_cs`)."""
+    """The forward chain of ``cell`` for table joints already solved, without the
+    down-hand check.
+
+    Parameters
+    ----------
+    cell, seam
+        As :func:`solve_downhand_table`.
+    motion
+        Table joints solved for a cell with the same table rotations; its ``cs`` feeds
+        the kernel ``table_pose``.
+    lib
+        The built-in kernels.
+    transforms
+        :func:`weldgen.planning.table.table_transforms` of ``cell.table``, optional.
+
+    Returns
+    -------
+    TablePose
+    """
     sur_T, tool_T_flange = _tool_frames(cell)
     return table_pose_from_cs(
         cell.table, lib, motion.cs, seam.R_part_sur, seam.point, sur_T, tool_T_flange,
@@ -230,13 +243,11 @@ def assemble_weld_trajectory(
     *,
     both_c: bool,
 ) -> WeldTrajectory:
-    """The :class:`WeldTrajectory` of ``cell`` from its seam samples, table joints and the
-    forward chain of those joints (:func:`solve_downhand_table` or :func:`table_pose_of_motion`).
+    """The :class:`WeldTrajectory` of ``cell`` from its seam samples, table joints and
+    their forward chain (:func:`solve_downhand_table` or :func:`table_pose_of_motion`).
 
-    The last part of :func:`weld_trajectory`, shared with the layout search, which
-    samples the seam once and reuses the joints between candidates of equal table
-    rotations. ``psi`` is the pose's (eq. 14). ``both_c`` says the built-in and the seam
-    kernels ran in C.
+    ``psi`` is the pose's (eq. 14); ``both_c`` says that the built-in and the seam kernels
+    ran in C (``backend`` ``"c"``, else ``"numpy"``).
     """
     return WeldTrajectory(
         lam=seam.lam,
@@ -262,11 +273,14 @@ def assemble_weld_trajectory(
 def _check_outputs(traj: WeldTrajectory, rz_error: FloatArray, tol: float = 1e-9) -> None:
     """Internal consistency: every array finite, the world sur frame ``Rz(psi)`` (eq. 14).
 
-    ``rz_error``: the Frobenius norm of ``O_R_sur - Rz(psi)`` per sample (kernel ``table_pose``). An
-    array is finite when its sum of squares is (one BLAS pass, no temporary; it would
-    overflow only for entries beyond 1e150, themselves a fault). The seam and table
-    checks before this raise a :class:`GeometryError` for every faulty input, so a
-    failure here is a bug.
+    ``rz_error`` (N,): the Frobenius norm of ``O_R_sur - Rz(psi)`` per sample (kernel
+    ``table_pose``). An array counts as finite when its sum of squares is.
+
+    Raises
+    ------
+    RuntimeError
+        An output is not finite or the sur frame is not ``Rz(psi)`` to ``tol``: a bug, since
+        the seam and table checks raise a :class:`GeometryError` for every faulty input.
     """
     bad = []
     for f in dataclasses.fields(traj):  # the stored arrays (not the frames made from them)

@@ -1,13 +1,9 @@
-"""The table's forward chain at run time: joints to part frame, weld point and flange.
+"""The table's forward chain: joints to part frame, weld point, ``psi`` and flange (eq. 14).
 
-One pass of the generated kernel ``table_pose`` (group ``table``, eqs. 14-15 forward) per
-call: the part ``O_T_part = O_T_Torg prod A_i(q) Tbl_T_Part = O_T0 Rz(q_a) T1 Rz(q_b)
-T2_Part`` (constant factors of :func:`~weldgen.planning.table.constants.table_transforms`,
-``O_T0 = O_T_Torg T0``, ``T2_Part = T2 Tbl_T_Part``), the world weld point, ``psi`` and
-the down-hand error of the world sur frame ``R_F`` of eq. 14, and the flange pose. The
-kernel takes the joints' cosines and sines (docs/table.md says which). The table top,
-the world sur frame and the torch tip are constant transforms of the kernel's outputs,
-computed on first access (:class:`TablePose`).
+Public names: :class:`TableMotion`, :class:`TablePose`, :func:`joint_cos_sin`,
+:func:`table_pose`, :func:`table_pose_from_cs`; one call of the generated kernel
+``table_pose`` (group ``table``). The factoring of the chain and which cosines and sines
+the kernel takes are in docs/table.md, "Outputs and the forward chain".
 """
 
 from __future__ import annotations
@@ -51,10 +47,9 @@ class TableMotion:
         ``0``: branch ``sigma = +1`` of ``table_branches``; ``1``: ``sigma = -1``;
         ``-1``: the previous ``q_b`` was kept (free angle, or no roll needed).
     cs : (N, 4)
-        ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints, as the kernel
-        ``table_pose`` took them (the chosen branch's algebraic values of
-        ``table_branches``; ``np.cos``/``np.sin`` of ``q_unwrapped`` where the joints are
-        not a branch's); equal to the cos and sin of ``q_unwrapped`` to round-off.
+        ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints as the kernel
+        ``table_pose`` took them (docs/table.md); the cos and sin of ``q_unwrapped`` to
+        round-off.
     O_T_part : (N, 4, 4)
         Part frame in the world of the cell the joints were solved for, mm.
     Tbl_T_Part : (4, 4)
@@ -72,8 +67,7 @@ class TableMotion:
     @cached_property
     def O_T_Tbl(self) -> FloatArray:
         """(N, 4, 4) table-top frame in the world, ``O_T_Torg prod A_i(q_i)``, mm;
-        computed on first access as ``O_T_part inv(Tbl_T_Part)`` (a constant transform of
-        the stored part frame), read-only."""
+        ``O_T_part inv(Tbl_T_Part)``, cached, read-only."""
         return frozen_product(self.O_T_part, rigid_inverse(self.Tbl_T_Part))
 
 
@@ -82,8 +76,7 @@ class TablePose:
     """The forward chain of the table along a seam (kernel ``table_pose``; arrays read-only,
     N samples; frames in the world O, mm, rad).
 
-    The kernel's outputs are stored; the table top, the world sur frame and the torch
-    tip, constant transforms of them, are computed on first access (cached, read-only).
+    The table top, the world sur frame and the torch tip are cached properties.
 
     Attributes
     ----------
@@ -120,26 +113,22 @@ class TablePose:
 
     @cached_property
     def O_T_Tbl(self) -> FloatArray:
-        """(N, 4, 4) table top, ``O_T_Torg prod A_i(q_i)``; computed on first access as
-        ``O_T_part inv(Tbl_T_Part)``, read-only."""
+        """(N, 4, 4) table top, ``O_T_Torg prod A_i(q_i)``, as ``O_T_part inv(Tbl_T_Part)``."""
         return frozen_product(self.O_T_part, rigid_inverse(self.Tbl_T_Part))
 
     @cached_property
     def O_R_sur(self) -> FloatArray:
-        """(N, 3, 3) sur frame, ``O_R_part Part_R_sur`` (``R_F`` of eq. 14); computed on
-        first access from ``O_T_part`` and ``part_R_sur``, read-only."""
+        """(N, 3, 3) sur frame in O, ``O_R_part Part_R_sur`` (``R_F`` of eq. 14)."""
         return frozen_product(self.O_T_part[:, :3, :3], self.part_R_sur)
 
     @cached_property
     def O_T_tool(self) -> FloatArray:
-        """(N, 4, 4) torch tip, ``O_T_sur sur_T_tool`` (``O_T_sur = [O_R_sur,
-        world_point]``); computed on first access as ``O_T_flange inv(tool_T_flange)``,
-        read-only."""
+        """(N, 4, 4) torch tip, ``O_T_sur sur_T_tool``, as ``O_T_flange inv(tool_T_flange)``."""
         return frozen_product(self.O_T_flange, rigid_inverse(self.tool_T_flange))
 
 
 def joint_cos_sin(qa: FloatArray, qb: FloatArray) -> FloatArray:
-    """``(cos q_a, sin q_a, cos q_b, sin q_b)`` (N, 4): the input ``cs`` of ``table_pose``."""
+    """``(cos q_a, sin q_a, cos q_b, sin q_b)``, shape (N, 4), from ``q_a``, ``q_b`` (N,), rad."""
     out = np.empty((len(qa), 4))
     np.cos(qa, out=out[:, 0])
     np.sin(qa, out=out[:, 1])
@@ -177,6 +166,10 @@ def table_pose(
         Torch tip in the sur frame and flange in the tool frame, rigid, mm (default:
         the identity).
 
+    Returns
+    -------
+    TablePose
+
     Raises
     ------
     TableError
@@ -203,13 +196,20 @@ def table_pose_from_cs(
 ) -> TablePose:
     """The forward chain for the joints with cosines and sines ``cs``, one kernel call.
 
-    ``cs`` (N, 4) is ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints
-    (e.g. :attr:`TableMotion.cs`); the other arguments as :func:`table_pose`.
-    ``transforms``: :func:`table_transforms` of ``table`` if the caller has it (they
-    depend on the DH rows and the fixed joints only, e.g. the same for every layout
-    candidate of one table); folded here otherwise. The constant products
-    ``O_T_Torg T0``, ``T2 Tbl_T_Part`` and ``sur_T_tool tool_T_flange`` are folded here,
-    once per call.
+    Parameters
+    ----------
+    cs : (N, 4)
+        ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints
+        (e.g. :attr:`TableMotion.cs`).
+    transforms : TableTransforms, optional
+        :func:`table_transforms` of ``table`` (it depends on the DH rows and the fixed
+        joints only); computed here when omitted.
+    table, lib, R_part_sur, point, sur_T_tool, tool_T_flange
+        As :func:`table_pose`.
+
+    Returns
+    -------
+    TablePose
 
     Raises
     ------
