@@ -1,11 +1,8 @@
 """Plan a cell file into an output folder: the work of ``weldgen plan``.
 
-:func:`plan_cell_to_dir` loads the cell, plans every axis's motion
-(:func:`weldgen.planning.coordinator.plan`) and writes ``trajectory.csv``, ``cell.json``,
-``report.json`` and (unless ``figures`` is false) the figures atomically
-(:func:`weldgen.io.atomic.write_plan_dir`). The command line (``weldgen plan``) and the
-layout search (the best layout's ``plan/`` folder) both call it, so the two write the
-same files.
+Public name: :func:`plan_cell_to_dir`, called by ``weldgen plan`` and by the layout search
+for the best layout's ``plan/`` folder. The files are described in README.md and
+docs/errors.md lists what it raises.
 """
 
 from __future__ import annotations

@@ -1,20 +1,10 @@
 """One candidate layout's evaluation: a pure function of the parameter vector.
 
-:class:`LayoutProblem` holds the start cell's TOML document, the varied keys and the
-weights; it is small and picklable, so it can be sent to worker processes and Dask
-workers. Evaluating ``x`` (file units: mm, deg) builds the candidate document, validates
-it through :func:`weldgen.cell.parse_cell` (so a candidate is always a valid cell), runs
-Step 1 on the shared seam (:class:`~weldgen.layout.shared_trajectory.SharedWeldTrajectory`),
-then the whole coordinator (:func:`weldgen.planning.coordinator.plan`), and reduces the plan
-to the objective
-(:mod:`weldgen.layout.objective`). Nothing is written and nothing is random: the same
-``x`` gives the same ``J`` bit for bit in every process.
-
-Each process keeps the shared Step 1 of the problems it has seen (at most a few), keyed
-by a digest of what Step 1 depends on (:attr:`LayoutProblem.weld_key`: the document,
-the file name and the backend, not the weights or the wrist setting), so a worker
-samples the seam once per search, and the search's exact re-evaluations
-(``exact_wrist=True``) share it too.
+Public names: :class:`LayoutProblem` (small and picklable: ``problem(x) -> J``) and
+:class:`Evaluation`. A candidate ``x`` (file units: mm, deg) is validated as a cell, planned
+on the process's shared Step 1 and reduced to the objective; the same ``x`` gives the same
+``J`` in every process. What is shared and the wrist screen are in docs/layout.md, "The
+search" and "The wrist screen".
 """
 
 from __future__ import annotations
@@ -83,9 +73,8 @@ class LayoutProblem:
     weights
         The objective's weights.
     exact_wrist
-        Plan wrist-violating candidates with the wrist constraint on (slow: a root
-        search per active sample) instead of screening them with it off (the default,
-        see :func:`weldgen.layout.objective.measure`).
+        Plan wrist-violating candidates with the wrist constraint on instead of screening
+        them with it off (the default; docs/layout.md, "The wrist screen").
     backend
         Kernel backend (None: C where possible).
     """
@@ -99,13 +88,9 @@ class LayoutProblem:
 
     @functools.cached_property
     def weld_key(self) -> str:
-        """A digest of what the shared Step 1 depends on (the per-process cache key).
-
-        The start document (its seam, part and process: no layout key changes them; the
-        table's motion is keyed inside :class:`SharedWeldTrajectory` by the rotations and joints),
-        the file name (in Step 1's messages) and the backend; not the varied keys, the
-        weights or ``exact_wrist``. Computed once per instance (and pickled with it).
-        """
+        """SHA-256 (hex) of the start document, the file name and the backend: the key of
+        the per-process shared Step 1; the varied keys, the weights and ``exact_wrist``
+        do not enter it."""
         data = json.dumps([self.doc, self.source, self.backend], sort_keys=True, default=str)
         return hashlib.sha256(data.encode()).hexdigest()
 
@@ -119,8 +104,7 @@ class LayoutProblem:
         Raises
         ------
         CellError, GeometryError
-            The start cell is invalid or its seam cannot be sampled (errors no layout
-            can cure, so they are the user's to fix before a search).
+            The start cell is invalid or its seam cannot be sampled.
         """
         return self._shared(parse_cell(self.doc, source=self.source))
 
@@ -136,6 +120,9 @@ class LayoutProblem:
 
     def plan(self, x: Sequence[float]) -> tuple[Cell, Plan, bool]:
         """Plan candidate ``x``: ``(cell, plan, wrist_screened)``.
+
+        ``wrist_screened`` is True when the plan was made with the wrist constraint off and
+        the constraint would act somewhere (docs/layout.md, "The wrist screen").
 
         Raises
         ------

@@ -1,9 +1,8 @@
 """Weave (eqs. 12-13): the offset along the seam and the weave points on the surface.
 
-Eq. 13 puts a weave point in the tangent plane, ``P + x_w n_sur``, off a curved surface
-by ``O(kappa x_w^2)``; :func:`project_along_normal` moves it back onto the surface
-``F = 0`` along ``a_sur`` (Newton), and :func:`weave_points` gives its sur frame.
-Part frame, mm.
+Public names: :func:`weave_offset`, :func:`weave_points`, :func:`project_along_normal`.
+Part frame, mm. How a weave point is put back onto the surface and its frame taken there:
+docs/conventions.md, "The sur frame [n o a]".
 """
 
 from __future__ import annotations
@@ -36,6 +35,11 @@ def weave_offset(s: FloatArray, amplitude: float, wavelength: float) -> FloatArr
         Arc length, mm.
     amplitude, wavelength
         ``delta_w`` and ``l_w``, mm.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        ``x_w``, mm, along ``n_sur``.
     """
     return amplitude * np.sin(2.0 * np.pi * np.asarray(s, dtype=float) / wavelength)
 
@@ -50,10 +54,25 @@ def weave_points(
 ) -> tuple[FloatArray, FloatArray]:  # fmt: skip
     """Weave points (eq. 13) moved onto the surface along ``a_sur``, and their sur frames.
 
-    ``lam, alpha`` (N,): the samples' seam parameters and cylindrical angles; ``P`` (N, 3)
-    the nominal seam points and ``R`` (N, 3, 3) their sur frames ``[n o a]`` in the part
-    frame; ``x_w`` (N,) the weave offsets along ``n_sur``, mm (:func:`weave_offset`).
-    Returns the points on the surface (N, 3), mm, and their sur frames (N, 3, 3).
+    Parameters
+    ----------
+    lib
+        The cell's seam kernels (kernel ``surface_F``).
+    lam, alpha : (N,)
+        Seam parameters and cylindrical angles of the samples, rad for ``alpha``.
+    P : (N, 3)
+        Nominal seam points, part frame, mm.
+    R : (N, 3, 3)
+        Their sur frames ``[n o a]`` in the part frame.
+    x_w : (N,)
+        Weave offsets along ``n_sur``, mm (:func:`weave_offset`).
+
+    Returns
+    -------
+    point : (N, 3)
+        The weave points on the surface, part frame, mm.
+    R_weave : (N, 3, 3)
+        Their sur frames in the part frame.
 
     Raises
     ------
@@ -104,8 +123,7 @@ def project_along_normal(
 ) -> tuple[FloatArray, FloatArray]:
     """Move points ``p`` along ``a`` onto ``F = 0``: Newton on ``t`` in ``F(p + t a) = 0``.
 
-    Used for weave points (eq. 13 is the tangent-plane form ``P + x_w n_sur``, off a
-    curved surface by ``O(kappa x_w^2)``): ``t <- t - F / (gradF . a)``.
+    The update is ``t <- t - F / (gradF . a)``.
 
     Parameters
     ----------

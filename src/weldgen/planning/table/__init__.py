@@ -1,18 +1,10 @@
 """The down-hand positioner table at run time (Section II eqs. 14-15, Section V).
 
-For every sample the table turns the part so that the outward surface normal at the weld
-point points up (world ``+z``, down-hand welding). :func:`solve_table_pose` does it in
-three steps, one module each:
-
-* :mod:`.constants`: the cell's table to the kernels' constant factors (NumPy);
-* :mod:`.continuity`: both branches of the joints by the generated kernel
-  ``table_branches``, then one per sample by the continuity rule (docs/table.md);
-* :mod:`.pose`: the forward chain of the chosen joints by the kernel ``table_pose``.
-
-A sample whose normal misses world ``+z`` by more than ``DOWNHAND_TOL`` (the normal
-cannot be made vertical) is an error naming the samples and the angle. The run time
-calls the kernels ``table_branches``, ``table_free_qb`` and ``table_pose`` (derived by
-:mod:`weldgen_derive.derivations.table`).
+Public names: :func:`solve_table`, :func:`solve_table_pose`, ``DOWNHAND_TOL``, and the
+names of :mod:`.constants` (the cell's table to the kernels' constant factors),
+:mod:`.continuity` (the branch and continuity rule, ``FREE_TOL``, ``AXIS_TOL``) and
+:mod:`.pose` (the forward chain). Kernels ``table_branches``, ``table_free_qb`` and
+``table_pose`` (``weldgen_derive.derivations.table``). The method is in docs/table.md.
 """
 
 from __future__ import annotations

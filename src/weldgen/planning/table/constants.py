@@ -1,24 +1,10 @@
 """The table's cell constants (eqs. 14-15): from the cell's DH rows to the kernel inputs.
 
-A table with exactly two free joints ``a < b`` (the others held by ``[table] fixed``)
-factors as
-
-* ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (:func:`table_constants`, 3x3 each), the
-  rotations the generated kernels ``table_branches`` and ``table_free_qb`` take;
-* ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (:func:`table_transforms`, rigid 4x4, mm),
-  the factors of the kernel ``table_pose``.
-
-With ``A_i = Rz(theta_i + off_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` (docs/conventions.md) and
-``Rz(q + off) = Rz(q) Rz(off)``:
-
-* ``T0 = prod_{i<a} A_i(theta_i) . Rz(off_a)``,
-* ``T1 = Tz(d_a) Tx(a_a) Rx(alpha_a) . prod_{a<i<b} A_i(theta_i) . Rz(off_b)``,
-* ``T2 = Tz(d_b) Tx(a_b) Rx(alpha_b) . prod_{i>b} A_i(theta_i)``,
-
-and ``C0, C1, C2`` are the same products of the rotation parts alone. The runtime owns
-this step (NumPy, :mod:`weldgen.geometry`); it gives the same numbers, bit for bit, as the
-derivation's own NumPy check of it (``weldgen_derive.derivations.table``), the products being taken
-in the same order with the same cosines.
+Public names: :class:`TableConstants` (``C0, C1, C2`` of ``Torg_R_Tbl(q) = C0 Rz(q_a) C1
+Rz(q_b) C2``), :class:`TableTransforms` (``T0, T1, T2`` of ``prod_i A_i(q) = T0 Rz(q_a) T1
+Rz(q_b) T2``), :func:`table_constants`, :func:`table_transforms`, :func:`kernel_constants`,
+:func:`q_fixed_of`, :func:`full_joint_vector`, :func:`table_fk`. The factors are defined
+in docs/table.md, "Factoring the table".
 """
 
 from __future__ import annotations
@@ -107,7 +93,7 @@ def _fold(
     at_free: tuple[Callable[[float], FloatArray], Callable[[float, float, float], FloatArray]],
     at_fixed: Callable[[float, float, float, float, float], list[FloatArray]],
 ) -> tuple[list[FloatArray], int, int]:
-    """The three constant factors of the table's chain (module docstring), multiplied left
+    """The three constant factors of the table's chain (docs/table.md), multiplied left
     to right from the identity (``size`` x ``size``): a free joint closes one factor with
     ``at_free[0](offset)`` and opens the next with ``at_free[1](alpha, a, d)``; a fixed joint
     at ``q`` multiplies in the factors ``at_fixed(q, alpha, a, d, offset)``, in order.
@@ -133,7 +119,7 @@ def _fold(
 
 
 def table_constants(table: Table) -> TableConstants:
-    """``C0, C1, C2`` of ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (module docstring).
+    """``C0, C1, C2`` of ``Torg_R_Tbl(q) = C0 Rz(q_a) C1 Rz(q_b) C2`` (docs/table.md), 3x3.
 
     Raises
     ------
@@ -150,8 +136,8 @@ def table_constants(table: Table) -> TableConstants:
 
 
 def table_transforms(table: Table) -> TableTransforms:
-    """``T0, T1, T2`` of ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (module docstring),
-    rigid 4x4, mm: the fixed joints and the DH offsets folded in (eqs. 14-15 forward).
+    """``T0, T1, T2`` of ``prod_i A_i(q) = T0 Rz(q_a) T1 Rz(q_b) T2`` (docs/table.md),
+    rigid 4x4, mm: the fixed joints and the DH offsets folded in.
 
     Raises
     ------
@@ -200,5 +186,10 @@ def table_fk(table: Table, q: FloatArray) -> FloatArray:
     ----------
     q : (..., K)
         Every table joint (fixed ones included), rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4, 4)
+        The table top in O, mm.
     """
     return dh_chain(q, table.dh, base=table.base)

@@ -1,12 +1,9 @@
-"""The table's continuity rule along a seam (docs/table.md): which branch, which turns.
+"""The table's continuity rule along a seam: which branch per sample, which turns.
 
-The generated kernel ``table_branches`` gives both branches of the down-hand joints at
-every sample; the rule of docs/table.md ("Branch and continuity") picks one per sample
-and makes the joints continuous. It is written twice, and the two agree bit for bit:
-a vectorised scan (:func:`_choose_branches`) for the stretches where the rule is a
-plain choice between the two branches, and a sample-by-sample loop (:func:`_follow`)
-from the first sample where the kept ``q_b`` (``FREE_TOL``) or a free ``q_a``
-(``AXIS_TOL``) applies, or a branch is not finite.
+Public names: :func:`continuous_joints`, :class:`ContinuousJoints`, ``FREE_TOL``,
+``AXIS_TOL``. The rule, and its two implementations that agree bit for bit (the
+vectorised scan :func:`_choose_branches` and the sample-by-sample loop :func:`_follow`),
+are in docs/table.md, "Branch and continuity".
 """
 
 from __future__ import annotations
@@ -55,8 +52,7 @@ class ContinuousJoints:
         """(N, 4) ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the joints: the chosen
         branch's algebraic values; ``np.cos``/``np.sin`` of ``qa, qb`` where the joints are
         not that branch's (a kept ``q_b``: branch -1; a free ``q_a``) or those are not
-        finite. A whole number of turns added by the unwrapping changes cos and sin by
-        round-off only (``|2 pi k| eps``)."""
+        finite (docs/table.md, "Outputs and the forward chain")."""
         n = self.qa.shape[0]
         rows = np.arange(0, 2 * n, 2, dtype=np.intp)
         rows += self.branch  # a row of the sample before where branch is -1: replaced below
@@ -121,8 +117,7 @@ def continuous_joints(
 
 
 #: Samples in the first stretch of the vectorised branch scan; each next stretch is twice
-#: as long, up to ``_STRETCH_MAX`` (a kept ``q_b`` or a free ``q_a`` ends the scan early,
-#: so little is computed past it, and long seams are scanned in cache-sized pieces).
+#: as long, up to ``_STRETCH_MAX`` (docs/table.md).
 _STRETCH_FIRST: Final = 1024
 _STRETCH_MAX: Final = 1 << 15
 
@@ -130,10 +125,8 @@ _STRETCH_MAX: Final = 1 << 15
 def _next_branch(a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
     """``nxt[i, k_prev]``: is branch 1 nearer than branch 0 at sample ``i + 1``, coming
     from branch ``k_prev`` at sample ``i``? Nearer: least ``da^2 + db^2`` of the steps
-    wrapped to ``[-pi, pi]``. ``a, b``: (m, 2) joints of both branches; returns (m - 1, 2).
-
-    One step pair at a time on 1-D arrays (a broadcast over the trailing axes of length
-    2 runs NumPy's inner loop two elements at a time), into scratch arrays.
+    wrapped to ``[-pi, pi]``. ``a, b``: (m, 2) joints of both branches, rad; returns
+    (m - 1, 2) bool.
     """
     m = a.shape[0] - 1
     nxt = np.empty((m, 2), dtype=bool)
@@ -155,9 +148,8 @@ def _scan(first: int, nxt: NDArray[np.bool_]) -> NDArray[np.int8]:
     """Branch per sample: ``k[0] = first``, ``k[i] = nxt[i - 1, k[i - 1]]``, without a loop.
 
     Each step maps the previous branch by keep (``nxt = (0, 1)``), swap (``(1, 0)``) or a
-    fixed branch (``(0, 0)``, ``(1, 1)``): ``k`` is the last fixed branch flipped by the
-    parity of the swaps since. Fixed steps are rare (the branches near each other), so
-    the last fixed branch is spread over its run by ``np.repeat``.
+    fixed branch (``(0, 0)``, ``(1, 1)``) (docs/table.md, "Two implementations, one
+    result"). Returns (m,) int8.
     """
     m = nxt.shape[0] + 1
     n0, n1 = nxt[:, 0], nxt[:, 1]
@@ -198,7 +190,7 @@ def _choose_branches(
     (full length) from ``at`` on and returns the number of samples before the first where
     the plain choice is not the rule (the kept ``q_b`` still solves eq. 15, ``q_a`` is
     free, a branch is not finite). ``cs_b`` (optional, (n, 2, 2)): ``(cos q_b, sin q_b)``
-    of both branches (``table_branches``' ``cs[..., 2:]``), for the cheaper step 2 test
+    of both branches (``table_branches``' ``cs[..., 2:]``), for the step 2 pre-test
     (:func:`_kept_candidates`); the decisions are the same without it.
     """
     n = qa2.shape[0]
@@ -207,7 +199,7 @@ def _choose_branches(
     while s0 < n:
         s1 = min(n, s0 + size)
         size = min(2 * size, _STRETCH_MAX)
-        # column by column (a reduction over an axis of length 2 is slow)
+        # column by column
         regular = np.isfinite(qa2[s0:s1, 0])
         for col in (qa2[s0:s1, 1], qb2[s0:s1, 0], qb2[s0:s1, 1]):
             regular &= np.isfinite(col)
@@ -262,8 +254,8 @@ def _choose_branches(
 
 #: Bound on ``|cos(q + 2 pi k) - c|`` (and the same for sin) relative to 1, where ``c`` is
 #: table_branches' algebraic cosine of its angle ``q`` and the left side is np.cos of the
-#: unwrapped angle: a few ulps each (checked near 1e-15 in derive and the tests), so
-#: 1e-11 holds with a wide margin; the unwrapped angle's own rounding adds 4 eps |q|.
+#: unwrapped angle: a few ulps each, so 1e-11 holds with a wide margin; the unwrapped
+#: angle's own rounding adds 4 eps |q| (docs/table.md).
 _CS_SLACK: Final = 1e-11
 
 
@@ -277,12 +269,10 @@ def _kept_candidates(
 ) -> NDArray[np.intp]:
     """Samples of a stretch (indices into it, ascending) where step 2 of the rule may hold.
 
-    Sample 0 always (its reference is not this stretch's); sample ``j >= 1`` where the
-    estimate ``A c + B s + D`` of eq. 15's residual at the previous sample's q_b, with
-    ``(c, s)`` its branch's cos and sin (``cs_prev[j - 1, k[j - 1]]``, ``pick_prev`` the
-    branch mask), is not above ``FREE_TOL`` plus the bound ``(max|A| + max|B|)
-    (_CS_SLACK + 4 eps max|ub|)`` of its difference to the rule's residual with
-    ``np.cos``/``np.sin`` of the unwrapped ``q_b`` (NaN estimates included).
+    Sample 0 always; sample ``j >= 1`` where the estimate ``A c + B s + D`` of eq. 15's
+    residual at the previous sample's ``q_b`` (``(c, s) = cs_prev[j - 1, k[j - 1]]``,
+    ``pick_prev`` the branch mask) is not above ``FREE_TOL`` plus the bound of
+    docs/table.md (``_CS_SLACK`` the slack), NaN estimates included.
     """
     c = np.where(pick_prev, cs_prev[:, 1, 0], cs_prev[:, 0, 0])
     s = np.where(pick_prev, cs_prev[:, 1, 1], cs_prev[:, 0, 1])
