@@ -1,15 +1,8 @@
 """Equal arc-length sampling of a weld seam (constant weld speed, eq. 54).
 
-The seam parameter ``lam`` is not arc length, so equal steps in ``lam`` do not give a
-constant weld speed.  Given the arc-length integrand ``speed(lam) = ds/dlam`` (the
-derived ``|dP/dlam| = sqrt(r'^2 + r^2 alpha'^2 + z'^2)``; the print of eq. 54 omits the
-``r^2``), this module builds ``s(lam) = int_{lam0}^{lam} speed`` by composite
-Gauss-Legendre quadrature on adaptively refined panels and inverts it at
-``s_i = i * spacing``: Newton with the GL-20 ``s`` at every 64th sample, and in between
-a cubic Hermite start whose ``s`` is summed from sample to sample by 5-point
-Gauss-Lobatto with an error bound (:meth:`ArcLength.lam`), so that a long, finely
-sampled seam costs about 5 evaluations of the speed a sample.  NumPy and SciPy only;
-lengths in mm.
+Public names: :class:`ArcLength` (``s(lam)`` and its inverse), :func:`arc_length`,
+:func:`sample_equal_arc_length`. NumPy only; lengths in mm. The quadrature, the inversion
+and its error bound are in docs/arc-length.md.
 """
 
 from __future__ import annotations
@@ -36,7 +29,7 @@ _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(_ORDER)
 _EPS = np.finfo(float).eps
 _INITIAL_PANELS = 16
 #: Intervals per call of ``speed`` in :func:`_gl`, and samples per block of
-#: :func:`_chain_block` (small blocks: fresh memory costs page faults, cache misses).
+#: :func:`_chain_block`.
 _BLOCK = 8192
 #: Samples per group of :meth:`ArcLength.lam`'s chained inversion: the first of each is
 #: an anchor, inverted by Newton with GL-20 (the last group ends at an anchor, too).
@@ -78,11 +71,13 @@ def _gl(speed: SpeedFn, a: FloatArray, b: FloatArray) -> FloatArray:
     """Gauss-Legendre integral of ``speed`` over ``[a, b]`` (element-wise, any shapes).
 
     ``half * sum_j w_j speed(x_j)`` at the nodes ``x_j = (a + half) + half * t_j``,
-    ``half = (b - a) / 2``, evaluated :data:`_BLOCK` intervals at a time (node-major, so
-    the inner loops are long; a node array of every interval at once costs the page
-    faults of its fresh memory).  A speed that is not positive and finite at a node
-    raises :class:`SeamSpeedError` naming the first such node of the whole ``(..., 20)``
-    node array (C order), a non-finite one before a non-positive one.
+    ``half = (b - a) / 2``, evaluated :data:`_BLOCK` intervals at a time.
+
+    Raises
+    ------
+    SeamSpeedError
+        The speed is not positive and finite at a node: the first such node of the whole
+        ``(..., 20)`` node array (C order), a non-finite one before a non-positive one.
     """
     a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
     flat_a, flat_b = a.ravel(), b.ravel()
@@ -136,22 +131,8 @@ def _chain_block(
 
     Notes
     -----
-    ``lam`` is the cubic Hermite interpolant of ``lam(s)`` between the anchors (values and
-    slopes ``1 / speed``), and ``s`` there is the anchor's plus the running sum of the
-    integrals between consecutive samples by 5-point Gauss-Lobatto (the samples are its end
-    nodes, whose speed the Newton step below needs anyway, so 3 new speeds an interval).
-    With ``h`` an interval and ``v`` the speed, its error ``h^9 v^(8) / 1422489600`` is
-    bounded by its difference from Simpson's rule on the same end points and midpoint (error
-    ``h^5 v'''' / 2880``, larger by ``~ (w / h)^4`` on an interval much shorter than the
-    length ``w`` over which ``v`` changes).  The bound of a sample is the sum of those
-    differences over its group, plus ``A * eps * sum |integral|`` for the rounding of the
-    running sum: it is accepted if ``|s - target|`` plus that is at most ``tol`` and the
-    running sum reaches the next anchor's ``s`` within the bound plus ``tol / 4``.  Its
-    ``lam`` is then one Newton step on: ``|s - target|`` there is ``|residual|`` times
-    ``|1 - (mean speed over the step) / (speed at the start)|``, at most ``|residual|`` unless
-    the speed more than doubles within the step (``<= tol / speed``), so practically 0.  The
-    other samples of a sound group (bound at most ``tol / 4``) keep that same step if
-    Simpson's rule over it puts ``s`` within ``tol``; what is left is returned.
+    The interpolant, the Gauss-Lobatto running sum and the acceptance test are those of
+    docs/arc-length.md, "The error bound of the chained inversion".
     """
     groups, size = target.shape
     ds = np.diff(anchor_s)
@@ -247,14 +228,8 @@ class ArcLength:
         return self.cum[k] + _gl(self.speed, self.edges[k], lam)
 
     def lam(self, s: FloatArray, tol: float = 1e-10, max_iter: int = 200) -> FloatArray:
-        """Invert ``s(lam) = s`` by safeguarded Newton with bisection fallback.
-
-        Ascending targets (at least ``2 * _ANCHOR + 1``) are inverted in groups of
-        :data:`_ANCHOR`: Newton inverts the first of each group (and the last target),
-        and the rest start from the cubic Hermite interpolant between these anchors,
-        which their ``s``, integrated from sample to sample (:func:`_chain_block`, with
-        an error bound), accepts when within ``tol``; any other target, and every
-        target of a shorter or unsorted ``s``, is inverted by Newton.
+        """Invert ``s(lam) = s``: safeguarded Newton, chained between anchors for ascending
+        targets (docs/arc-length.md, "Inverting s(lam)").
 
         Parameters
         ----------
@@ -264,7 +239,7 @@ class ArcLength:
         tol
             Absolute tolerance on ``s(lam) - s`` (mm).
         max_iter
-            Iteration cap; bisection alone needs ~50 halvings of a panel.
+            Iteration cap of Newton (with bisection, about 50 halvings of a panel).
 
         Returns
         -------
@@ -381,10 +356,7 @@ def arc_length(
 ) -> ArcLength:
     """Build ``s(lam)`` by adaptive composite Gauss-Legendre quadrature (order 20).
 
-    A panel is accepted when its one-panel and two-half-panel integrals agree to
-    ``tol * width / (lam1 - lam0)`` (floored at a few ulps of the panel integral); its
-    two halves become final panels, so the error of ``s`` is below ``tol`` (mm) wherever
-    it is evaluated.  Otherwise it is split and retried.
+    The panel rule and the stop test are in docs/arc-length.md, "Building s(lam)".
 
     Parameters
     ----------
@@ -395,11 +367,14 @@ def arc_length(
     tol
         Absolute accuracy of ``s`` (mm).
     min_speed_rtol
-        The seam "stops" where ``speed <= min_speed_rtol * max(speed)`` at a quadrature
-        node of the final panels or an end point (a heuristic threshold: a seam that
-        moves a million times slower somewhere than elsewhere is treated as stopping).
+        The seam stops where ``speed <= min_speed_rtol * max(speed)`` at a quadrature
+        node of the final panels or an end point.
     max_panels
         Refinement cap.
+
+    Returns
+    -------
+    ArcLength
 
     Raises
     ------
@@ -407,13 +382,8 @@ def arc_length(
         (a :class:`ValueError`, with the ``lam`` where it happens) ``speed`` zero, below
         ``min_speed_rtol`` of its maximum, or not finite where evaluated.
     ValueError
-        ``lam0 >= lam1`` or not finite; ``speed`` zero, below ``min_speed_rtol`` of its
-        maximum, or not finite where evaluated (the seam stops); refinement not
-        converged (speed not integrable smoothly).  A zero where ``speed`` has a kink
-        (``|dP/dlam|`` through 0 linearly) draws the refinement to it and is caught; a
-        smooth double zero between nodes (e.g. ``z = (lam - c)^3``) may escape
-        detection, and the sampling is then still correct, but the tangent is undefined
-        at ``c``: the derived ``tangent_norm2`` at the samples is the authoritative check.
+        ``lam0 >= lam1`` or not finite; refinement not converged (speed not integrable
+        smoothly).
     """
     if not (np.isfinite(lam0) and np.isfinite(lam1)):
         raise ValueError(f"seam parameter range must be finite, got [{lam0!r}, {lam1!r}]")
@@ -479,16 +449,14 @@ def sample_equal_arc_length(
     lam : numpy.ndarray, shape (N + 1,)
         ``lam_0 = lam0`` and ``s(lam_i) = i * spacing``.
     s : numpy.ndarray, shape (N + 1,)
-        ``i * spacing`` exactly (mm).  The last sample is the last full spacing not
-        beyond the total length, ``N = floor((L + tol) / spacing)``; the remainder
-        ``L - N * spacing < spacing`` of the seam is not sampled (a last sample within
-        ``tol`` of ``L`` is placed at ``lam1``).  Use :func:`arc_length` for ``L``.
+        ``i * spacing`` exactly (mm), ``N = floor((L + tol) / spacing)`` for the seam
+        length ``L`` (:func:`arc_length`); docs/arc-length.md says how the end is treated.
 
     Raises
     ------
     ValueError
         ``lam0 >= lam1``, ``spacing <= 0`` (or not finite), or ``speed`` zero or not
-        finite somewhere it is evaluated (the seam stops).
+        finite somewhere it is evaluated (the seam stops; :class:`SeamSpeedError`).
     """
     if not (np.isfinite(spacing) and spacing > 0):
         raise ValueError(f"spacing must be a positive finite length, got {spacing!r}")
