@@ -1,8 +1,10 @@
 """The resolved cell: frozen dataclasses in internal units (mm, rad).
 
-Every matrix is a read-only ``float64`` NumPy array. Frames follow CONTRACT.md:
-O world (z up), B arm base on the track, Torg table base, Tbl table top,
-Part the part frame, 6 the arm flange.
+Public names: :class:`Cell` and one class per section (:class:`Robot`, :class:`Track`,
+:class:`Table`, :class:`Part`, :class:`Seam`, :class:`Torch`, :class:`Process`,
+:class:`Weave`, :class:`Constraints`), ``BACKENDS``. Every matrix is a read-only
+``float64`` NumPy array. Frames (O, B, Torg, Tbl, Part, 6): docs/conventions.md; the keys:
+docs/cell-file.md.
 """
 
 from __future__ import annotations
@@ -33,7 +35,13 @@ BACKENDS = ("c", "numpy")
 
 
 def frozen_array(values: Any, shape: tuple[int | None, ...]) -> np.ndarray:
-    """A read-only float64 copy of ``values``, checked against ``shape`` (None: any)."""
+    """A read-only float64 copy of ``values``, checked against ``shape`` (None: any).
+
+    Raises
+    ------
+    ValueError
+        ``values`` does not have that shape.
+    """
     array = np.array(values, dtype=float)
     if array.ndim != len(shape) or any(
         want is not None and have != want for have, want in zip(array.shape, shape, strict=True)
@@ -300,7 +308,7 @@ class Cell:
     source: str = "<cell>"
 
     def to_json_dict(self, *, version: str, backend: str) -> dict[str, Any]:
-        """The resolved cell as ``cell.json`` (CONTRACT.md), JSON-serialisable.
+        """The resolved cell as ``cell.json``, JSON-serialisable.
 
         Parameters
         ----------
@@ -315,6 +323,11 @@ class Cell:
             Sections in the cell file's order, then ``weldgen``; angles in rad
             with ``_deg`` dropped from key names, poses as 4x4 row-major nested
             lists, only plain ``float``/``str``/``bool``/``None`` leaves.
+
+        Raises
+        ------
+        ValueError
+            ``backend`` is not one of ``BACKENDS``.
         """
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")

@@ -1,47 +1,14 @@
-"""Per-cell seam kernels: the user's seam and surface, derived once and cached on disk.
+"""Per-cell seam kernels: a cell's surface and seam, derived once and cached on disk.
 
-The surface ``surf(r, alpha, z)`` and the seam ``r(lam), alpha(lam), z(lam)`` of a
-cell are derived by SymPy (``weldgen_derive.groups.cell``, from
-``weldgen_derive.derivations.seam``: weld point eq. 6, sur frame eqs. 8-11, ``ds/dlam``
-eq. 54, the on-surface residual, ``F`` and ``grad F`` for the weave projection),
-emitted as C and NumPy kernels by ``weldgen_derive.codegen`` and loaded as a
-:class:`~weldgen.kernels.KernelLibrary` with the kernels ``seam_speed``, ``seam_frame``
-and ``surface_F``, on the same backend as the built-in kernels (C where a compiler
-exists).  Deriving takes a few seconds, so a message is printed on stderr when it
-happens; loading a cached entry takes milliseconds.
-
-The cache
----------
-Location: ``<cache>/cells/<key>/``, where ``<cache>`` is
-:func:`weldgen.kernels.cache_dir` (``$WELDGEN_CACHE_DIR``, else
-``$XDG_CACHE_HOME/weldgen``, else ``~/.cache/weldgen``) and ``<key>`` is the SHA-256
-of :data:`FORMAT_VERSION`, the SymPy version, the ``srepr`` of the four parsed
-expressions and the text of the derivation sources (``weldgen_derive.seam_sources()``:
-``derivations/seam.py``, ``groups/cell.py``, ``codegen/*.py``, ``codegen/templates/*.j2``
-of the derivation package).  A
-second run with the same expressions therefore does not re-derive, and a changed
-derivation never loads a stale entry.
-
-An entry holds ``kernels.json`` (the manifest), ``wg_seam.{c,h,py}``,
-``weldgen_kernels.h``, ``source.json`` (the expressions, for people) and
-``checksums.json`` (SHA-256 of every other file), plus the compiled C extension once
-built.  It is written into a temporary sibling folder and moved into place with
-:func:`os.replace` (atomic: concurrent runs never see half an entry).  An entry whose
-checksums do not match (truncated, edited, partly deleted) is deleted and rebuilt;
-a corrupted C extension is rebuilt by :func:`weldgen.kernels._cbuild.build_c_module`.
-The cache is safe to delete at any time, whole or entry by entry.
-
-Constants and double precision
-------------------------------
-The parser keeps decimal literals as exact rationals (``0.1`` is 1/10). A rational
-with a long numerator or denominator (``1.1125369292536007e-308`` is
-``11125369292536007 / 10**324``) would make the exact derivation produce constant
-factors outside the range of a double: ``1/sqrt(1 + c**2)`` becomes
-``10**324 / (10**648 + ...) * sqrt(10**648 + ...)``, and emitting each factor as a
-double loses the product (the normal came out as ``(0, 0, -c)``). So every rational
-whose numerator or denominator has more than :data:`EXACT_BITS` bits is given to the
-derivation as a 40-digit SymPy ``Float`` (unbounded exponent, no such split), see
-:func:`double_safe`; the kernels are double precision anyway.
+Public names: :func:`seam_library`, :func:`seam_library_for`, :func:`cell_key`,
+:func:`cells_dir`, :func:`entry_dir`, :func:`double_safe`, :func:`clear_loaded`,
+``FORMAT_VERSION``, ``CELLS_SUBDIR``, ``EXACT_BITS``. The kernels ``seam_speed``,
+``seam_frame`` and ``surface_F`` (eqs. 6, 8-11, 54; ``weldgen_derive.groups.cell`` from
+``weldgen_derive.derivations.seam``) are loaded as a
+:class:`~weldgen.kernels.KernelLibrary` on the built-in kernels' backend. The only runtime
+module that imports ``weldgen_derive`` (lazily, docs/architecture.md). The cache (location,
+key, entries, checksums) and the treatment of long constants are in docs/conventions.md,
+"Per-cell kernel cache".
 """
 
 from __future__ import annotations
@@ -88,8 +55,7 @@ _REQUIRED: Final = ("kernels.json", "weldgen_kernels.h", "wg_seam.c", "wg_seam.h
 _NOTE: Final = "Per-cell kernels derived at run time by weldgen.kernels.cell_kernels. Do not edit."
 _loaded: dict[tuple[str, str | None], KernelLibrary] = {}
 #: The library of each seam (its expressions, the cache folder and the backend asked for)
-#: once found in this process: planning a seam again skips hashing its expressions and
-#: the derivation sources. Cleared with ``_loaded`` (:func:`clear_loaded`).
+#: once found in this process. Cleared with ``_loaded`` (:func:`clear_loaded`).
 _by_seam: dict[tuple[object, ...], KernelLibrary] = {}
 
 
@@ -109,10 +75,7 @@ def double_safe(expr: sp.Expr) -> sp.Expr:
     """``expr`` with every rational of more than :data:`EXACT_BITS` bits (numerator or
     denominator) replaced by a 40-digit ``Float`` of the same value.
 
-    Products and square roots of such rationals are then evaluated in SymPy's
-    floating point, whose exponent range is unbounded, instead of as exact integers
-    that the double-precision code generation cannot represent (module docstring).
-    Other numbers stay exact, so the common case derives exactly as before.
+    Why: docs/conventions.md, "Per-cell kernel cache", constants. Other numbers stay exact.
 
     Examples
     --------
@@ -132,11 +95,8 @@ def double_safe(expr: sp.Expr) -> sp.Expr:
 
 
 def cell_key(surface: sp.Expr, r: sp.Expr, alpha: sp.Expr, z: sp.Expr) -> str:
-    """The cache key of a seam: hex SHA-256 (see the module docstring for its inputs).
-
-    ``srepr`` is SymPy's canonical form of an expression, independent of
-    ``PYTHONHASHSEED`` and of spacing in the cell file.
-    """
+    """The cache key of a seam: hex SHA-256 of the inputs listed in docs/conventions.md,
+    "Per-cell kernel cache"."""
     h = hashlib.sha256()
     h.update(f"weldgen-seam-kernels/{FORMAT_VERSION}/sympy-{sp.__version__}\n".encode())
     for expr in (surface, r, alpha, z):
@@ -280,6 +240,11 @@ def seam_library_for(
         Kernels ``seam_speed(lam)``, ``seam_frame(lam)``, ``surface_F(p, alpha_ref)``
         (see ``weldgen_derive.groups.cell``).  Loaded libraries are memoised per entry
         folder and backend for the life of the process (:func:`clear_loaded`).
+
+    Raises
+    ------
+    SeamKernelError
+        The derivation fails on these expressions (docs/errors.md).
     """
     builtin = library(backend)
     mode = backend if backend is not None else ("numpy" if builtin.backend == "numpy" else None)
@@ -297,7 +262,7 @@ def seam_library_for(
 
 
 def seam_library(cell: Cell, *, backend: str | None = None) -> KernelLibrary:
-    """:func:`seam_library_for` the surface and seam of ``cell``."""
+    """:func:`seam_library_for` the surface and seam of ``cell``; raises as it does."""
     return seam_library_for(
         cell.part.surface, cell.seam.r, cell.seam.alpha, cell.seam.z, backend=backend
     )
