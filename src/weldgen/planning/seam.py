@@ -1,21 +1,11 @@
-"""The weld seam at run time: equal arc-length samples, weave and sur frames (Section II).
+"""The weld seam at run time: screened, sampled at equal arc length, weaved (Section II).
 
-From a cell's per-cell kernels (:mod:`weldgen.kernels.cell_kernels`) this module
-
-1. screens the seam on a uniform grid of ``lam`` and raises a
-   :class:`~weldgen.errors.GeometryError` naming the ``lam`` where the seam or
-   surface is undefined, the surface gradient vanishes (no normal), the seam leaves the
-   surface (``|surf| / |grad surf| > SURFACE_TOL`` mm) or the seam stops
-   (``|dP/dlam| = 0``);
-2. samples it at equal arc length ``s_i = i * spacing`` (constant weld speed, eq. 54;
-   ``s`` accurate to 1e-9 mm) with ``t = s / speed``;
-3. adds the weave ``x_w = delta_w sin(2 pi s / l_w)`` along ``n_sur`` (eqs. 12-13; ``s``
-   is ``V_p t``), moves the point back onto the surface along ``a_sur`` and takes the
-   sur frame there: ``a`` the outward unit normal at the weaved point, ``o`` the
-   nominal tangent projected on its tangent plane, ``n = o x a``.
-
-Frames and units: everything is in the part frame ``Part``, mm and rad; the sur frame
-is ``Part_R_sur = [n_sur o_sur a_sur]`` (columns; docs/conventions.md).  No SymPy here.
+Public names: :func:`sample_seam`, :class:`SeamSamples`, :class:`SeamFrame`,
+:func:`check_seam_frames` and the tolerances ``SURFACE_TOL``, ``STOP_RTOL``,
+``GRADIENT_RTOL``, ``SCREEN_POINTS``, ``FRAME_TOL``. Part frame, mm and rad; the sur frame
+``Part_R_sur = [n_sur o_sur a_sur]`` (eqs. 6-13), the on-surface screen and the weave are
+in docs/conventions.md, the sampling (eq. 54) in docs/arc-length.md, the errors in
+docs/errors.md.
 """
 
 from __future__ import annotations
@@ -137,8 +127,8 @@ _UNIT_COLUMNS[[1, 4, 7], 0] = _UNIT_COLUMNS[[2, 5, 8], 1] = 1.0
 
 
 class _FrameScreen:
-    """Running reductions of ``seam_frame`` outputs, block by block, that tell cheaply
-    when :func:`check_seam_frames` on all of them raises nothing.
+    """Running reductions of ``seam_frame`` outputs, block by block, that tell when
+    :func:`check_seam_frames` on all of them raises nothing.
 
     :meth:`passes` is True only if every output is finite and the gradient, distance,
     stop and unit-length tests hold: the same tests as :func:`check_seam_frames` on
@@ -289,9 +279,15 @@ def _checked_frames(
     """``P``, ``R_sur`` (and ``alpha`` if asked) of ``seam_frame`` at ``lam``, checked as by
     :func:`check_seam_frames`.
 
-    The kernel writes :data:`_FRAME_BLOCK` samples at a time into the result arrays and
-    small reused buffers for the outputs only checked, which :class:`_FrameScreen`
-    reduces; if that does not pass, the full check on the whole frame raises.
+    The kernel runs :data:`_FRAME_BLOCK` samples at a time; :class:`_FrameScreen` reduces
+    the outputs that are only checked, and if it does not pass, the full check on the
+    whole frame raises. ``lam`` (N,); returns ``P`` (N, 3) mm, ``R_sur`` (N, 3, 3) and
+    ``alpha`` (N,) rad or None.
+
+    Raises
+    ------
+    GeometryError
+        As :func:`check_seam_frames`.
     """
     n = lam.size
     P, R = np.empty((n, 3)), np.empty((n, 3, 3))

@@ -1,36 +1,10 @@
 """Redundancy resolution by the track: Steps 2-6 of the paper, over a whole seam.
 
-For each sample the world wrist centre ``P_w`` and approach ``a_w`` are fixed by
-the torch pose; the track position ``d`` moves the arm base ``B`` along
-``o + u d`` (CONTRACT [track]) and so the wrist centre in B along the line
-``p(d) = alpha + beta d`` (eq. 44). The track is chosen as the paper prescribes:
-
-1. Stage 1 (eqs. 38-40): ``d_ta`` (``H = C``) where ``Delta >= 0``, else ``d_tb``
-   (``H`` minimal). Of the two ``d_ta`` roots the one continuing the previous
-   sample is kept: on a stretch where ``Delta >= 0`` the roots never cross, so
-   one choice per stretch suffices; it is the root nearest the previous sample's
-   track position (the first stretch: nearest the centre of the track range).
-2. Stage 2: clamp to the track limits (case ``limit``).
-3. Shoulder (eqs. 23, 43-47): where ``rho < delta1``, one of the two roots of
-   ``rho(d) = delta1`` within the limits (case ``t1``), chosen per stretch of
-   active constraint by the same side rule as the wrist below (the paper's
-   "smallest f" per sample would hop between the roots).
-4. Wrist (eq. 49, with ``constraints.theta5``): where ``|cos q5| > delta5``, the
-   roots of ``|cos q5(d)| = delta5`` are bracketed on a grid over the track and
-   refined by Brent's method (``scipy.optimize.brentq``). The two roots bounding
-   the violating interval that contains the Stage 1-3 position are the candidates
-   (the constrained optimum lies on that boundary); of those that are admissible
-   (shoulder kept, arm in reach) are the candidates (case ``q5``). Per stretch of
-   active constraint one side is followed: the side nearer the unconstrained
-   position where the stretch begins; if the side nearer it where the stretch ends
-   is the other one, the switch is made once, where the two roots are closest, so
-   the unavoidable track excursion is the smallest. (Choosing the root of smaller
-   ``f`` per sample instead makes the track jump back and forth across wide
-   violating intervals; the report counts the samples where the two rules differ.)
-   Where no track position achieves the bound, the position with the best
-   achievable margin is used and the sample is reported.
-
-Lengths in mm. Cases are the strings of trajectory.csv's ``case`` column.
+Public names: :func:`resolve_track`, :class:`TrackResolution`, ``CASES`` (the strings of
+``trajectory.csv``'s ``case`` column). The track moves the arm base along ``o + u d`` and
+the wrist centre in B along ``p(d) = alpha + beta d`` (eq. 44); the stages (eqs. 38-49),
+the continuity of the roots and the cases are in docs/conventions.md, "Track". Lengths in
+mm.
 """
 
 from __future__ import annotations
@@ -236,15 +210,11 @@ def _bounding_roots(lib, P_w, a_w, d0: float, prm: _Params) -> tuple[float, floa
 def _best_margin(lib, P_w, a_w, prm: _Params, table: FloatArray) -> float:
     """Admissible track position of the smallest ``|cos q5|`` (the best wrist margin).
 
-    ``table`` is the grid of :func:`_wrist_candidates` (``d, H, rho, g``). Each of the
-    best few local minima of ``g`` on the admissible grid points (arm in reach,
-    shoulder kept) is refined by zooming: ``g`` is evaluated on a grid of
-    :data:`_GRID` points spanning one step either side of the best admissible point
-    found so far, :data:`_ZOOMS` times (a grid step of 15 mm ends below 1e-9 mm). The
-    optimum often lies on the edge of the admissible positions (e.g. the arm fully
-    stretched), which the first grid alone misses by up to a step; a position on the
-    reach boundary is kept :data:`_REACH_MARGIN` inside it, so that the arm IK still
-    finds the pose in reach. NaN if no grid point is admissible.
+    ``table`` is the grid of :func:`_wrist_candidates` (``d, H, rho, g``). The best
+    :data:`_REFINED_MINIMA` admissible local minima are refined by :data:`_ZOOMS` zooms of
+    :data:`_GRID` points; a position on the reach boundary is kept :data:`_REACH_MARGIN`
+    inside it (docs/conventions.md, "Track"). Returns the position, mm, or NaN if no grid
+    point is admissible.
     """
     grid, Hg, rg, g = table.T
 
@@ -289,14 +259,10 @@ def _choose_sides(
 ) -> NDArray[np.int8]:
     """Side per sample of one stretch of an active constraint: 0 lower, 1 upper.
 
-    ``lo``/``hi`` are the bounding roots (NaN where not admissible), ``d0`` the
-    unconstrained positions, ``f_lo``/``f_hi`` the objective at the roots.
-    A stretch is continuous with its neighbours where it has them: the entry side
-    is the one nearer the unconstrained position at its first sample, the exit
-    side the one nearer it at its last. A stretch that begins (``open_start``) or
-    ends (``open_end``) the seam has no neighbour there; one that covers the whole
-    seam follows the side of smaller total ``f``. If entry and exit sides differ,
-    the switch is made once, where the two roots are closest (the smallest jump).
+    ``lo``/``hi`` (M,) are the bounding roots, mm (NaN where not admissible), ``d0`` (M,)
+    the unconstrained positions, ``f_lo``/``f_hi`` (M,) the objective at the roots;
+    ``open_start``/``open_end``: the stretch begins/ends the seam. The side rule is in
+    docs/conventions.md, "Track". Returns (M,) int8.
     """
 
     def nearer(k: int) -> int:
@@ -384,6 +350,10 @@ def resolve_track(
         Optional: ``d -> (rho, cos q5)`` (mm, -; shapes of ``d``), the shoulder and wrist
         measures (eqs. 23, 48) of the pair at the Stage 2 track positions ``d`` (N,),
         e.g. from the arm IK solved there anyway; by default ``track_eval`` computes them.
+
+    Returns
+    -------
+    TrackResolution
     """
     prm = _params(cell, pair)
     sol = lib.track_solve(P_w, a_w, prm.R_o, prm.o, prm.u, prm.C, prm.delta1)
