@@ -1,13 +1,11 @@
-"""Angles along a seam: wrapping and unwrapping joint values (rad), the one home of each.
+"""Wrapping and unwrapping joint values along a seam (rad).
 
-The planners choose branches by the wrapped difference between samples and report every
-joint continuous along the seam: :func:`wrap_angle` (and :func:`wrap_scalar`, the same
-for one Python float) for values reported in ``(-pi, pi]``; :func:`wrapped_step` (and
-:func:`square_wrapped_step`, in place) for comparing steps; :func:`unwrap` and
-:func:`unwrap_continued` for the continuous joints (whole turns added as integers, so no
-rounding accumulates over many samples, unlike summing wrapped steps). Each variant does
-the same floating-point operations as the one it names, so they agree bit for bit
-(docs/table.md relies on that for the table's continuity rule).
+Public names: :func:`wrap_angle` and :func:`wrap_scalar` (to ``(-pi, pi]``),
+:func:`wrapped_step` and :func:`square_wrapped_step` (steps, for comparing branches),
+:func:`unwrap` and :func:`unwrap_continued` (continuous joints, whole turns added as
+integers), ``TURN``. Each variant does the same floating-point operations as the one it
+names, so they agree bit for bit, which the table's continuity rule relies on
+(docs/table.md).
 """
 
 from __future__ import annotations
@@ -36,9 +34,9 @@ TURN = 2 * math.pi
 def wrap_angle(x: ArrayLike, out: FloatArray | None = None) -> FloatArray:
     """Angles to ``(-pi, pi]``, rad: ``-((pi - x) mod 2 pi - pi)``, any shape.
 
-    The remainder (the slow part) is taken only where ``y = pi - x`` is outside
-    ``[0, 2 pi)``; inside, ``y mod 2 pi`` is ``y`` itself, so the result is the same bits
-    as the remainder everywhere. ``out``: an array of ``x``'s shape to write into.
+    The remainder is taken only where ``y = pi - x`` is outside ``[0, 2 pi)``; inside,
+    ``y mod 2 pi`` is ``y`` itself, so the bits are those of the remainder everywhere.
+    ``out``: an array of ``x``'s shape to write into.
     """
     x = np.asarray(x, dtype=float)
     y = np.subtract(math.pi, x, out=np.empty_like(x) if out is None else out)
@@ -56,8 +54,8 @@ def wrap_scalar(x: float) -> float:
 
 
 def wrapped_step(x: ArrayLike) -> FloatArray:
-    """``x`` less the nearest whole turns, in ``[-pi, pi]``: cheaper than
-    :func:`wrap_angle`, for comparing steps (at exactly +-pi either sign may come out)."""
+    """``x`` less the nearest whole turns, in ``[-pi, pi]`` (rad), for comparing steps; at
+    exactly +-pi either sign may come out, unlike :func:`wrap_angle`."""
     x = np.asarray(x, dtype=float)
     return x - TURN * np.rint(x / TURN)
 

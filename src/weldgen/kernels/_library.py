@@ -1,19 +1,12 @@
 """Uniform Python access to the generated kernels, on either backend.
 
-A :class:`KernelLibrary` exposes every kernel of the manifest as a method taking
-NumPy arrays with leading batch axes and returning its outputs as a named tuple
-(:func:`~weldgen.kernels._manifest.result_type`): one field per output, named as in the manifest
-(``generated/kernels.json``), so call sites read ``lib.arm_ik(T, eps_len, eps_ang).status``.
-A kernel with one output returns a named tuple of one field as well (``lib.arm_fk(q).T``,
-or ``[0]``). The type depends on the kernel's name and output names only, so the C and
-the NumPy backend (and every library of the same manifest) return the same type.
-
-The C backend calls the generated ``*_batch`` loop once per call (no Python inside
-the loop); the NumPy backend calls the generated vectorised functions. ``out=`` (one
-array per output, in the manifest's order; e.g. a result of an earlier call, or
-:meth:`KernelLibrary.output_block`) lets a caller that runs batch after batch reuse its
-output arrays: for large batches, fresh memory costs its page faults on every call.
-The kernel then writes into those arrays and returns them (no array is allocated).
+Public name: :class:`KernelLibrary`: every kernel of the manifest as a method taking NumPy
+arrays with leading batch axes and returning its outputs as a named tuple
+(:func:`~weldgen.kernels._manifest.result_type`, the same type on both backends;
+docs/architecture.md, "Kernel results"). The C backend calls the generated ``*_batch``
+loop, the NumPy backend the generated vectorised functions. ``out=`` (one array per
+output, in the manifest's order, e.g. :meth:`KernelLibrary.output_block`) makes the kernel
+write into those arrays and return them.
 """
 
 from __future__ import annotations
@@ -119,10 +112,6 @@ class KernelLibrary:
         as its named result (for ``out=``); None on the NumPy backend (its kernels
         allocate their own results, which ``out=`` would copy) or where an output is not
         float64.
-
-        Fresh memory is faulted in (and zeroed by the OS) when the kernel first writes
-        it; one large block (NumPy asks for huge pages above 4 MB) costs a fraction of
-        several arrays of the same total.
         """
         if self.backend != "c":
             return None

@@ -1,10 +1,10 @@
-"""One-sample kernel calls with their buffers allocated once: the lean per-call path.
+"""One-sample kernel calls with their buffers allocated once.
 
-:meth:`KernelLibrary.__getattr__`-style batch calls validate, broadcast and allocate on
-every call, which is right for arrays of poses and costs several microseconds for one.
-:class:`OneSample` binds one kernel to fixed input and output buffers instead: a call
-copies the inputs into place and runs the generated scalar C function (``weldgen_<name>``,
-no batch loop) or, on the NumPy backend, the vectorised function on unbatched arrays.
+Public name: :class:`OneSample`, one kernel bound to fixed input and output buffers: a
+call copies the inputs into place and runs the generated scalar C function
+(``weldgen_<name>``) or, on the NumPy backend, the vectorised function on unbatched
+arrays. Batch calls are :class:`~weldgen.kernels.KernelLibrary`'s (docs/architecture.md,
+"Kernel results").
 """
 
 from __future__ import annotations

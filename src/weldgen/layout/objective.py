@@ -135,10 +135,13 @@ def measure(cell: Cell, p: Plan, *, wrist_screened: bool = False) -> Metrics:
     p
         Its plan, ``allow_unreachable=True``.
     wrist_screened
-        ``p`` was planned with the wrist constraint off (``theta5 = false``) for speed;
-        the wrist constraint (on in ``cell``) would then be active exactly at the samples
-        where ``|cos q5| > delta5``, which are counted, and the wrist margin shows how far
-        the motion goes past the bound (below 1).
+        ``p`` was planned with the wrist constraint off although it is on in ``cell``: the
+        samples where ``|cos q5| > delta5`` are counted as active, and the wrist margin
+        falls below 1 (docs/layout.md, "The wrist screen").
+
+    Returns
+    -------
+    Metrics
     """
     reach = cell.robot.reach
     lo, hi = (float(v) for v in cell.track.limits)
