@@ -1,21 +1,10 @@
 """A safe parser for the expression strings of a cell file.
 
-The text is parsed with :func:`ast.parse` (``mode="eval"``) and the SymPy
-expression is built by walking a whitelist of node types; nothing is ever
-evaluated as Python. Cheap checks on the raw string (length, ASCII only, no
-control characters, bracket depth) run before the parser sees it, so hostile
-input is refused in microseconds.
-
-Every constant sub-expression is checked, as it is built, to be a finite real
-number of bounded size: the check uses plain floating point on the SymPy tree
-(memoised, so each sub-tree is visited once) and never SymPy's own numeric
-evaluation, which can be made to run for ever (``exp(exp(exp(100)))``).
-
-A parsed expression depends only on its text and the variable names (the limits are
-constants), and SymPy expressions are immutable, so successful parses are memoised
-(:data:`CACHE_SIZE` entries): the layout search validates every candidate cell, whose
-expressions never change, without parsing them again. Refused text is never cached: it
-is parsed again each time and the error names the key it was given.
+Public names: :func:`parse_expression` and its limits (``MAX_LENGTH``, ``MAX_NESTING``,
+``MAX_TREE_DEPTH``, ``MAX_EXPONENT``, ``MAX_CONSTANT_BITS``, ``MAX_CONSTANT_MAGNITUDE``,
+``CACHE_SIZE``), ``FUNCTIONS``, ``CONSTANTS``. The grammar, the limits and how the parser
+checks them are in docs/cell-file.md, "Expressions"; every refusal is an
+:class:`~weldgen.errors.ExpressionError` with an ``expr-*`` code.
 """
 
 from __future__ import annotations

@@ -1,13 +1,11 @@
-"""Writing a plan: ``trajectory.csv``, ``cell.json``, ``report.json`` (CONTRACT.md), and
-the one-file outputs of ``weldgen export`` and ``weldgen view``.
+"""Writing a plan folder and the one-file outputs of ``weldgen export`` and ``weldgen view``.
 
-Outputs are written atomically: everything goes into a private temporary folder (or,
-for one file, a temporary file) beside the target, which is renamed into place only
-when complete. An interrupt (SIGINT or SIGTERM, see :func:`interrupts_as_errors`) or any
-error removes the temporary folder or file and leaves no partial result. A non-empty
-target folder, or an existing target file, is not replaced unless ``force`` is given;
-with ``force`` a previous output is kept until the new one is complete. Numbers are written at full
-double precision (shortest round-trip ``repr``); a NaN or infinity never reaches a file.
+Public names: :func:`write_plan_dir`, :func:`write_text_file`, :func:`check_output_dir`,
+:func:`csv_text`, :func:`interrupts_as_errors`. Everything goes into a temporary folder (or
+file) beside the target and is renamed into place only when complete; an error or an
+interrupt leaves no partial result, and ``force`` is needed to replace an existing output.
+Numbers are written at full double precision; a NaN or infinity never reaches a file. What
+the user sees: docs/errors.md, "How errors are reported" and ``OutputError``.
 """
 
 from __future__ import annotations

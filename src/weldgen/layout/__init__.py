@@ -1,13 +1,11 @@
 """Global off-line layout optimisation: where the table and the track stand.
 
-The paper ends by noting that smooth, singularity-free motion needs global off-line
-planning of the layout. ``weldgen layout`` searches layout parameters named by their
-cell-file keys (:mod:`~weldgen.layout.keys`) with differential evolution
-(:mod:`~weldgen.layout.search`), evaluating each candidate by the whole coordinator over
-the seam (:mod:`~weldgen.layout.evaluate`, :mod:`~weldgen.layout.objective`), locally or
-on a Dask cluster (:mod:`~weldgen.layout.executors`), and writes the best layout as a
-cell file with a ranking, the plan and plots (:mod:`~weldgen.layout.outputs`).
-See ``docs/layout.md``.
+``weldgen layout`` varies layout parameters named by their cell-file keys
+(:mod:`~weldgen.layout.keys`) by differential evolution (:mod:`~weldgen.layout.search`),
+evaluates each candidate by the whole coordinator (:mod:`~weldgen.layout.evaluate`,
+:mod:`~weldgen.layout.objective`), locally or on a Dask cluster
+(:mod:`~weldgen.layout.executors`), and writes the best layout, a ranking, its plan and
+plots (:mod:`~weldgen.layout.outputs`). See docs/layout.md.
 """
 
 from ..errors import LayoutError

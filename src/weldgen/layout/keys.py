@@ -1,18 +1,10 @@
 """Layout parameters: ``--vary KEY=LO:HI`` named by their cell-file keys.
 
-A layout key is a cell-file key spelled as the docs and the loader's messages spell
-it, dotted, with array indices counting from 0 (``docs/cell-file.md``):
-
-* ``table.base.xyz[i]`` (mm) and ``table.base.rpy_deg[2]`` (deg): where the
-  positioner stands and its yaw;
-* ``table.part.xyz[i]`` (mm) and ``table.part.rpy_deg[i]`` (deg): how the part is
-  mounted on the table top;
-* ``track.origin.xyz[i]`` (mm) and ``track.origin.rpy_deg[2]`` (deg): where the
-  track (the arm base B at ``d = 0``) stands and its yaw;
-* ``torch.beta2_deg`` (deg): the torch's rotation about the surface normal.
-
-A candidate layout is the start cell's TOML document with these values replaced
-(:func:`apply_values`), validated again by :func:`weldgen.cell.parse_cell`.
+Public names: ``LAYOUT_KEYS``, :class:`LayoutKey`, :func:`parse_vary`,
+:func:`start_values`, :func:`apply_values`. The layout keys
+(``table.base.xyz[i]``, ``table.base.rpy_deg[2]``, ``table.part.xyz[i]``,
+``table.part.rpy_deg[i]``, ``track.origin.xyz[i]``, ``track.origin.rpy_deg[2]``,
+``torch.beta2_deg``; mm and deg) and their meaning are in docs/layout.md, "Layout keys".
 """
 
 from __future__ import annotations

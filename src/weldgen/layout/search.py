@@ -1,16 +1,8 @@
-"""The global search: differential evolution over the varied layout parameters.
+"""The global layout search: differential evolution over the varied layout parameters.
 
-:func:`search_layout` runs :func:`scipy.optimize.differential_evolution` with a fixed
-seed, ``updating="deferred"`` (a whole generation is evaluated as one batch) and no
-polishing, on the candidates' objective (:class:`~weldgen.layout.evaluate.LayoutProblem`,
-a pure function of the parameter vector). The batches go to one of the executors of
-:mod:`weldgen.layout.executors` (in-process, a local process pool, a Dask cluster), which
-all return the same numbers in the same order: the same seed gives the same search, the
-same best layout and the same number of evaluations whichever executor runs it.
-
-The start layout (the cell's own values) is a member of the first generation when it
-lies within the bounds, so the best layout is never worse than the start in the search's
-objective.
+Public names: :func:`search_layout`, :class:`SearchSettings`, :class:`SearchResult`. The
+settings, why every executor gives the same search and why the best layout is never worse
+than the start: docs/layout.md, "The search".
 """
 
 from __future__ import annotations

@@ -1,21 +1,12 @@
 """Step 1 shared between candidate layouts of one cell.
 
-No layout key changes the seam, the surface or the process, so the seam samples
-(equal arc length, sur frames, eqs. 6-13 and 54) are computed once per cell. The
-table's down-hand joints (eqs. 14-15) depend on the rotations of ``[table] base`` and
-``[table] part`` only (the normal is turned, not moved), so they are reused while those
-stay the same; a moved table base or part, or another torch, only changes the forward
-chain of the same joints, one pass of the kernel ``table_pose`` from the joints'
-cosines and sines kept with them
-(:func:`weldgen.planning.weld_trajectory.table_pose_of_motion`: part frame, world weld
-points, flange), recomputed for every candidate (the constant factors of the table's DH
-chain, :func:`weldgen.planning.table.table_transforms`, folded once per table).
-
-:meth:`SharedWeldTrajectory.weld` assembles the
-:class:`~weldgen.planning.weld_trajectory.WeldTrajectory` of a candidate with
-:func:`weldgen.planning.weld_trajectory.assemble_weld_trajectory`, the same code
-:func:`weldgen.planning.weld_trajectory.weld_trajectory` ends with, so the two are
-bit-identical (a test checks it).
+Public name: :class:`SharedWeldTrajectory`. The seam samples are computed once per cell,
+the table's down-hand joints reused while the rotations of ``[table] base`` and ``[table]
+part`` stay the same, and the forward chain (kernel ``table_pose``) recomputed per
+candidate; what is shared and why is in docs/layout.md, "The search". A candidate's
+:class:`~weldgen.planning.weld_trajectory.WeldTrajectory` is made by
+:func:`~weldgen.planning.weld_trajectory.assemble_weld_trajectory`, as in
+:func:`~weldgen.planning.weld_trajectory.weld_trajectory`, so the two are bit-identical.
 """
 
 from __future__ import annotations
