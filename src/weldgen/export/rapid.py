@@ -1,16 +1,11 @@
 """A plan as an ABB RAPID module: ``MoveAbsJ`` through ``jointtarget`` s.
 
-Each target holds the arm joints ``q1..q6`` in degrees (weldgen's DH angles) and, as
-external axes (``extax``), the track in mm (``eax_a``, a linear axis) and the moving
-table joints in degrees (``eax_b``, ``eax_c``, ...); unused axes are ``9E9``. Every
-move after the first takes exactly the weld time between its targets (``\\T``), so the
-program keeps the weld speed ``[process] speed`` (docs/export-rapid.md).
-
-Decimation (``tolerance`` mm > 0): a sample is dropped when moving every axis linearly
-in time between the kept neighbours (what ``MoveAbsJ`` does) puts both the torch tip and
-the weld point, in the part frame, within ``tolerance`` of where the sample has them.
-Greedy: from a kept target, the next kept one is the farthest for which every sample in
-between passes. ``tolerance = 0`` keeps every sample.
+Public names: :func:`rapid_module`, :func:`rapid_program`, :class:`RapidModule`,
+:func:`decimate`, :func:`interpolation_error`, ``DECIMALS``, ``PROCEDURE``,
+``UNUSED_AXIS``, :func:`torch_points`. Arm joints in degrees, the track (``eax_a``) in
+mm, the moving table joints in degrees; each move takes the weld time between its
+targets. The module layout and the decimation within ``tolerance`` mm (torch tip and weld
+point, part frame) are in docs/export-rapid.md.
 """
 
 from __future__ import annotations

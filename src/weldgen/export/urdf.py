@@ -1,23 +1,9 @@
 """The whole cell as URDF: track + arm + torch, and table + part + seam.
 
-Kinematic tree (link names in quotes, joint names bare; docs/export-urdf.md)::
-
-    "world" -track_mount(fixed)-> "track_rail" -track(prismatic)-> "arm_base" (frame B)
-      -q1-> "link_1" -q2-> ... -q6-> "link_6" -flange_mount(fixed)-> "flange" (frame 6)
-      -torch_mount(fixed)-> "torch_tip" (tool frame) -weld_point_mount(fixed)-> "weld_point"
-    "world" -table_mount(fixed)-> "table_origin" (Torg) -table_1-> "table_link_1" ...
-      -table_K-> "table_link_K" -table_top_mount(fixed)-> "table_top" (Tbl)
-      -part_mount(fixed)-> "part" (Part frame, carries the seam)
-
-Standard DH rows ``Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)`` (docs/conventions.md) become
-a joint about its own z whose origin holds ``Rz(offset)``, preceded by the constant part
-``Tz(d) Tx(a) Rx(alpha)`` of the previous row; so link ``i`` is DH frame ``i - 1`` turned
-by ``theta_i + offset_i`` and DH frame ``i`` is ``link_i * Tz(d_i) Tx(a_i) Rx(alpha_i)``.
-A table joint held by ``[table] fixed`` is a URDF fixed joint with its value in the origin.
-
-Units: URDF uses metres and radians. Every length of the cell (mm) is divided by 1000,
-the track joint position is ``track_d / 1000`` m; numbers are written with ``repr`` (17
-significant digits), so forward kinematics of the URDF equals weldgen's to rounding.
+Public names: :func:`urdf_text`, ``MM_TO_M``, ``SEAM_SEGMENTS_MAX``. URDF is in metres
+and radians; numbers are written with ``repr``, so forward kinematics of the URDF equals
+weldgen's to rounding. The kinematic tree, the link and joint names and how a standard DH
+row becomes a URDF joint are in docs/export-urdf.md.
 """
 
 from __future__ import annotations

@@ -1,15 +1,10 @@
 """``weldgen view``: a self-contained HTML page that animates a plan.
 
-The page is one file: the cell geometry and the sampled joint values are embedded as
-JSON, and ``view.js`` (package data, plain JavaScript on the Canvas 2D API: perspective
-projection, painter's order, no WebGL, no library, no network) computes the forward
-kinematics of every frame from the DH rows and draws the arm, track, table, part, the
-seam and the torch path, with a slider and a play button for ``s`` and the joint plots
-(docs/view.md).
-
-Frames: at most :data:`MAX_FRAMES` samples are embedded, every ``k``-th with
-``k = ceil((N - 1) / (MAX_FRAMES - 1))``, the last sample always included; the page
-interpolates the joints linearly in ``s`` between them. Lengths mm, angles rad.
+Public names: :func:`view_html`, :func:`view_data`, :func:`frame_indices`,
+``MAX_FRAMES``. The cell geometry and at most ``MAX_FRAMES`` samples are embedded as JSON
+beside ``view.js`` (package data), which computes the forward kinematics and draws the
+cell. Lengths mm, angles rad. The page, the frame selection and the drawing are in
+docs/view.md.
 """
 
 from __future__ import annotations

@@ -1,23 +1,11 @@
 """The layout objective: what makes one placement of table and track better than another.
 
-A candidate's plan (:func:`weldgen.planning.coordinator.plan` over the whole seam) is reduced to
-a few numbers (:func:`measure`, :class:`Metrics`), and those to one objective ``J`` to
-be minimised (:func:`objective`; ``docs/layout.md`` gives the formula):
-
-* hard: every weld point reachable. A candidate with unreachable samples scores at least
-  ``w_unreachable`` (100), more than the soft terms can add up to (each is at most its
-  weight: 10 with the defaults), growing with the share of unreachable samples and the
-  reach deficit so that the search can climb out; a table that cannot make the seam
-  down-hand scores at least ten times that;
-* the fewest inequality activations: wrist (``|cos q5| <= delta5``, eq. 49), shoulder
-  (``rho >= delta1``, eqs. 43-47) and the track limits (Stage 2);
-* the largest minimum singularity margins: shoulder ``rho / delta1`` (eq. 23), wrist
-  ``(1 - |cos q5|) / (1 - delta5)`` (eq. 48), reach ``(a2 + d4 - H) / C`` (eq. 18,
-  ``C = (a2 + d4) / 2``), track slack (distance to the nearer limit over half the range);
-* the smallest joint and track excursions and peak speeds at the weld speed.
-
-Units: mm, rad, s; speeds from the sample spacing and the weld speed (``dt = spacing /
-speed``).
+Public names: :func:`measure` (a plan to :class:`Metrics`), :func:`objective` (the
+metrics to ``J``, minimised), :func:`failure_objective`, :class:`Weights`,
+:func:`parse_weights`. The terms (reach as a hard term, the inequality activations of
+eqs. 43-49, the singularity margins of eqs. 18, 23, 48, the excursions and speeds), their
+weights and why they are scaled as they are: docs/layout.md, "The objective". Units mm,
+rad, s.
 """
 
 from __future__ import annotations
