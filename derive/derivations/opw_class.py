@@ -39,9 +39,10 @@ How the parameters are read off the chain (all at the robot's zero, ``q = 0``; j
 
 Tolerances (keyword arguments): :data:`ANGLE_TOL` rad for "perpendicular" and
 "parallel", :data:`LENGTH_TOL` mm for "meet", "on the axis" and for the zero-length
-tie breaks. The result is verified: the OPW chain with the returned parameters
-reproduces the DH chain at random joint values (else ``AssertionError``: a bug here,
-not the user's arm).
+tie breaks; a returned length shorter than :data:`LENGTH_TOL` is exactly 0 (so that a
+``b = 0`` arm has ``rho^2 - b^2 = rho^2`` exactly). The result is verified: the OPW
+chain with the returned parameters reproduces the DH chain at random joint values (else
+``AssertionError``: a bug here, not the user's arm).
 """
 
 from __future__ import annotations
@@ -362,6 +363,9 @@ def opw_from_dh(
         sigma4,
         1.0,
         np.sign(np.dot(ax[5], z6)),
+    )
+    a1, a2, b, c1, c2, c3, c4 = (
+        0.0 if abs(v) <= length_tol else v for v in (a1, a2, b, c1, c2, c3, c4)
     )
     params = OPWParameters(
         a1, a2, b, c1, c2, c3, c4,
