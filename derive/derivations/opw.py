@@ -56,6 +56,7 @@ __all__ = [
     "OPWIK",
     "OPWIKBranches",
     "OPWSymbols",
+    "class_lengths",
     "derived_opw_ik",
     "forward_kinematics",
     "linear_trig_solution",
@@ -548,6 +549,10 @@ def opw_measures(sym: OPWSymbols, ik: OPWIK) -> dict[str, sp.Expr]:
     o3, z3 = frames[1][:3, 3], frames[1][:3, 2]
     v3 = W_fk - o3
     _require(v3.dot(v3) - v3.dot(z3) ** 2 - (sym.a2**2 + sym.c3**2), "L3^2 = a2^2 + c3^2")
-    L2 = sym.c2
-    L3 = sym.L3_value()
-    return {"H": ik.H, "rho": ik.rho, "cos_q5": ik.cos_q5, "L2": L2, "L3": L3, "C": (L2 + L3) / 2}
+    return {"H": ik.H, "rho": ik.rho, "cos_q5": ik.cos_q5, **class_lengths(sym)}
+
+
+def class_lengths(sym: OPWSymbols) -> dict[str, sp.Expr]:
+    """``L2 = c2``, ``L3 = sqrt(a2^2 + c3^2)`` and the default ``C = (L2 + L3)/2`` (mm)."""
+    L2, L3 = sym.c2, sym.L3_value()
+    return {"L2": L2, "L3": L3, "C": (L2 + L3) / 2}

@@ -1,0 +1,18 @@
+"""The WV15 (derive/derivations/arm.py) comes out as the special case of the OPW class."""
+
+from __future__ import annotations
+
+import math
+
+from weldgen_derive.derivations import opw_wv15
+
+
+def test_wv15_reduction_residuals():
+    """H^2, rho^2, cos theta5 (four branches), C and sin theta3 = 1/2 at H = C are symbolic
+    identities (exactly 0); theta1..theta6 of all eight branches agree to 1e-12 rad."""
+    res = opw_wv15.wv15_reduction_residuals(n=20)
+    symbolic = {k: v for k, v in res.items() if "numeric" not in k}
+    numeric = {k: v for k, v in res.items() if "numeric" in k}
+    assert len(symbolic) == 9 and len(numeric) == 6
+    assert all(v == 0.0 for v in symbolic.values()), symbolic
+    assert all(not math.isnan(v) and v <= 1e-12 for v in numeric.values()), numeric
