@@ -287,8 +287,11 @@ def opw_from_dh(
         raise _refuse("j2_par_j3", deg(dev), "deg", "joint 2 is not parallel to joint 3")
     c2 = _line_distance(pt[1], ax[1], pt[2], ax[2])
     if c2 <= length_tol:
-        raise _refuse(
-            "j2_j3_distinct", c2, "mm", "joints 2 and 3 are on one line: their axes are apart by"
+        raise NotInClassError(
+            "j2_j3_distinct",
+            c2,
+            "mm",
+            f"joints 2 and 3 are on one line: their axes are {c2:.4g} mm apart",
         )
     perp(4, 5, "j4_perp_j5")
     perp(5, 6, "j5_perp_j6")
@@ -337,11 +340,14 @@ def opw_from_dh(
     e = np.cross(y_b, f)
     c3 = float(np.dot(W - P, f))
     a2 = float(np.dot(W - P, e))
-    if np.hypot(a2, c3) <= length_tol:
-        raise _refuse(
-            "forearm_length", float(np.hypot(a2, c3)), "mm",
-            "the wrist centre is on joint 3's axis: L3 =",
-        )  # fmt: skip
+    forearm = float(np.hypot(a2, c3))
+    if forearm <= length_tol:
+        raise NotInClassError(
+            "forearm_length",
+            forearm,
+            "mm",
+            f"the wrist centre is on joint 3's axis: L3 = {forearm:.4g} mm",
+        )
     c4 = float(np.dot(o6 - W, z6))
 
     # The OPW joint values of the robot's zero pose.

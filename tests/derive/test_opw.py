@@ -491,6 +491,7 @@ def _base_rows() -> np.ndarray:
         ((0, 0, -H + np.radians(10)), "j1_perp_j2", f"{PERP % (1, 2)}: 10 deg"),
         ((2, 0, -H + np.radians(3)), "j3_perp_j4", f"{PERP % (3, 4)}: 3 deg"),
         ((3, 0, H - np.radians(2)), "j4_perp_j5", f"{PERP % (4, 5)}: 2 deg"),
+        ((1, 1, 0.0), "j2_j3_distinct", "joints 2 and 3 are on one line: their axes are 0 mm"),
         ((5, 1, 5.0), "flange_on_j6", "the flange origin is not on joint 6's axis: 5 mm"),
         ((5, 0, np.radians(1)), "flange_z_along_j6",
          "flange z axis is not along joint 6's axis: 1 deg"),
