@@ -169,6 +169,16 @@ def _require(identity: sp.Expr, what: str) -> None:
         raise AssertionError(f"derivation step failed: {what} is not an identity")
 
 
+def _require_trig(identity: sp.Expr, qs: tuple[sp.Symbol, ...], what: str) -> None:
+    """A polynomial identity in sines and cosines of the ``qs``: expanded, with
+    ``sin^2 -> 1 - cos^2`` per angle, it must vanish (faster than ``simplify``)."""
+    e = sp.expand(sp.expand_trig(identity))
+    for q in qs:
+        e = sp.expand(e.subs(sp.sin(q) ** 2, 1 - sp.cos(q) ** 2))
+    if e != 0:
+        raise AssertionError(f"derivation step failed: {what} is not an identity")
+
+
 def _require_matrix(M: sp.Matrix, what: str) -> None:
     for e in M:
         _require(e, what)
@@ -532,23 +542,25 @@ def opw_measures(sym: OPWSymbols, ik: OPWIK) -> dict[str, sp.Expr]:
     are those distances on the chain; ``L3`` on the chain.
     """
     frames = forward_kinematics(sym)
-    W_fk = (frames[-1][:3, 3] - sym.c4 * frames[-1][:3, 2]).applyfunc(sp.trigsimp)
+    W_fk = frames[-1][:3, 3] - sym.c4 * frames[-1][:3, 2]
     # joint 2's axis: through frame 1's origin along its z; joint 1's: the base z axis.
     for k, label in ((1, "H"), (0, "rho")):
         T = frames[k - 1] if k else sp.eye(4)
         o, z = T[:3, 3], T[:3, 2]
         v = W_fk - o
-        dist_sq = sp.expand(sp.trigsimp(sp.expand(v.dot(v) - v.dot(z) ** 2)))
+        dist_sq = v.dot(v) - v.dot(z) ** 2
         target = {
             "H": (sp.cos(sym.q[0]) * W_fk[0] + sp.sin(sym.q[0]) * W_fk[1] - sym.a1) ** 2
             + (W_fk[2] - sym.c1) ** 2,
             "rho": W_fk[0] ** 2 + W_fk[1] ** 2,
         }[label]
-        _require(dist_sq - target, f"{label}^2 is the squared distance to the joint axis")
+        _require_trig(dist_sq - target, sym.q[:3], f"{label}^2 is the squared distance")
     # L3: the wrist centre from joint 3's axis (frame 2's z through its origin).
     o3, z3 = frames[1][:3, 3], frames[1][:3, 2]
     v3 = W_fk - o3
-    _require(v3.dot(v3) - v3.dot(z3) ** 2 - (sym.a2**2 + sym.c3**2), "L3^2 = a2^2 + c3^2")
+    _require_trig(
+        v3.dot(v3) - v3.dot(z3) ** 2 - (sym.a2**2 + sym.c3**2), sym.q[:3], "L3^2 = a2^2 + c3^2"
+    )
     return {"H": ik.H, "rho": ik.rho, "cos_q5": ik.cos_q5, **class_lengths(sym)}
 
 

@@ -521,3 +521,14 @@ def test_wv15_accepted():
     P = opw_from_dh(rows)
     np.testing.assert_allclose(opw_params(P), (0, 0, 0, 1000, 1000, 1000, 0), atol=1e-9)
     assert abs(P.C - 1000.0) <= 1e-9
+
+
+def test_measures_derived_on_the_chain():
+    """opw_measures asserts H, rho, L3 as distances on the chain; its check is not vacuous."""
+    sym, ik = opw.derived_opw_ik()
+    m = opw.opw_measures(sym, ik)
+    assert set(m) == {"H", "rho", "cos_q5", "L2", "L3", "C"}
+    q1 = sym.q[0]
+    with pytest.raises(AssertionError):
+        opw._require_trig(sp.sin(q1) ** 2 + sp.cos(q1) ** 2 - 1 + sym.a1, (q1,), "false")
+    opw._require_trig(sp.sin(q1) ** 4 - sp.cos(q1) ** 4 - 2 * sp.sin(q1) ** 2 + 1, (q1,), "true")
