@@ -11,9 +11,19 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
 
-__all__ = ["DHRow", "dh_chain", "dh_transform", "homogeneous", "rot_x", "rot_z"]
+__all__ = [
+    "DHRow",
+    "dh_chain",
+    "dh_frames_numeric",
+    "dh_link_numeric",
+    "dh_transform",
+    "homogeneous",
+    "rot_x",
+    "rot_z",
+]
 
 
 @dataclass(frozen=True)
@@ -77,4 +87,28 @@ def dh_chain(thetas: Sequence[sp.Expr], rows: Sequence[DHRow]) -> list[sp.Matrix
     for theta, row in zip(thetas, rows, strict=True):
         T = (T * dh_transform(theta, row)).applyfunc(sp.expand_trig)
         out.append(T)
+    return out
+
+
+def dh_link_numeric(theta: float, alpha: float, a: float, d: float) -> np.ndarray:
+    """The standard DH link ``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` in floats (4x4, mm), in
+    its textbook closed form: the numeric checks' counterpart of :func:`dh_transform`."""
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def dh_frames_numeric(rows: Sequence[Sequence[float]], theta: Sequence[float]) -> list[np.ndarray]:
+    """``0_T_i`` for ``i = 0..n`` (``0_T_0 = I``) of the numeric DH ``rows``
+    ``(alpha, a, d, offset)`` at joint angles ``theta`` (the offsets are added); joint ``i``
+    (0-based) turns about the z axis of ``frames[i]``."""
+    out = [np.eye(4)]
+    for (alpha, a, d, offset), th in zip(rows, theta, strict=True):
+        out.append(out[-1] @ dh_link_numeric(th + offset, alpha, a, d))
     return out

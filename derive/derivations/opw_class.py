@@ -52,13 +52,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .dh import dh_frames_numeric
+
 __all__ = [
     "ANGLE_TOL",
     "LENGTH_TOL",
     "OPW_THETA0",
     "NotInClassError",
     "OPWParameters",
-    "dh_chain_numeric",
     "opw_dh_rows",
     "opw_from_dh",
 ]
@@ -156,26 +157,6 @@ def opw_dh_rows(p: OPWParameters | Sequence[float]) -> np.ndarray:
     )
 
 
-def _link(theta: float, alpha: float, a: float, d: float) -> np.ndarray:
-    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0, sa, ca, d],
-            [0, 0, 0, 1],
-        ]
-    )
-
-
-def dh_chain_numeric(theta: Sequence[float], rows: np.ndarray) -> list[np.ndarray]:
-    """``0_T_i`` for ``i = 0..n`` (``0_T_0 = I``) at DH angles ``theta_i + theta_off_i``."""
-    out = [np.eye(4)]
-    for th, (alpha, a, d, off) in zip(theta, rows, strict=True):
-        out.append(out[-1] @ _link(th + off, alpha, a, d))
-    return out
-
-
 def _angle_between_lines(u: np.ndarray, v: np.ndarray) -> float:
     """rad in [0, pi/2]: the angle between two lines of directions ``u``, ``v``."""
     return float(np.arctan2(np.linalg.norm(np.cross(u, v)), abs(np.dot(u, v))))
@@ -271,7 +252,7 @@ def opw_from_dh(
     if len(s) != 6 or any(v not in (1, -1) for v in s):
         raise ValueError(f"joint signs must be six values of +1 or -1, got {list(signs or [])}")
 
-    frames = dh_chain_numeric(np.zeros(6), rows_a)
+    frames = dh_frames_numeric(rows_a, np.zeros(6))
     pt = [T[:3, 3] for T in frames]  # pt[i]: a point on joint i+1's axis
     ax = [T[:3, 2] for T in frames]  # ax[i]: joint i+1's DH axis direction
     deg = np.degrees
@@ -391,8 +372,8 @@ def _verify(
     rng = np.random.default_rng(0)
     opw_rows = opw_dh_rows(p)
     for q in rng.uniform(-np.pi, np.pi, (8, 6)):
-        T_dh = dh_chain_numeric(np.asarray(s) * q, rows)[-1]
-        T_opw = dh_chain_numeric(p.to_opw(q), opw_rows)[-1]
+        T_dh = dh_frames_numeric(rows, np.asarray(s) * q)[-1]
+        T_opw = dh_frames_numeric(opw_rows, p.to_opw(q))[-1]
         err = np.abs(T_dh[:3, 3] - T_opw[:3, 3]).max() + scale * np.abs(T_dh - T_opw)[:3, :3].max()
         if err > tol:
             raise AssertionError(f"OPW parameters do not reproduce the DH chain: {err:.3g} mm")

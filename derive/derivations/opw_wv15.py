@@ -28,7 +28,8 @@ import numpy as np
 import sympy as sp
 
 from . import arm, opw
-from .opw_class import dh_chain_numeric, opw_from_dh
+from .dh import dh_frames_numeric
+from .opw_class import opw_from_dh
 
 __all__ = [
     "WV15_BRANCH_OF_OPW",
@@ -234,7 +235,7 @@ def _wv15_fk(q: np.ndarray, d1: float, a2: float, d4: float) -> np.ndarray:
     rows = np.array(
         [[h, 0, d1, 0], [0, a2, 0, 0], [-h, 0, 0, 0], [h, 0, d4, 0], [-h, 0, 0, 0], [0, 0, 0, 0]]
     )
-    return dh_chain_numeric(q, rows)[-1]
+    return dh_frames_numeric(rows, q)[-1]
 
 
 def wv15_reduction_residuals(seed: int = 20261220, n: int = 200) -> dict[str, float]:

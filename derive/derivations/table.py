@@ -98,7 +98,7 @@ import numpy as np
 import sympy as sp
 from numpy.typing import NDArray
 
-from .dh import rot_z
+from .dh import dh_frames_numeric, dh_link_numeric, rot_z
 from .verify import random_rotation
 
 __all__ = [
@@ -593,7 +593,7 @@ def _rotation_links(theta: float | None, d: float, a: float, alpha: float) -> Li
 def _rigid_links(theta: float | None, d: float, a: float, alpha: float) -> Links:
     """One whole DH link ``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (4x4, mm), with ``theta = 0``
     after a variable joint (``theta is None``)."""
-    return (_dh_matrix(0.0 if theta is None else theta, d, a, alpha),)
+    return (dh_link_numeric(0.0 if theta is None else theta, alpha, a, d),)
 
 
 def _split_chain(
@@ -628,21 +628,6 @@ def _rz4(t: float) -> FloatArray:
     T = np.eye(4)
     T[:3, :3] = _rz(t)
     return T
-
-
-def _dh_matrix(theta: float, d: float, a: float, alpha: float) -> FloatArray:
-    """The textbook closed form of the standard DH link ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``
-    (4x4, mm): the links of :func:`table_transforms`, and of the numeric check (which is
-    so independent of ``C0, C1, C2``)."""
-    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0.0, sa, ca, d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
 
 
 @dataclass(frozen=True)
@@ -692,10 +677,7 @@ def full_joint_vector(
 
 
 def _chain(dh_rows: Sequence[Sequence[float]], q: Sequence[float]) -> FloatArray:
-    T = np.eye(4)
-    for (alpha, a, d, offset), theta in zip(dh_rows, q, strict=True):
-        T = T @ _dh_matrix(theta + offset, d, a, alpha)
-    return T
+    return dh_frames_numeric(dh_rows, q)[-1]
 
 
 @dataclass(frozen=True)

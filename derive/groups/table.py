@@ -45,7 +45,6 @@ points, and at ``table_branches``' cosines and sines of the down-hand joints (do
 from __future__ import annotations
 
 import types
-from collections.abc import Sequence
 from functools import cache
 
 import numpy as np
@@ -53,6 +52,7 @@ import sympy as sp
 
 from ..codegen import Arg, Kernel, KernelGroup, Output, emit_group
 from ..derivations import table as tb
+from ..derivations.dh import dh_frames_numeric
 from ..derivations.verify import load_module, random_rotation, wrap_angle
 
 #: Emission order of the discovered groups (lower first).
@@ -269,25 +269,6 @@ def _pose_kernel() -> Kernel:
 # ------------------------------------------------------------------------- check
 
 
-def _dh_link(theta: float, alpha: float, a: float, d: float, offset: float) -> np.ndarray:
-    """The textbook standard DH link ``Rz(theta + offset) Tz(d) Tx(a) Rx(alpha)``."""
-    ct, st = np.cos(theta + offset), np.sin(theta + offset)
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    return np.array(
-        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
-         [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
-    )  # fmt: skip
-
-
-def _frames(dh: Sequence[Sequence[float]], q: Sequence[float]) -> list[np.ndarray]:
-    """``0_T_i`` for ``i = 0..K`` (``0_T_0 = I``); joint ``i`` (0-based) turns about
-    the z axis of ``frames[i]``."""
-    out = [np.eye(4)]
-    for (alpha, a, d, offset), theta in zip(dh, q, strict=True):
-        out.append(out[-1] @ _dh_link(theta, alpha, a, d, offset))
-    return out
-
-
 def _rz(t: float) -> np.ndarray:
     c, s = np.cos(t), np.sin(t)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -304,7 +285,7 @@ def _case_inputs(cases: list, consts: list) -> list[np.ndarray]:
 
 def _R_F(c, q: np.ndarray) -> np.ndarray:
     """``O_R_Torg Torg_R_Tbl(q) Tbl_R_Part Part_R_sur`` from the numeric DH product."""
-    return c.O_R_Torg @ _frames(c.dh, q)[-1][:3, :3] @ c.Tbl_R_Part @ c.Part_R_sur
+    return c.O_R_Torg @ dh_frames_numeric(c.dh, q)[-1][:3, :3] @ c.Tbl_R_Part @ c.Part_R_sur
 
 
 def _align_to_up(v: np.ndarray, yaw: float) -> np.ndarray:
@@ -325,7 +306,7 @@ def _singular_case(c, rng: np.random.Generator):
     rotation that makes that axis vertical at the generating joints (so the normal is
     reachable and ``q_b`` is free)."""
     free = [i for i, v in enumerate(c.q_fixed) if v is None]
-    frames = _frames(c.dh, c.q_true)
+    frames = dh_frames_numeric(c.dh, c.q_true)
     axis_b = frames[free[1]][:3, 2]  # in Torg; independent of q_b
     O_R_Torg = _align_to_up(axis_b, rng.uniform(-np.pi, np.pi))
     a_part = c.Tbl_R_Part.T @ frames[-1][:3, :3].T @ axis_b
@@ -346,7 +327,7 @@ def _flags_reference(c) -> tuple[float, float, float]:
     triangle up - axis_a - axis_b - normal); at a solution ``v_x^2 + v_y^2 = 1 - c_ua^2``.
     """
     free = [i for i, v in enumerate(c.q_fixed) if v is None]
-    frames = _frames(c.dh, c.q_true)
+    frames = dh_frames_numeric(c.dh, c.q_true)
     R_tbl = frames[-1][:3, :3]
     axis_a, axis_b = (c.O_R_Torg @ frames[i][:3, 2] for i in free)
     normal = c.O_R_Torg @ R_tbl @ c.Tbl_R_Part @ c.Part_R_sur[:, 2]
@@ -411,7 +392,7 @@ def check(mod: types.ModuleType) -> dict[str, float]:
         *_, fres = mod.table_free_qb(*args, qb_any)
         free = [i for i, v in enumerate(c.q_fixed) if v is None]
         q = tb.full_joint_vector(c.q_fixed, 0.0, qb_any)
-        frames = _frames(c.dh, q)
+        frames = dh_frames_numeric(c.dh, q)
         axis_a = c.O_R_Torg @ frames[free[0]][:3, 2]
         normal = c.O_R_Torg @ frames[-1][:3, :3] @ c.Tbl_R_Part @ c.Part_R_sur[:, 2]
         res["free_qb_residual"] = max(
@@ -481,7 +462,7 @@ def _trig(qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
 def _pose_reference(case: dict, qa: float, qb: float, R_sur: np.ndarray, p: np.ndarray) -> dict:
     """Every table_pose output from the textbook 4x4 DH links and full 4x4 products."""
     q = tb.full_joint_vector(case["q_fixed"], qa, qb)
-    O_T_Tbl = case["O_T_Torg"] @ _frames(case["dh"], q)[-1]
+    O_T_Tbl = case["O_T_Torg"] @ dh_frames_numeric(case["dh"], q)[-1]
     O_T_part = O_T_Tbl @ case["Tbl_T_Part"]
     O_T_sur = np.eye(4)
     O_T_sur[:3, :3] = O_T_part[:3, :3] @ R_sur

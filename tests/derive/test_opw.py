@@ -1,8 +1,9 @@
 """The OPW class (derive/derivations/opw.py, opw_class.py) judged by the test's own kinematics.
 
 Forward kinematics here is a plain NumPy product of DH links written in this file; it
-never calls the derivation's chain. The catalogue arms' data are transcribed from
-../shared/arms/catalogue.md (DH rows, signs, OPW parameters, reference FK poses).
+never calls the derivation's chain. The catalogue arms' data (DH rows, signs, OPW
+parameters, reference FK poses) are tests/support/arm_catalogue.toml, transcribed from
+../shared/arms/catalogue.md.
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ import pytest
 import sympy as sp
 from weldgen_derive.derivations import opw
 from weldgen_derive.derivations.opw_class import NotInClassError, opw_from_dh
+
+from tests.support.arm_catalogue import ARMS
+from tests.support.arm_catalogue import VARIANTS as CATALOGUE_VARIANTS
 
 H, PI = np.pi / 2, np.pi
 EPS_LEN, EPS_ANG = 1e-9, 1e-12
@@ -104,71 +108,8 @@ def wrap(x: np.ndarray) -> np.ndarray:
 
 # --------------------------------------------------------------- the catalogue's arms
 
-CAT = "catalogue.md"
-Q1 = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
-SIGNS_FANUC = (1, 1, -1, -1, -1, -1)
-
-#: name: (DH rows (alpha, a, d, theta_off), s_i, OPW (a1, a2, b, c1..c4), offsets deg,
-#: OPW signs, [(q, position mm, quaternion w x y z)]), transcribed from the catalogue.
-CATALOGUE = {
-    "ABB IRB 1600-6/1.2": (
-        [[-H, 150, 486.5, 0], [0, 475, 0, -H], [-H, 0, 0, 0], [H, 0, 600, 0], [-H, 0, 0, 0],
-         [0, 0, 65, PI]],
-        (1,) * 6, (150, 0, 0, 486.5, 475, 600, 65), (0, 0, -90, 0, 0, 0), (1,) * 6,
-        [(np.zeros(6), (815.0, 0.0, 961.5), (0.707107, 0, 0.707107, 0)),
-         (Q1, (801.972, 92.662, 611.839), (0.211028, 0.368777, 0.876432, 0.226578))],
-    ),
-    "ABB IRB 2600-12/1.65": (
-        [[-H, 150, 445, 0], [0, 700, 0, -H], [-H, 115, 0, 0], [H, 0, 795, 0], [-H, 0, 0, 0],
-         [0, 0, 85, PI]],
-        (1,) * 6, (150, -115, 0, 445, 700, 795, 85), (0, 0, -90, 0, 0, 0), (1,) * 6,
-        [(np.zeros(6), (1030.0, 0.0, 1260.0), (0.707107, 0, 0.707107, 0)),
-         (Q1, (1082.322, 124.543, 782.123), (0.211028, 0.368777, 0.876432, 0.226578))],
-    ),
-    "KUKA KR 16-2": (
-        [[-H, 260, 675, 0], [0, 680, 0, 0], [-H, -35, 0, -H], [H, 0, 670, 0], [-H, 0, 0, 0],
-         [0, 0, 158, PI]],
-        (-1, 1, 1, -1, 1, -1), (260, 35, 0, 675, 680, 670, 158), (0, -90, 0, 0, 0, 0),
-        (-1, 1, 1, -1, 1, -1),
-        [(np.zeros(6), (1768.0, 0.0, 640.0), (0.707107, 0, 0.707107, 0)),
-         (Q1, (1575.013, -187.675, 60.270), (0.211028, -0.368777, 0.876432, -0.226578))],
-    ),
-    "FANUC M-10iA (ARC Mate 100iC)": (
-        [[-H, 150, 450, 0], [0, 600, 0, -H], [-H, 200, 0, 0], [H, 0, 640, 0], [-H, 0, 0, 0],
-         [0, 0, 100, 0]],
-        SIGNS_FANUC, (150, -200, 0, 450, 600, 640, 100), (0, 0, -90, 0, 0, 180), SIGNS_FANUC,
-        [(np.zeros(6), (890.0, 0.0, 1250.0), (0, 0.707107, 0, 0.707107)),
-         (Q1, (962.244, 115.310, 1353.633), (0.320823, 0.372758, 0.312344, 0.812752))],
-    ),
-    "FANUC M-20iA (ARC Mate 120iC)": (
-        [[-H, 150, 525, 0], [0, 790, 0, -H], [-H, 250, 0, 0], [H, 0, 835, 0], [-H, 0, 0, 0],
-         [0, 0, 100, 0]],
-        SIGNS_FANUC, (150, -250, 0, 525, 790, 835, 100), (0, 0, -90, 0, 0, 180), SIGNS_FANUC,
-        [(np.zeros(6), (1085.0, 0.0, 1565.0), (0, 0.707107, 0, 0.707107)),
-         (Q1, (1187.893, 137.950, 1684.063), (0.320823, 0.372758, 0.312344, 0.812752))],
-    ),
-    "Yaskawa MH12 / MA1440": (
-        [[-H, 155, 450, 0], [0, 614, 0, -H], [-H, 200, 0, 0], [H, 0, 640, 0], [-H, 0, 0, 0],
-         [0, 0, 100, 0]],
-        SIGNS_FANUC, (155, -200, 0, 450, 614, 640, 100), (0, 0, -90, 0, 0, 180), SIGNS_FANUC,
-        [(np.zeros(6), (895.0, 0.0, 1264.0), (0, 0.707107, 0, 0.707107)),
-         (Q1, (969.987, 116.087, 1367.354), (0.320823, 0.372758, 0.312344, 0.812752))],
-    ),
-}  # fmt: skip
-
-#: The catalogue's variants given by OPW parameters only: (parameters, offsets deg, signs).
-VARIANTS = {
-    "ABB IRB 1600-8/1.45": ((150, 0, 0, 486.5, 700, 600, 65), (0, 0, -90, 0, 0, 0), (1,) * 6),
-    "ABB IRB 1600ID-4/1.5": ((150, -110, 0, 486.5, 700, 640, 200), (0, 0, -90, 0, 0, 0), (1,) * 6),
-    "KUKA KR 16 R1610-2": (
-        (160, -150, 0, 520, 780, 655, 153), (0, -90, 0, 0, 0, 0), (-1, 1, 1, -1, 1, -1)
-    ),
-    "KUKA KR 16 arc HW": (
-        (260, -170, 0, 675, 680, 675, 200), (0, -90, 0, 0, 0, 0), (-1, 1, 1, -1, 1, -1)
-    ),
-    "FANUC M-10iA/7L": ((150, -200, 0, 450, 600, 860, 100), (0, 0, -90, 0, 0, 180), SIGNS_FANUC),
-    "FANUC M-20iA/10L": ((150, -250, 0, 525, 790, 1040, 100), (0, 0, -90, 0, 0, 180), SIGNS_FANUC),
-}  # fmt: skip
+#: The catalogue arms and the variants given by OPW parameters only (tests/support).
+CATALOGUE, VARIANTS = ARMS, CATALOGUE_VARIANTS
 
 
 # ------------------------------------------------------------ the lambdified IK

@@ -25,6 +25,14 @@ from weldgen.planning import table as tb
 from weldgen.planning.table import continuity as tc
 
 TURN = 2 * np.pi
+
+
+def _table_pose(table: Table, lib, q: np.ndarray, *args) -> tb.TablePose:
+    """The runtime's forward chain at table joint angles ``q`` (N, K): the cosines and
+    sines of the two free joints by ``np.cos``/``np.sin``."""
+    t = tb.table_transforms(table)
+    q = np.asarray(q, dtype=float)
+    return tb.table_pose_from_cs(table, lib, tb.joint_cos_sin(q[:, t.a], q[:, t.b]), *args)
 #: table_downhand, judged but not shipped: the derivation's own NumPy evaluation.
 REF = reference_kernels()
 
@@ -123,7 +131,7 @@ def test_pose_kernel_against_the_tests_own_dh_chain(kernels, rows):
         q = _joints(table, qa, qb)
         R_sur, p = random_rotation(rng, n), rng.uniform(-400, 400, (n, 3))
         sur_T_tool, tool = _rigid(rng), _rigid(rng)
-        pose = tb.table_pose(table, kernels, q, R_sur, p, sur_T_tool, np.linalg.inv(tool))
+        pose = _table_pose(table, kernels, q, R_sur, p, sur_T_tool, np.linalg.inv(tool))
         ref = _reference(table, q, R_sur, p, sur_T_tool, tool)
         for name, want in ref.items():
             got = getattr(pose, name)
@@ -158,7 +166,7 @@ def test_pose_at_the_downhand_joints_is_downhand_and_rz_psi(kernels):
         qa2, qb2, psi2, *_ = REF.table_downhand(*shared, S)
         for k in (0, 1):
             q = _joints(table, qa2[:, k], qb2[:, k])
-            pose = tb.table_pose(table, kernels, q, S, rng.uniform(-300, 300, (n, 3)),
+            pose = _table_pose(table, kernels, q, S, rng.uniform(-300, 300, (n, 3)),
                                  _rigid(rng), _rigid(rng))  # fmt: skip
             assert pose.downhand_error.max() <= 1e-12  # rad
             assert pose.rz_error.max() <= 1e-12
@@ -204,7 +212,7 @@ def test_pose_from_the_branches_cos_sin_is_the_pose_of_their_angles(kernels):
             q = _joints(table, qa2[:, k] + turns[0], qb2[:, k] + turns[1])
             got = tb.table_pose_from_cs(table, kernels, cs2[:, k], S, p, sur_T_tool,
                                         np.linalg.inv(tool))  # fmt: skip
-            by_angle = tb.table_pose(table, kernels, q, S, p, sur_T_tool, np.linalg.inv(tool))
+            by_angle = _table_pose(table, kernels, q, S, p, sur_T_tool, np.linalg.inv(tool))
             ref = _reference(table, q, S, p, sur_T_tool, tool)
             for name, want in ref.items():
                 a, b = getattr(got, name), getattr(by_angle, name)
@@ -227,7 +235,7 @@ def test_lazy_frames_are_cached_read_only_and_not_fields(kernels):
     q = _joints(table, *rng.uniform(-4, 4, (2, n)))
     R_sur, p = random_rotation(rng, n), rng.uniform(-300, 300, (n, 3))
     sur_T_tool, tool = _rigid(rng), _rigid(rng)
-    pose = tb.table_pose(table, kernels, q, R_sur, p, sur_T_tool, np.linalg.inv(tool))
+    pose = _table_pose(table, kernels, q, R_sur, p, sur_T_tool, np.linalg.inv(tool))
     fields = {f.name for f in dataclasses.fields(pose)}
     outputs = {o.name for o in kernels.manifest.kernels["table_pose"].outputs}
     assert outputs <= fields and not (set(_LAZY) & (fields | outputs))
@@ -254,8 +262,8 @@ def test_pose_backends_agree(rows, seed, scale):
     q = _joints(table, *rng.uniform(-10, 10, (2, n)))
     R_sur = random_rotation(rng, n)
     args = (q, R_sur, scale * rng.uniform(-1, 1, (n, 3)), _rigid(rng), _rigid(rng))
-    c = tb.table_pose(table, library("c"), *args)
-    py = tb.table_pose(table, library("numpy"), *args)
+    c = _table_pose(table, library("c"), *args)
+    py = _table_pose(table, library("numpy"), *args)
     for name in (*(f.name for f in dataclasses.fields(c)), *_LAZY):
         a, b = getattr(c, name), getattr(py, name)
         d = np.abs(wrap(a - b)) if name == "psi" else np.abs(a - b)

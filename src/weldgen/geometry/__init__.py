@@ -2,6 +2,7 @@
 
 :mod:`~weldgen.geometry.rigid` (elementary rotations, rigid inverse and product),
 :mod:`~weldgen.geometry.dh` (the standard DH link and chain), :mod:`~weldgen.geometry.angles`
-(wrapping and unwrapping) and :mod:`~weldgen.geometry.masks` (runs of a boolean mask).
+(wrapping and unwrapping), :mod:`~weldgen.geometry.masks` (runs of a boolean mask) and
+:mod:`~weldgen.geometry.arrays` (the ``FloatArray`` type of the signatures).
 The lowest layer of the runtime: it imports nothing of weldgen.
 """

@@ -13,7 +13,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
+
+from .arrays import FloatArray
 
 __all__ = [
     "TURN",
@@ -25,7 +27,6 @@ __all__ = [
     "wrapped_step",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: One whole turn, rad.
 TURN = 2 * math.pi

@@ -9,11 +9,11 @@ docs/conventions.md, "DH form".
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
+
+from .arrays import FloatArray
 
 __all__ = ["dh_chain", "dh_fixed", "dh_link"]
-
-FloatArray = NDArray[np.float64]
 
 
 def dh_link(theta: ArrayLike, alpha: float, a: float, d: float, offset: float) -> FloatArray:

@@ -10,7 +10,9 @@ function broadcasts over leading axes; the cosines and sines are NumPy's (``np.c
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
+
+from .arrays import FloatArray
 
 __all__ = [
     "compose",
@@ -25,7 +27,6 @@ __all__ = [
     "translation",
 ]
 
-FloatArray = NDArray[np.float64]
 
 # (axis, i, j): the rotation about ``axis`` has ``c`` at (i, i) and (j, j), ``-s`` at
 # (i, j) and ``s`` at (j, i).

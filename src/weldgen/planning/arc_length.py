@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import SeamSpeedError
+from ..geometry.arrays import FloatArray
 
 __all__ = [
     "ArcLength",
@@ -21,7 +22,6 @@ __all__ = [
     "sample_equal_arc_length",
 ]
 
-FloatArray = NDArray[np.float64]
 SpeedFn = Callable[[FloatArray], FloatArray]
 
 _ORDER = 20

@@ -126,12 +126,8 @@ def ik_status(
 def ik(
     T: np.ndarray, model: str | None = None, *, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse kinematics of ``B_T_6`` poses: ``(q, valid)`` (CONTRACT.md).
-
-    Parameters
-    ----------
-    T : array_like, shape (..., 4, 4)
-        Flange poses in the arm base frame B, mm.
+    """Inverse kinematics of ``B_T_6`` poses: ``(q, valid)`` (CONTRACT.md); the
+    parameters and the errors are :func:`ik_status`'s.
 
     Returns
     -------
@@ -140,15 +136,9 @@ def ik(
     valid : ndarray of bool, shape (..., 8)
         True where the branch reaches the pose (no :data:`STATUS_UNREACHED` bit);
         singular but reachable branches are valid.
-
-    Raises
-    ------
-    ValueError
-        As :func:`ik_status`.
     """
-    q, status = ik_status(T, model, eps_len=eps_len, eps_ang=eps_ang)
-    valid = (status & STATUS_UNREACHED) == 0
-    return q, valid
+    branches = ik_status(T, model, eps_len=eps_len, eps_ang=eps_ang)
+    return branches.q, (branches.status & STATUS_UNREACHED) == 0
 
 
 def measures(

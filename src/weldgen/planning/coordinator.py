@@ -21,6 +21,7 @@ from ..cell import Cell, Track, arm_model_dh
 from ..cell._messages import cell_error, show
 from ..errors import UnreachableError
 from ..geometry.angles import unwrap, wrapped_step
+from ..geometry.arrays import FloatArray
 from ..geometry.masks import runs
 from ..kernels import library
 from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
@@ -29,7 +30,6 @@ from .weld_trajectory import WeldTrajectory, weld_trajectory
 
 __all__ = ["Plan", "check_arm", "plan"]
 
-FloatArray = NDArray[np.float64]
 PAIR = 0  # (shoulder, elbow) = (+, +): the pair arm_ik_on_track computes
 _REACH_TOL = 1e-9  # mm
 

@@ -25,6 +25,7 @@ from ..errors import (
     SeamStopsError,
     SurfaceGradientError,
 )
+from ..geometry.arrays import FloatArray
 from ..geometry.masks import first_where
 from ..kernels import KernelLibrary
 from ._arrays import frozen
@@ -43,7 +44,6 @@ __all__ = [
     "sample_seam",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: Largest accepted distance of the seam from the surface, ``|surf| / |grad surf|``, mm.
 SURFACE_TOL: Final = 1e-6

@@ -10,14 +10,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..cell import Torch
+from ..geometry.arrays import FloatArray
 from ..geometry.rigid import rot_x_cs, rot_z_cs
 
 __all__ = ["sur_T_tool", "torch_pose"]
-
-FloatArray = NDArray[np.float64]
 
 
 def sur_T_tool(beta1: float, beta2: float, stickout: float) -> FloatArray:

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from ..cell import Cell
+from ..geometry.arrays import FloatArray
 from ..geometry.masks import runs
 from ..kernels import KernelLibrary, status_bits
 
@@ -37,7 +38,6 @@ STATUS_NO_TA: Final = _SOLVE_BITS["H_OUT_OF_REACH"]
 _ZOOMS = 5  # refinements of the best wrist margin, each 128 times finer
 _REFINED_MINIMA = 3  # local minima of the wrist margin on the grid refined per sample
 _REACH_MARGIN = 1e-6  # mm: a refined best-margin position keeps H <= reach - this
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

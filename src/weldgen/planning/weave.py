@@ -11,15 +11,14 @@ from collections.abc import Callable
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..errors import GeometryError, SurfaceGradientError
+from ..geometry.arrays import FloatArray
 from ..geometry.masks import first_where
 from ..kernels import KernelLibrary
 
 __all__ = ["project_along_normal", "weave_offset", "weave_points"]
 
-FloatArray = NDArray[np.float64]
 
 _EPS: Final = np.finfo(float).eps
 #: mm: weave points are put back onto the surface to this distance.

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..cell import Cell
+from ..geometry.arrays import FloatArray
 from ..geometry.rigid import rigid_inverse
 from ..kernels import KernelLibrary, library
 from ..kernels.cell_kernels import seam_library
@@ -39,8 +40,6 @@ __all__ = [
     "table_pose_of_motion",
     "weld_trajectory",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from ...cell import Table
 from ...errors import TableUnreachableError
 from ...geometry.angles import wrap_angle
+from ...geometry.arrays import FloatArray
 from ...geometry.masks import index_runs
 from ...kernels import KernelLibrary
 from .._arrays import frozen
@@ -31,7 +32,7 @@ from .constants import (
     table_transforms,
 )
 from .continuity import AXIS_TOL, FREE_TOL, continuous_joints
-from .pose import TableMotion, TablePose, joint_cos_sin, table_pose, table_pose_from_cs
+from .pose import TableMotion, TablePose, joint_cos_sin, table_pose_from_cs
 
 __all__ = [
     "AXIS_TOL",
@@ -47,12 +48,10 @@ __all__ = [
     "solve_table_pose",
     "table_constants",
     "table_fk",
-    "table_pose",
     "table_pose_from_cs",
     "table_transforms",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: Largest accepted angle between the normal and world +z, rad.
 DOWNHAND_TOL: Final = 1e-9
@@ -132,7 +131,7 @@ def solve_table_pose(
     table, R_part_sur, lib, lam
         As for :func:`solve_table`.
     point, sur_T_tool, tool_T_flange
-        As for :func:`table_pose` (the weld points, mm; the torch and the inverse tool).
+        As for :func:`table_pose_from_cs` (the weld points, mm; the torch and the inverse tool).
 
     Returns
     -------

@@ -13,10 +13,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ...cell import Table
 from ...errors import TableError
+from ...geometry.arrays import FloatArray
 from ...geometry.dh import dh_chain, dh_link
 from ...geometry.rigid import homogeneous, rot_x, rot_z
 
@@ -30,8 +30,6 @@ __all__ = [
     "table_fk",
     "table_transforms",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

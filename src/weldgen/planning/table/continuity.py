@@ -22,12 +22,12 @@ from ...geometry.angles import (
     wrap_angle,
     wrap_scalar,
 )
+from ...geometry.arrays import FloatArray
 from ...kernels import KernelLibrary
 from .pose import joint_cos_sin
 
 __all__ = ["AXIS_TOL", "FREE_TOL", "ContinuousJoints", "continuous_joints"]
 
-FloatArray = NDArray[np.float64]
 
 #: A kept ``q_b`` is used while ``|A cos q_b + B sin q_b + D|`` (eq. 15) is at most this.
 FREE_TOL: Final = 1e-13

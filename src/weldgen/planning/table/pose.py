@@ -1,7 +1,7 @@
 """The table's forward chain: joints to part frame, weld point, ``psi`` and flange (eq. 14).
 
 Public names: :class:`TableMotion`, :class:`TablePose`, :func:`joint_cos_sin`,
-:func:`table_pose`, :func:`table_pose_from_cs`; one call of the generated kernel
+:func:`table_pose_from_cs`; one call of the generated kernel
 ``table_pose`` (group ``table``). The factoring of the chain and which cosines and sines
 the kernel takes are in docs/table.md, "Outputs and the forward chain".
 """
@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...cell import Table
+from ...geometry.arrays import FloatArray
 from ...geometry.rigid import rigid_inverse
 from ...kernels import KernelLibrary
 from .._arrays import frozen, frozen_product, read_only_view
@@ -24,11 +25,8 @@ __all__ = [
     "TableMotion",
     "TablePose",
     "joint_cos_sin",
-    "table_pose",
     "table_pose_from_cs",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,52 +135,6 @@ def joint_cos_sin(qa: FloatArray, qb: FloatArray) -> FloatArray:
     return out
 
 
-def table_pose(
-    table: Table,
-    lib: KernelLibrary,
-    q: FloatArray,
-    R_part_sur: FloatArray,
-    point: FloatArray | None = None,
-    sur_T_tool: FloatArray | None = None,
-    tool_T_flange: FloatArray | None = None,
-) -> TablePose:
-    """The forward chain for given table joints, one kernel call (eqs. 14-15 forward).
-
-    :func:`table_pose_from_cs` with the joints' cosines and sines by ``np.cos``/``np.sin``.
-
-    Parameters
-    ----------
-    table
-        The cell's table: base ``O_T_Torg``, DH rows, fixed joints, ``Tbl_T_Part``.
-    lib
-        The built-in kernels (kernel ``table_pose`` of group ``table``).
-    q : (N, K)
-        Every table joint (fixed ones included), rad; only the two free ones are read.
-    R_part_sur : (N, 3, 3)
-        Sur frames in the part frame.
-    point : (N, 3), optional
-        Weld points in the part frame, mm (default: the part origin).
-    sur_T_tool, tool_T_flange : (4, 4), optional
-        Torch tip in the sur frame and flange in the tool frame, rigid, mm (default:
-        the identity).
-
-    Returns
-    -------
-    TablePose
-
-    Raises
-    ------
-    TableError
-        Not exactly two free joints.
-    """
-    t = table_transforms(table)
-    q = np.asarray(q, dtype=float)
-    cs = joint_cos_sin(q[:, t.a], q[:, t.b])
-    return table_pose_from_cs(
-        table, lib, cs, R_part_sur, point, sur_T_tool, tool_T_flange, transforms=t
-    )
-
-
 def table_pose_from_cs(
     table: Table,
     lib: KernelLibrary,
@@ -194,18 +146,28 @@ def table_pose_from_cs(
     *,
     transforms: TableTransforms | None = None,
 ) -> TablePose:
-    """The forward chain for the joints with cosines and sines ``cs``, one kernel call.
+    """The forward chain for the free joints with cosines and sines ``cs``, one kernel
+    call (eqs. 14-15 forward).
 
     Parameters
     ----------
+    table
+        The cell's table: base ``O_T_Torg``, DH rows, fixed joints, ``Tbl_T_Part``.
+    lib
+        The built-in kernels (kernel ``table_pose`` of group ``table``).
     cs : (N, 4)
         ``(cos q_a, sin q_a, cos q_b, sin q_b)`` of the two free joints
-        (e.g. :attr:`TableMotion.cs`).
+        (:attr:`TableMotion.cs`, or :func:`joint_cos_sin` of joint angles).
+    R_part_sur : (N, 3, 3)
+        Sur frames in the part frame.
+    point : (N, 3), optional
+        Weld points in the part frame, mm (default: the part origin).
+    sur_T_tool, tool_T_flange : (4, 4), optional
+        Torch tip in the sur frame and flange in the tool frame, rigid, mm (default:
+        the identity).
     transforms : TableTransforms, optional
         :func:`table_transforms` of ``table`` (it depends on the DH rows and the fixed
         joints only); computed here when omitted.
-    table, lib, R_part_sur, point, sur_T_tool, tool_T_flange
-        As :func:`table_pose`.
 
     Returns
     -------
