@@ -24,7 +24,7 @@ from typing import Any
 from ..errors import ConfigurationError
 from ._cbuild import build_c_module, cache_dir
 from ._library import KernelLibrary
-from ._manifest import Manifest, load_manifest, result_type, status_bits
+from ._manifest import Manifest, load_manifest, result_type, shipped_manifest, status_bits
 
 __all__ = [
     "KernelLibrary",
@@ -43,7 +43,7 @@ def library(backend: str | None = None) -> KernelLibrary:
 
     The default honours ``WELDGEN_BACKEND`` and otherwise prefers C.
     """
-    return _bind_backend(load_manifest(), backend, lambda manifest: build_c_module(manifest))
+    return _bind_backend(shipped_manifest(), backend, lambda manifest: build_c_module(manifest))
 
 
 def load_library(

@@ -20,6 +20,7 @@ __all__ = [
     "generated_dir",
     "load_manifest",
     "result_type",
+    "shipped_manifest",
     "status_bits",
 ]
 
@@ -119,13 +120,19 @@ def load_manifest(root: Path | None = None) -> Manifest:
 
 
 @cache
+def shipped_manifest() -> Manifest:
+    """The manifest of the shipped kernels (``generated/kernels.json``), read once."""
+    return load_manifest()
+
+
 def status_bits(kernel: str, output: str = "status") -> dict[str, int]:
     """The named bits of the shipped kernel ``kernel``'s int output ``output``, as the
-    derivation declared them in ``generated/kernels.json`` (e.g. ``{"OUT_OF_REACH": 1}``).
+    derivation declared them in ``generated/kernels.json`` (e.g. ``{"OUT_OF_REACH": 1}``);
+    a new dict on each call.
 
     Raises KeyError if the kernel, the output or its bits are not in the manifest.
     """
-    spec = load_manifest().kernels[kernel]
+    spec = shipped_manifest().kernels[kernel]
     for o in spec.outputs:
         if o.name == output:
             if not o.bits:
