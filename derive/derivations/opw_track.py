@@ -101,8 +101,9 @@ def assert_h_squared_is_the_iks(s: OPWLineSymbols) -> None:
     Hsq_w = Hsq.xreplace(on).replace(
         lambda e: isinstance(e, sp.Max), lambda e: next(a for a in e.args if a != 0)
     )
-    X = s.s1 * sp.sqrt(w[0] ** 2 + w[1] ** 2 - s.b**2)
-    mine = (X - s.a1) ** 2 + (w[2] - s.ls.d1) ** 2
+    # h_squared itself, on the line through W with no direction (p(d) = W)
+    at_w = {s.ls.alpha[i]: w[i] for i in range(3)} | {s.ls.beta[i]: 0 for i in range(3)}
+    mine = h_squared(s).xreplace(at_w)
     # both in the radical r = sqrt(rho^2 - b^2); compare as polynomials in r
     r = sp.Symbol("r", positive=True)
     rad = sp.sqrt(w[0] ** 2 + w[1] ** 2 - s.b**2)

@@ -166,12 +166,25 @@ def _symbolic_rows(osym, oik, asym, aik) -> dict[str, float]:
             )
     C_opw = opw.class_lengths(osym)["C"].xreplace(sub)
     out["C = (a2 + d4)/2"] = _identity_residual(C_opw - (asym.a2 + asym.d4) / 2)
-    # H = C with c2 = L3: cos(q3_opw) = (C^2 - c2^2 - L3^2)/(2 c2 L3), theta3 = -q3 - pi/2.
-    c2, L3, C = osym.c2, osym.L3, (osym.c2 + osym.L3) / 2
-    sin_theta3 = -(C**2 - c2**2 - L3**2) / (2 * c2 * L3)  # sin(-q3 - pi/2) = -cos q3
-    out["H = C: sin theta3 = 1/2 (a2 = d4)"] = _identity_residual(
-        sin_theta3.subs(L3, c2) - sp.Rational(1, 2)
-    )
+    # H = C with a2 = d4: the OPW elbow solution's own (cos q3, sin q3) (the bindings
+    # cos3n, sin3n at H^2 = C^2), through the WV15's joint map, gives sin theta3 = 1/2 on
+    # both elbows (eq. 22: 30 and 150 deg).
+    named = {sym.name.removeprefix("ik_"): (sym, e) for sym, e in oik.bindings}
+    def at_C(e: sp.Expr) -> sp.Expr:  # the WV15's parameters, then a2 = d4
+        return e.xreplace(sub).xreplace({asym.d4: asym.a2})
+
+    Hsq_C = at_C(C_opw**2)
+    reach_C = sp.simplify(at_C(named["reach"][1].xreplace({named["Hsq"][0]: Hsq_C})))
+    known = {named["Hsq"][0]: Hsq_C, named["rootD"][0]: sp.sqrt(reach_C)}
+    cq = at_C(named["cos3n"][1].xreplace(known))
+    sq = at_C(named["sin3n"][1].xreplace(known))
+    sign3, off3 = WV15_JOINT_MAP[0][2], WV15_JOINT_MAP[1][2]
+    norm = sp.sqrt(cq**2 + sq**2)
+    sin_theta3 = sign3 * (sq * sp.cos(off3) + cq * sp.sin(off3)) / norm
+    for s3 in (1, -1):
+        out[f"H = C: sin theta3 = 1/2 (a2 = d4) [opw s3={s3:+d}]"] = _identity_residual(
+            sin_theta3.subs(osym.s3, s3) - sp.Rational(1, 2)
+        )
     return out
 
 
@@ -205,6 +218,7 @@ def _numeric_rows(osym, oik, asym, aik, seed: int, n: int) -> dict[str, float]:
     a_in += [asym.eps_len, asym.eps_ang]
     f_arm = sp.lambdify(a_in, [*aik.q, aik.status], "math", cse=True)
     worst = np.zeros(6)
+    compared = 0
     wrap = lambda x: -((-x + np.pi) % (2 * np.pi) - np.pi)  # noqa: E731
     for _ in range(n):
         d1, a2, d4 = rng.uniform(300, 1500, 3)
@@ -226,7 +240,9 @@ def _numeric_rows(osym, oik, asym, aik, seed: int, n: int) -> dict[str, float]:
             wb = WV15_BRANCH_OF_OPW[(s1, s3, s5)]
             ref = f_arm(*T[:3, :].ravel(), d1, a2, d4, *wb, 1e-9, 1e-12)
             worst = np.maximum(worst, np.abs(wrap(theta - np.array(ref[:6], dtype=float))))
-    return {f"theta{i + 1} (numeric)": float(worst[i]) for i in range(6)}
+            compared += 1
+    rows = {f"theta{i + 1} (numeric)": float(worst[i]) for i in range(6)}
+    return rows | {"branches compared (numeric)": float(compared)}
 
 
 def _wv15_fk(q: np.ndarray, d1: float, a2: float, d4: float) -> np.ndarray:
@@ -243,7 +259,8 @@ def wv15_reduction_residuals(seed: int = 20261220, n: int = 200) -> dict[str, fl
 
     Symbolic rows are 0.0 when SymPy proves the identity (NaN if it cannot); the
     ``theta_i`` rows are the largest wrapped angle differences (rad) over ``n`` seeded
-    random poses and random ``d1, a2, d4`` on every reachable branch.
+    random poses and random ``d1, a2, d4`` on every reachable branch, and
+    ``branches compared`` counts those branches (at most ``8 n``).
     """
     osym, oik, asym, aik = _derived()
     return _symbolic_rows(osym, oik, asym, aik) | _numeric_rows(osym, oik, asym, aik, seed, n)

@@ -51,6 +51,25 @@ def test_h_squared_is_the_iks(syms):
     ot.assert_h_squared_is_the_iks(syms)
 
 
+def test_h_squared_is_the_distance_to_joint_2s_axis(syms):
+    """h_squared along random lines equals the test's own distance to joint 2's axis."""
+    f = _f(syms, ot.h_squared(syms), extra=(syms.ls.d,))
+    rng = np.random.default_rng(4)
+    checked = 0
+    for _ in range(200):
+        alpha, beta = rng.uniform(-900, 900, 3), rng.uniform(-1, 1, 3)
+        d1, C = rng.uniform(200, 700), 1000.0
+        a1, b, s1 = rng.uniform(-250, 250), rng.uniform(-120, 120), int(rng.choice((1, -1)))
+        d = rng.uniform(-500, 500)
+        W = alpha + beta * d
+        if W[0] ** 2 + W[1] ** 2 <= b**2 + 1.0:
+            continue
+        want = H_geometric(W, a1, b, d1, s1) ** 2
+        assert abs(f(*alpha, *beta, d1, C, a1, b, s1, d) - want) <= 1e-7 * max(1.0, want)
+        checked += 1
+    assert checked >= 150
+
+
 def test_no_shoulder_offset_closed_forms(syms):
     forms = ot.no_shoulder_offset(syms)
     f_ta = [_f(syms, forms[k]) for k in ("d_ta-", "d_ta+")]

@@ -148,6 +148,28 @@ def test_out_of_reach_is_invalid_and_finite(kernels):
     assert not valid.any()
 
 
+def _folded_pose() -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = [0.0, 0.0, 1000.0]  # the wrist centre at the shoulder O2 (d1 = 1000): H = 0
+    return T
+
+
+def test_wrist_centre_on_the_shoulder_is_flagged_folded_and_invalid(kernels):
+    status = kernels.arm_ik(_folded_pose(), *EPS).status
+    assert ((status & arm.STATUS_ELBOW_FOLDED) != 0).all()
+    _, valid = arm.ik(_folded_pose())
+    assert not valid.any()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known: at H = 0 the kernel gives NaN for theta2 and the wrist, although "
+    "docs/conventions.md promises finite outputs for every finite pose",
+)
+def test_wrist_centre_on_the_shoulder_gives_finite_angles(kernels):
+    assert np.isfinite(kernels.arm_ik(_folded_pose(), *EPS).q).all()
+
+
 def test_contract_api_shapes():
     q = np.zeros((2, 3, 6))
     T = arm.fk(q)

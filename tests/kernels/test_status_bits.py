@@ -9,6 +9,7 @@ import pytest
 
 import weldgen.arm as arm
 from weldgen.kernels import status_bits
+from weldgen.planning import arm as arm_impl
 from weldgen.planning import track
 
 #: docs/conventions.md: the IK bits; the track_solve bits of its kernel doc.
@@ -34,6 +35,9 @@ def test_runtime_constants_come_from_the_manifest():
     assert DOCUMENTED_IK["ELBOW_FOLDED"] == arm.STATUS_ELBOW_FOLDED
     assert DOCUMENTED_IK["OUT_OF_REACH"] | DOCUMENTED_IK["ELBOW_FOLDED"] == arm.STATUS_UNREACHED
     assert DOCUMENTED_TRACK["H_OUT_OF_REACH"] == track.STATUS_NO_TA
+    # read from the manifest, not typed again
+    assert status_bits("arm_ik") == arm_impl._IK_BITS
+    assert status_bits("track_solve") == track._SOLVE_BITS
 
 
 def test_unknown_kernel_or_output_is_a_clear_key_error():
