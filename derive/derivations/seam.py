@@ -405,7 +405,7 @@ def weave_point(
     This is the first-order (tangent-plane) form; it lies off a curved surface by
     ``O(kappa x_w^2)``.  Project it back with a scalar Newton iteration in ``t`` on
     ``F(P_w + t a_sur) = 0`` (``t <- t - F / (grad F . a_sur)``, from ``t = 0``) using
-    :func:`surface_forms`; ``weldgen.seam_sampling.project_along_normal`` does this at
+    :func:`surface_forms`; ``weldgen.planning.weave.project_along_normal`` does this at
     run time.
     """
     return Vec(forms.P + weave_offset(delta_w, l_w, s) * forms.n_sur)

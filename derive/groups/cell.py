@@ -1,8 +1,8 @@
 """Kernel group ``seam`` of one cell: its seam and surface, derived and emitted at run time.
 
-Unlike the ``kernels_*`` groups (cell-independent, emitted into ``generated/`` by
+Unlike the other groups (cell-independent, emitted into ``generated/`` by
 ``make derive``), this group depends on the user's expressions, so the runtime
-(:mod:`weldgen.seam_kernels`) derives it per cell and caches the emitted files.
+(``weldgen.kernels.cell_kernels``) derives it per cell and caches the emitted files.
 
 Kernels (part frame, mm, rad; see :mod:`..derivations.seam` for the conventions):
 

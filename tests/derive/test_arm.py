@@ -1,4 +1,4 @@
-"""Three-way agreement: SymPy expressions of derive/arm.py = C kernel = NumPy kernel."""
+"""Three-way agreement: SymPy expressions of derive/derivations/arm.py = C kernel = NumPy kernel."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""derive/fastmath.py: the emitted weldgen_atan2, compiled, against the C library's atan2."""
+"""derive/codegen/fastmath.py: the emitted weldgen_atan2, compiled, against the C
+library's atan2."""
 
 from __future__ import annotations
 

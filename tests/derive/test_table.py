@@ -1,4 +1,5 @@
-"""Down-hand table IK (derive/table.py): closed forms verified against numeric DH products."""
+"""Down-hand table IK (derive/derivations/table.py): closed forms verified against
+numeric DH products."""
 
 from __future__ import annotations
 

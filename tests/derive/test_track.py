@@ -1,4 +1,4 @@
-"""The track derivation (derive/track.py) and its kernels (derive/kernels_track.py).
+"""The track derivation (derive/derivations/track.py) and its kernels (derive/groups/track.py).
 
 Symbolic: the KKT identities and second-order classification of eqs. 36-42, the shoulder
 quadratic of eqs. 43-47, and the reduction to the paper's printed forms (eqs. 29-58).

@@ -1,4 +1,4 @@
-"""The table's forward chain (kernel ``table_pose``, weldgen.planning.table.table_pose) and
+"""The table's forward chain (kernel ``table_pose``, weldgen.planning.table.table_pose_from_cs) and
 the branch scan (weldgen.planning.table.continuity._choose_branches), judged with the
 tests' own code.
 
@@ -335,8 +335,8 @@ def _tracks(rng: np.random.Generator, n: int):
 
 
 def test_branch_scan_is_the_sample_by_sample_rule_bit_for_bit():
-    """weldgen.planning.table._choose_branches (vectorised, in stretches; with or without the
-    cos/sin pre-test of step 1) against the loop: the same stop and the same bits in
+    """weldgen.planning.table.continuity._choose_branches (vectorised, in stretches; with
+    or without the cos/sin pre-test of step 1) against the loop: the same stop and the same bits in
     every sample before it, over runs that end early (a kept q_b, an irregular sample)
     or not, across the stretch boundaries."""
     rng = np.random.default_rng(15)
