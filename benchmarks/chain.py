@@ -17,14 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from weldgen.cell import Cell, Track
 from weldgen.export.cell_geometry import from_cell as geometry_of
+from weldgen.geometry.arrays import FloatArray
 from weldgen.geometry.dh import dh_fixed
 from weldgen.geometry.rigid import homogeneous, rot_z
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "Chain",

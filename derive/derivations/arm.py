@@ -40,12 +40,10 @@ __all__ = [
     "ArmSymbols",
     "arm_ik",
     "arm_rows",
-    "branch_label",
     "cos_theta5_appendix",
     "derived_ik",
     "forward_kinematics",
     "ik_branches",
-    "singularity_measures",
 ]
 
 #: Table 1 of the paper: d1 = a2 = d4 = 1000 mm.
@@ -53,11 +51,6 @@ WV15: dict[str, int] = {"d1": 1000, "a2": 1000, "d4": 1000}
 
 #: The eight IK branches as sign triples (shoulder, elbow, wrist), in kernel order.
 BRANCHES: tuple[tuple[int, int, int], ...] = tuple(product((1, -1), repeat=3))
-
-
-def branch_label(signs: tuple[int, int, int]) -> str:
-    """``(1, -1, 1) -> "+-+"`` (shoulder/elbow/wrist), as in trajectory.csv."""
-    return "".join("+" if s > 0 else "-" for s in signs)
 
 
 @dataclass(frozen=True)
@@ -438,17 +431,6 @@ def _in_q23(M: sp.Matrix, sym: ArmSymbols) -> tuple[sp.Matrix, sp.Symbol]:
     if M.free_symbols & {q2, q3}:
         raise AssertionError("0_R_3 does not depend on q2 + q3 alone")
     return M, q23
-
-
-def singularity_measures(sym: ArmSymbols) -> dict[str, sp.Expr]:
-    """``H`` (eq. 18), ``rho`` (eq. 23) and ``cos theta5`` (eq. 48) from p and a.
-
-    Returned expressions use only the wrist position ``p = T[:3, 3]`` and the
-    approach vector ``a = T[:3, 2]``; ``cos_q5`` depends on the shoulder and elbow
-    signs ``s1, s3``.
-    """
-    ik = arm_ik(sym)
-    return {"H": ik.H, "rho": ik.rho, "cos_q5": ik.cos_q5}
 
 
 def cos_theta5_appendix(sym: ArmSymbols, *, as_printed: bool = False) -> sp.Expr:

@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 import sympy
 
+from ..geometry.arrays import frozen
+
 __all__ = [
     "BACKENDS",
     "Cell",
@@ -47,8 +49,7 @@ def frozen_array(values: Any, shape: tuple[int | None, ...]) -> np.ndarray:
         want is not None and have != want for have, want in zip(array.shape, shape, strict=True)
     ):
         raise ValueError(f"expected an array of shape {shape}, got {array.shape}")
-    array.setflags(write=False)
-    return array
+    return frozen(array)
 
 
 def _plain(values: np.ndarray) -> list[Any]:

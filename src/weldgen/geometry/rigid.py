@@ -15,12 +15,10 @@ from numpy.typing import ArrayLike
 from .arrays import FloatArray
 
 __all__ = [
-    "compose",
     "homogeneous",
     "rigid_inverse",
     "rot_x",
     "rot_x_cs",
-    "rot_y",
     "rot_y_cs",
     "rot_z",
     "rot_z_cs",
@@ -62,11 +60,6 @@ def rot_x(theta: ArrayLike) -> FloatArray:
     return rot_x_cs(np.cos(theta), np.sin(theta))
 
 
-def rot_y(theta: ArrayLike) -> FloatArray:
-    """``Ry(theta) = [[c, 0, s], [0, 1, 0], [-s, 0, c]]``, theta (...,) rad: (..., 3, 3)."""
-    return rot_y_cs(np.cos(theta), np.sin(theta))
-
-
 def rot_z(theta: ArrayLike) -> FloatArray:
     """``Rz(theta) = [[c, -s, 0], [s, c, 0], [0, 0, 1]]``, theta (...,) rad: (..., 3, 3)."""
     return rot_z_cs(np.cos(theta), np.sin(theta))
@@ -105,12 +98,4 @@ def rigid_inverse(T: ArrayLike) -> FloatArray:
         out[..., :3, :3] = Rt
         out[..., :3, 3] = -(Rt @ p[..., None])[..., 0]
     out[..., 3, 3] = 1.0
-    return out
-
-
-def compose(*T: ArrayLike) -> FloatArray:
-    """The product ``T[0] T[1] ... T[-1]``, multiplied left to right (stacks broadcast)."""
-    out = np.asarray(T[0], dtype=float)
-    for factor in T[1:]:
-        out = out @ factor
     return out

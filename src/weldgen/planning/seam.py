@@ -25,10 +25,9 @@ from ..errors import (
     SeamStopsError,
     SurfaceGradientError,
 )
-from ..geometry.arrays import FloatArray
+from ..geometry.arrays import FloatArray, frozen
 from ..geometry.masks import first_where
 from ..kernels import KernelLibrary
-from ._arrays import frozen
 from .arc_length import arc_length
 from .weave import weave_offset, weave_points
 

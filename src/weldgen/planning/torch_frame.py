@@ -1,6 +1,6 @@
 """The torch tip frame in the sur frame, ``Sph(beta1, beta2, r_stk)`` (Section II, Fig. 5).
 
-Public names: :func:`sur_T_tool`, :func:`torch_pose`. NumPy only; lengths in mm, angles in
+Public name: :func:`sur_T_tool`. NumPy only; lengths in mm, angles in
 rad. The frame, the signs of ``beta1`` and ``beta2`` and the torch axis direction are in
 docs/conventions.md, "Torch / tool frame".
 """
@@ -11,11 +11,10 @@ import math
 
 import numpy as np
 
-from ..cell import Torch
 from ..geometry.arrays import FloatArray
 from ..geometry.rigid import rot_x_cs, rot_z_cs
 
-__all__ = ["sur_T_tool", "torch_pose"]
+__all__ = ["sur_T_tool"]
 
 
 def sur_T_tool(beta1: float, beta2: float, stickout: float) -> FloatArray:
@@ -49,21 +48,3 @@ def sur_T_tool(beta1: float, beta2: float, stickout: float) -> FloatArray:
     T[:3, :3] = rot_z_cs(c2, s2) @ rx_flip + 0.0
     T[:3, 3] = -stickout * T[:3, 2] + 0.0
     return T
-
-
-def torch_pose(O_T_sur: FloatArray, torch: Torch) -> FloatArray:
-    """World pose of the torch tip ``O_T_tool = O_T_sur sur_T_tool``, shape (..., 4, 4), mm.
-
-    Parameters
-    ----------
-    O_T_sur : (..., 4, 4)
-        The sur frame at the weld point in the world O.
-    torch
-        The cell's torch (``beta1``, ``beta2`` rad, ``stickout`` mm).
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 4, 4)
-        ``O_T_tool``, the torch tip frame in O, mm.
-    """
-    return np.asarray(O_T_sur, dtype=float) @ sur_T_tool(torch.beta1, torch.beta2, torch.stickout)

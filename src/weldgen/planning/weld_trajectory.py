@@ -18,11 +18,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..cell import Cell
-from ..geometry.arrays import FloatArray
+from ..geometry.arrays import FloatArray, frozen, frozen_product
 from ..geometry.rigid import rigid_inverse
 from ..kernels import KernelLibrary, library
 from ..kernels.cell_kernels import seam_library
-from ._arrays import frozen, frozen_product
 from .seam import SeamSamples, sample_seam
 from .table import (
     TableMotion,

@@ -1,6 +1,6 @@
 """The down-hand positioner table at run time (Section II eqs. 14-15, Section V).
 
-Public names: :func:`solve_table`, :func:`solve_table_pose`, ``DOWNHAND_TOL``, and the
+Public names: :func:`solve_table_pose`, ``DOWNHAND_TOL``, and the
 names of :mod:`.constants` (the cell's table to the kernels' constant factors),
 :mod:`.continuity` (the branch and continuity rule, ``FREE_TOL``, ``AXIS_TOL``) and
 :mod:`.pose` (the forward chain). Kernels ``table_branches``, ``table_free_qb`` and
@@ -17,10 +17,9 @@ from numpy.typing import NDArray
 from ...cell import Table
 from ...errors import TableUnreachableError
 from ...geometry.angles import wrap_angle
-from ...geometry.arrays import FloatArray
+from ...geometry.arrays import FloatArray, frozen
 from ...geometry.masks import index_runs
 from ...kernels import KernelLibrary
-from .._arrays import frozen
 from .constants import (
     TableConstants,
     TableTransforms,
@@ -44,7 +43,6 @@ __all__ = [
     "TableTransforms",
     "joint_cos_sin",
     "q_fixed_of",
-    "solve_table",
     "solve_table_pose",
     "table_constants",
     "table_fk",
@@ -75,39 +73,6 @@ def _wrapped_joints(q: FloatArray, q_fixed: tuple[float | None, ...]) -> FloatAr
     return out
 
 
-def solve_table(
-    table: Table, R_part_sur: FloatArray, lib: KernelLibrary, *, lam: FloatArray | None = None
-) -> TableMotion:
-    """Table joints that make every sample down-hand, continuous along the seam.
-
-    :func:`solve_table_pose` without the weld points, torch and tool (its
-    :class:`TablePose` is dropped).
-
-    Parameters
-    ----------
-    table
-        The cell's table: base ``O_T_Torg``, DH rows, fixed joints, ``Tbl_T_Part``.
-    R_part_sur : (N, 3, 3)
-        Sur frames ``[n_sur o_sur a_sur]`` in the part frame, in seam order.
-    lib
-        The built-in kernels (group ``table``).
-    lam : (N,), optional
-        Seam parameters, only to name the samples in error messages.
-
-    Returns
-    -------
-    TableMotion
-
-    Raises
-    ------
-    TableError
-        Not exactly two free joints.
-    TableUnreachableError
-        At some samples no joint values make the normal vertical (eq. 14).
-    """
-    return solve_table_pose(table, R_part_sur, lib, lam=lam)[0]
-
-
 def solve_table_pose(
     table: Table,
     R_part_sur: FloatArray,
@@ -128,8 +93,14 @@ def solve_table_pose(
 
     Parameters
     ----------
-    table, R_part_sur, lib, lam
-        As for :func:`solve_table`.
+    table
+        The cell's table: base ``O_T_Torg``, DH rows, fixed joints, ``Tbl_T_Part``.
+    R_part_sur : (N, 3, 3)
+        Sur frames ``[n_sur o_sur a_sur]`` in the part frame, in seam order.
+    lib
+        The built-in kernels (group ``table``).
+    lam : (N,), optional
+        Seam parameters, only to name the samples in error messages.
     point, sur_T_tool, tool_T_flange
         As for :func:`table_pose_from_cs` (the weld points, mm; the torch and the inverse tool).
 
@@ -140,8 +111,10 @@ def solve_table_pose(
 
     Raises
     ------
-    TableError, TableUnreachableError
-        As :func:`solve_table`.
+    TableError
+        Not exactly two free joints.
+    TableUnreachableError
+        At some samples no joint values make the normal vertical (eq. 14).
     """
     consts = table_constants(table)
     shared = kernel_constants(table, consts)

@@ -15,10 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...cell import Table
-from ...geometry.arrays import FloatArray
+from ...geometry.arrays import FloatArray, frozen, frozen_product, read_only_view
 from ...geometry.rigid import rigid_inverse
 from ...kernels import KernelLibrary
-from .._arrays import frozen, frozen_product, read_only_view
 from .constants import TableTransforms, table_transforms
 
 __all__ = [
