@@ -15,7 +15,7 @@
 #include "weldgen_fastmath.h"
 
 /*
- * table_branches: what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
+ * table_branches: what the run-time continuity rule reads of the down-hand solution (the reference kernel table_downhand, judged in derive, not shipped): both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
  * Derived in weldgen_derive.derivations.table.derive_downhand (paper: eqs. 14-15).
  * Operations after CSE (36 temporaries):
  *   96 mul, 54 add, 3 div, 4 sqrt, 4 call, 9 neg, 0 cmp, 0 select, 2 minmax

@@ -18,7 +18,7 @@ extern "C" {
 #endif
 
 /*
- * table_branches: what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
+ * table_branches: what the run-time continuity rule reads of the down-hand solution (the reference kernel table_downhand, judged in derive, not shipped): both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
  *   in  O_R_Torg[9] [3, 3] (shared by the batch): rotation of the table base Torg in the world O (cell constant)
  *   in  C0[9] [3, 3] (shared by the batch): constant factor before joint a: Torg_R_Tbl = C0 Rz(q_a) C1 Rz(q_b) C2
  *   in  C1[9] [3, 3] (shared by the batch): constant factor between joints a and b
@@ -53,7 +53,7 @@ void weldgen_table_free_qb_batch(size_t n, const double * restrict O_R_Torg, con
 
 /*
  * table_pose: part frame, world weld point, psi, down-hand error, flange pose and the eq. 14 check for given cosines and sines of the table joints, in one pass
- *   in  O_T0[16] [4, 4] (shared by the batch): O_T_Torg T0: the table base in the world with the constant DH factor before joint a (derive/table.py:table_transforms); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
+ *   in  O_T0[16] [4, 4] (shared by the batch): O_T_Torg T0: the table base in the world with the constant DH factor before joint a (derive/derivations/table.py:table_transforms); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
  *   in  T1[16] [4, 4] (shared by the batch): constant DH factor between joints a and b; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
  *   in  T2_Part[16] [4, 4] (shared by the batch): T2 Tbl_T_Part: the constant DH factor after joint b, then the part frame in the table-top frame Tbl; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
  *   in  sur_T_flange[16] [4, 4] (shared by the batch): sur_T_tool tool_T_flange: the torch tip in the sur frame, Sph(beta1, beta2, r_stk), then the flange in the tool frame (the inverse of the robot's tool); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)

@@ -13,7 +13,7 @@ __all__ = ["table_branches", "table_free_qb", "table_pose"]
 
 
 def table_branches(O_R_Torg, C0, C1, C2, Tbl_R_Part, Part_R_sur):
-    """what the run-time continuity rule reads of table_downhand: both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
+    """what the run-time continuity rule reads of the down-hand solution (the reference kernel table_downhand, judged in derive, not shipped): both branches of the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines and sines of the joints for table_pose
 
     Derived in weldgen_derive.derivations.table.derive_downhand (paper: eqs. 14-15).
 
@@ -190,7 +190,7 @@ def table_pose(O_T0, T1, T2_Part, sur_T_flange, cs, Part_R_sur, p):
     Parameters
     ----------
     O_T0 : (4, 4), shared by the batch
-        O_T_Torg T0: the table base in the world with the constant DH factor before joint a (derive/table.py:table_transforms); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
+        O_T_Torg T0: the table base in the world with the constant DH factor before joint a (derive/derivations/table.py:table_transforms); rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
     T1 : (4, 4), shared by the batch
         constant DH factor between joints a and b; rigid transform, row-major 4x4, mm (the last row is taken as 0 0 0 1, not read)
     T2_Part : (4, 4), shared by the batch

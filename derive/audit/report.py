@@ -110,7 +110,8 @@ def _readings_section(readings: dict) -> list[str]:
         "$Z = [R_z, P_z]$, $A_0 = [R_0, e_3 d_t]$, $R_z = \\mathrm{rot}(z, \\theta_z)$, "
         "$R_0 = \\mathrm{rot}(x', -\\pi/2)$, $P_z = \\mathrm{trans}(x', a_q)$, and notes that "
         "the three 'can be any constant matrices'. Each reading below is a track "
-        "$[R_o, o + u\\,d]$; the general closed forms (derive/track.py) are specialised to it "
+        "$[R_o, o + u\\,d]$; the general closed forms (derive/derivations/track.py) are "
+        "specialised to it "
         "and compared with the printed eqs. 38b-40 and 56-58 (eq. 57 and eq. 58's radicand "
         "with their typos corrected, to isolate the reading). Cells: relative residual "
         f"bucket over N = {readings['n']} seeded samples of θz, a_q, x_w, y_w, z_w, d1, C, δ1 "
@@ -164,7 +165,7 @@ def _ops_section(rows: list[ro.OpRow], totals: dict[str, ro.Ops]) -> list[str]:
         "...). Unary minus, comparisons, selects and fmax/fmin/fabs are listed apart (the "
         "paper does not count them). Shipped kernels are those of `generated/` (and the "
         "per-cell seam kernels of the paper's spiral, emitted as the runtime does); the "
-        "other rows are report-only kernels emitted by derive/report_ops.py with the same "
+        "other rows are report-only kernels emitted by derive/audit/ops.py with the same "
         "CSE and counter, never written to `generated/`. 'same work' rows compute what the "
         "paper's step computes on the paper's own cell (its track under the adopted reading "
         "of eq. 28, one shoulder/elbow branch); only they carry the claim ours ≤ paper.",

@@ -47,6 +47,7 @@ from itertools import product
 
 import sympy as sp
 
+from . import arm as wv15_arm
 from .dh import DHRow, dh_chain
 from .status import StatusBits, status_mask
 
@@ -70,13 +71,8 @@ __all__ = [
 #: The eight IK branches as sign triples (shoulder, elbow, wrist), in kernel order.
 BRANCHES: tuple[tuple[int, int, int], ...] = tuple(product((1, -1), repeat=3))
 
-#: The status bits: the names and values of the WV15 kernel's (:data:`.arm.IK_STATUS_BITS`).
-IK_STATUS_BITS: StatusBits = (
-    ("OUT_OF_REACH", 1),
-    ("SHOULDER_SINGULAR", 2),
-    ("WRIST_SINGULAR", 4),
-    ("ELBOW_FOLDED", 8),
-)
+#: The status bits: the WV15 kernel's own (:data:`.arm.IK_STATUS_BITS`), names and values.
+IK_STATUS_BITS: StatusBits = wv15_arm.IK_STATUS_BITS
 
 
 @dataclass(frozen=True)

@@ -233,7 +233,7 @@ def _numeric_rows(osym, oik, asym, aik, seed: int, n: int) -> dict[str, float]:
         vals = [*T[:3, :].ravel(), P.a1, P.a2, P.b, P.c1, P.c2, P.c3, P.c4, P.L3, 1e-9, 1e-12]
         out = f_opw(*vals, -P.offsets[0], -P.offsets[3])
         for b, (s1, s3, s5) in enumerate(opw.BRANCHES):
-            if int(out[8][b]) & 1:
+            if int(out[8][b]) & dict(opw.IK_STATUS_BITS)["OUT_OF_REACH"]:
                 continue
             q_opw = np.array([float(v) for v in out[b]])
             theta = np.array(signs) * (q_opw + np.array(offs))

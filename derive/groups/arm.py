@@ -15,6 +15,10 @@ from ..codegen import Arg, Kernel, KernelGroup, Output, fastmath
 from ..derivations import arm
 from ..derivations.verify import random_rotation, wrap_angle
 
+_BITS = dict(arm.IK_STATUS_BITS)
+#: The bits that make a branch invalid (out of reach, wrist centre on the shoulder).
+_UNREACHED = _BITS["OUT_OF_REACH"] | _BITS["ELBOW_FOLDED"]
+
 #: Emission order of the discovered groups (lower first).
 ORDER = 10
 #: Every residual of :func:`check` must be at or below this.
@@ -219,7 +223,7 @@ def check(mod: types.ModuleType) -> dict[str, float]:
     (T,) = mod.arm_fk(q)
     fk_err = float(np.abs(T - T_ref).max())
     qs, status = mod.arm_ik(T_ref, 1e-9, 1e-12)
-    valid = (status & 9) == 0
+    valid = (status & _UNREACHED) == 0
     if not valid.any(axis=1).all():
         raise AssertionError("some reachable poses have no valid IK branch")
     (T_back,) = mod.arm_fk(qs)
@@ -247,12 +251,12 @@ def check(mod: types.ModuleType) -> dict[str, float]:
     O_T_B[:, :3, :3], O_T_B[:, :3, 3] = R_o, o + u * d[:, None]
     O_T_6 = O_T_B @ T_ref
     q2, st2, H2, rho2 = mod.arm_ik_on_track(O_T_6, d, R_o, o, u, 1e-9, 1e-12)
-    both = valid[:, :2] & ((st2 & 9) == 0)
+    both = valid[:, :2] & ((st2 & _UNREACHED) == 0)
     on_track = max(
         float(np.where(both, np.abs(wrap_angle(q2 - qs[:, :2])).max(axis=-1), 0).max()),
         float(np.abs(H2 - H).max()), float(np.abs(rho2 - rho).max()),
     )  # fmt: skip
-    if not np.array_equal(st2 & 9, status[:, :2] & 9):
+    if not np.array_equal(st2 & _UNREACHED, status[:, :2] & _UNREACHED):
         raise AssertionError("arm_ik_on_track reach flags differ from arm_ik's")
     atan2 = fastmath.check()
     return {

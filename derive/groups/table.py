@@ -149,7 +149,8 @@ def _specs() -> tuple[Kernel, ...]:
     cs = tuple(t[k] for k in range(2) for t in trig)  # (2, 4): branch, then cos/sin
     branches = Kernel(
         name="table_branches",
-        doc="what the run-time continuity rule reads of table_downhand: both branches of "
+        doc="what the run-time continuity rule reads of the down-hand solution (the reference "
+        "kernel table_downhand, judged in derive, not shipped): both branches of "
         "the joints, A, B, D and v_x^2 + v_y^2 (no psi, no reach flags), and the cosines "
         "and sines of the joints for table_pose",
         derivations=_DERIVATIONS,
@@ -211,7 +212,7 @@ def _pose_kernel() -> Kernel:
     :func:`~weldgen_derive.derivations.table.derive_pose` in one pass."""
     docs = {
         "O_T0": "O_T_Torg T0: the table base in the world with the constant DH factor before "
-        "joint a (derive/table.py:table_transforms)",
+        "joint a (derive/derivations/table.py:table_transforms)",
         "T1": "constant DH factor between joints a and b",
         "T2_Part": "T2 Tbl_T_Part: the constant DH factor after joint b, then the part frame "
         "in the table-top frame Tbl",

@@ -23,6 +23,12 @@ from ..derivations import track as tr
 from ..derivations.verify import random_rotation
 from .arm import dh_fk_numeric, wv15_rows
 
+#: track_solve's bits by name: Delta < 0 (no H = C), rho > delta1 everywhere, track along z.
+_SOLVE_BITS = dict(tr.SOLVE_STATUS_BITS)
+_NO_TA, _NO_T1, _ALONG_Z = (
+    _SOLVE_BITS[k] for k in ("H_OUT_OF_REACH", "RHO_OUT_OF_REACH", "AXIS_ALONG_Z")
+)
+
 #: Emission order of the discovered groups (lower first).
 ORDER = 30
 #: Every residual of :func:`check` must be at or below this.
@@ -339,9 +345,9 @@ def _check_solve(mod: types.ModuleType, tk: _Track, res: _Residuals, use_scipy: 
         )
         res.add("H(d_tb)_above_scipy_min_rel", max(0.0, H_at_tb[0] - opt.fun) / scale[0])
     margin = np.abs(H_at_tb - tk.C) > 1e-6 * tk.C
-    res.add("Delta_sign_mismatch", (((status & 1) != 0) != (H_at_tb > tk.C))[margin])
+    res.add("Delta_sign_mismatch", (((status & _NO_TA) != 0) != (H_at_tb > tk.C))[margin])
     res.add("Delta_rel", np.abs(Delta - (tk.C**2 - H_at_tb**2)) / scale**2)
-    ok = (status & 1) == 0
+    ok = (status & _NO_TA) == 0
     for k in range(2):
         H_ta = _H_ref(_wrist_ref(tk, tk.P_w, d_ta[:, k]))
         res.add("H(d_ta)_minus_C_rel", (np.abs(H_ta - tk.C) / scale)[ok])
@@ -359,10 +365,10 @@ def _check_t1(
 ) -> None:
     beta_xy = (tk.u @ tk.R_o)[:2]
     along_z = beta_xy @ beta_xy < 1e-12 * (tk.u @ tk.u)
-    res.add("flag4_mismatch", (((status & 4) != 0) != along_z).astype(float))
+    res.add("flag4_mismatch", (((status & _ALONG_Z) != 0) != along_z).astype(float))
     if along_z:
         return
-    real = (status & 2) == 0
+    real = (status & _NO_T1) == 0
     for k in range(2):
         rho = _rho_ref(_wrist_ref(tk, tk.P_w, d_t1[:, k]))
         res.add("rho(d_t1)_minus_delta1_rel", (np.abs(rho - tk.delta1) / scale)[real])
@@ -380,7 +386,8 @@ def _check_t1(
     d_star = w_perp @ u_perp / (u_perp @ u_perp)
     rho_min = np.linalg.norm(w_perp - np.outer(d_star, u_perp), axis=1)
     margin = np.abs(rho_min - tk.delta1) > 1e-6 * tk.delta1
-    res.add("flag2_mismatch", (((status & 2) != 0) != (rho_min > tk.delta1))[margin].astype(float))
+    no_t1 = (status & _NO_T1) != 0
+    res.add("flag2_mismatch", (no_t1 != (rho_min > tk.delta1))[margin].astype(float))
     res.add("disc1_rel", np.abs(disc1 / (u_perp @ u_perp) - (tk.delta1**2 - rho_min**2)) / scale**2)
 
 

@@ -121,7 +121,7 @@ def table_rows() -> list[Row]:
             "(Torg_R_Tbl)_23 = 0, and the derived ψ solves it (evidence). A general two-joint "
             "table need not have such an entry, so the derivation eliminates through the "
             "normal column instead: A cos q_b + B sin q_b + D = 0 (shown; c the third row of C1, "
-            "w = C2 m, h = C0^T g, see derive/table.py), then q_a, ψ.",
+            "w = C2 m, h = C0^T g, see derive/derivations/table.py), then q_a, ψ.",
             None,
             Evidence.numeric(
                 _section_v_psi_equation(1000),
