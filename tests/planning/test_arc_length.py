@@ -167,7 +167,8 @@ def test_weave_projection_on_the_pipe():
     a_fn = sp.lambdify(seam.LAM, list(forms.a_sur), "numpy")
     a = np.stack([np.broadcast_to(v, lam.shape) for v in a_fn(lam)], -1)
     x_w = 4.0 * np.sin(2 * np.pi * s / 10.0)
-    p_on, t = project_along_normal(F, gradF, p_w, a)
+    p_on, t, g_on = project_along_normal(lambda q: (F(q), gradF(q)), p_w, a)
+    np.testing.assert_array_equal(g_on, gradF(p_on))
     g = np.linalg.norm(gradF(p_on), axis=-1)
     assert np.abs(F(p_on) / g).max() <= 1e-10
     # eq. 13 is first order: the correction is second order in x_w (curvature <= 1/100 mm)
@@ -183,7 +184,9 @@ def test_projection_rejects_a_tangent_direction():
         return np.tile([0.0, 0.0, 1.0], (p.shape[0], 1))
 
     with pytest.raises(ValueError, match="tangent"):
-        project_along_normal(F, gradF, np.array([[0.0, 0.0, 1.0]]), np.array([[1.0, 0.0, 0.0]]))
+        project_along_normal(
+            lambda q: (F(q), gradF(q)), np.array([[0.0, 0.0, 1.0]]), np.array([[1.0, 0.0, 0.0]])
+        )
 
 
 # --- The chained inversion of long, finely sampled seams (ArcLength.lam) ----------------

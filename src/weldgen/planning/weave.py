@@ -81,22 +81,19 @@ def weave_points(
         The surface has no normal at a weave point.
     """
 
-    def F(q: FloatArray) -> FloatArray:
-        return lib.surface_F(q, alpha).F
-
-    def gradF(q: FloatArray) -> FloatArray:
-        return lib.surface_F(q, alpha).gradF
+    def surface(q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        value = lib.surface_F(q, alpha)  # one kernel call gives F and its gradient
+        return value.F, value.gradF
 
     try:
-        point, _ = project_along_normal(
-            F, gradF, P + x_w[:, None] * R[..., 0], R[..., 2], tol=_PROJECTION_TOL
+        point, _, g = project_along_normal(
+            surface, P + x_w[:, None] * R[..., 0], R[..., 2], tol=_PROJECTION_TOL
         )
     except ValueError as exc:
         raise GeometryError(
             f"[process] weave: a weave point cannot be put back onto the surface ({exc}); "
             "reduce weave.amplitude"
         ) from None
-    g = gradF(point)
     g_norm = np.linalg.norm(g, axis=-1)
     if not (np.isfinite(g).all() and (g_norm > 0).all()):
         bad = ~(np.isfinite(g).all(-1) & (g_norm > 0))
@@ -112,8 +109,7 @@ def weave_points(
 
 
 def project_along_normal(
-    F: Callable[[FloatArray], FloatArray],
-    gradF: Callable[[FloatArray], FloatArray],
+    surface: Callable[[FloatArray], tuple[FloatArray, FloatArray]],
     p: FloatArray,
     a: FloatArray,
     *,
@@ -126,9 +122,9 @@ def project_along_normal(
 
     Parameters
     ----------
-    F, gradF
-        The surface ``F(x, y, z)`` (part frame) on points of shape ``(M, 3)`` returning
-        ``(M,)``, and its gradient returning ``(M, 3)``.
+    surface
+        The surface on points of shape ``(M, 3)`` (part frame): ``(F, gradF)``, the values
+        ``F(x, y, z)`` ``(M,)`` and the gradients ``(M, 3)``, from one evaluation.
     p, a
         Points and unit directions (normally ``a_sur``), shape ``(M, 3)``.
     tol
@@ -138,8 +134,9 @@ def project_along_normal(
 
     Returns
     -------
-    p_on, t
-        The projected points ``(M, 3)`` and the distances moved along ``a`` ``(M,)``.
+    p_on, t, g
+        The projected points ``(M, 3)``, the distances moved along ``a`` ``(M,)`` and
+        ``gradF`` at the projected points ``(M, 3)``.
 
     Raises
     ------
@@ -151,12 +148,11 @@ def project_along_normal(
     t = np.zeros(p.shape[0])
     for _ in range(max_iter):
         q = p + t[:, None] * a
-        f = np.asarray(F(q), dtype=float)
-        g = np.asarray(gradF(q), dtype=float)
+        f, g = (np.asarray(v, dtype=float) for v in surface(q))
         slope = np.einsum("ij,ij->i", g, a)
         if np.any(np.abs(slope) <= _EPS * np.linalg.norm(g, axis=-1)):
             raise ValueError("cannot project onto the surface: the direction is tangent to it")
         if np.all(np.abs(f) <= tol * np.linalg.norm(g, axis=-1)):
-            return q, t
+            return q, t, g
         t = t - f / slope
     raise ValueError("projection onto the surface did not converge")
