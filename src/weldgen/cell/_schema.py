@@ -11,6 +11,7 @@ import math
 import os
 import tomllib
 from collections.abc import Mapping, Sequence
+from functools import cache
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Final
@@ -361,9 +362,10 @@ def _pose(value: object, key: str) -> np.ndarray:
     return frozen_array(pose_matrix(xyz, rpy), (4, 4))
 
 
+@cache
 def arm_model_dh(name: str) -> np.ndarray:
     """The DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad) of built-in arm ``name``
-    (:data:`ARM_MODELS`), read-only (6, 4)."""
+    (:data:`ARM_MODELS`), read-only (6, 4), built once per model."""
     return _dh_radians(ARM_MODELS[name])
 
 
