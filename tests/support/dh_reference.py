@@ -67,11 +67,13 @@ def part_pose(base: np.ndarray, dh: np.ndarray, part: np.ndarray, tbl_q: np.ndar
 def tool_pose(cell: Mapping[str, Any], track_d: np.ndarray, q: np.ndarray) -> np.ndarray:
     """``O_T_tool = O_T_B(d) chain(q) 6_T_tool`` (N, 4, 4), mm, from a cell.json alone.
 
-    ``cell`` is the parsed JSON document (mm, rad); ``track_d`` (N,) mm, ``q`` (N, 6) rad.
+    ``cell`` is the parsed JSON document (mm, rad); ``track_d`` (N,) mm, ``q`` (N, 6) rad,
+    the robot's own joint values (``theta_i = joint_sign_i q_i + offset_i``).
     The weld point is ``stickout`` beyond the tip along the tool z axis (column 2).
     """
     O_T_B = track_pose(cell["track"]["origin"], cell["track"]["axis"], track_d)
-    B_T_6 = chain(q, np.array(cell["robot"]["dh"], dtype=float))
+    signs = np.asarray(cell["robot"].get("joint_sign", [1] * 6), dtype=float)
+    B_T_6 = chain(signs * np.asarray(q, dtype=float), np.array(cell["robot"]["dh"], dtype=float))
     return O_T_B @ B_T_6 @ np.array(cell["robot"]["tool"], dtype=float)
 
 

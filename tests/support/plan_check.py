@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tests.support.dh_reference import chain, part_pose, tool_pose, track_pose
+from tests.support.dh_reference import link, part_pose, tool_pose, track_pose
 
 CONTRACT_COLUMNS_HEAD = ["i", "t", "s", "lam"]
 CONTRACT_COLUMNS_TAIL = [
@@ -49,6 +49,50 @@ def check_columns(cols: dict) -> int:
 def _angle(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Angle between unit vectors, accurate near 0."""
     return np.arctan2(np.linalg.norm(np.cross(u, v), axis=-1), np.sum(u * v, axis=-1))
+
+
+def _line_foot(p: np.ndarray, u: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The point of the line ``p + s u`` nearest the line ``q + t v`` (N, 3); unit ``u``,
+    ``v``; where the lines are parallel, the foot of ``q`` on the first."""
+    w = p - q
+    uv = np.sum(u * v, axis=-1)
+    den = 1.0 - uv**2
+    s_par = -np.sum(w * u, axis=-1)
+    s = np.where(den > 1e-12, (uv * np.sum(w * v, axis=-1) + s_par) / np.where(den > 1e-12, den, 1),
+                 s_par)  # fmt: skip
+    return p + s[:, None] * u
+
+
+def arm_measures(theta: np.ndarray, dh: np.ndarray) -> dict[str, np.ndarray | float]:
+    """The CONTRACT's measures of an arm of the class from its DH chain alone.
+
+    ``theta`` (N, 6) the DH joint angles (signs applied), rad. Joint ``i``'s axis is the z
+    axis of DH frame ``i - 1`` through that frame's origin. The wrist centre is where the
+    axes of joints 4 and 5 meet; ``H`` its distance to joint 2's axis, ``rho`` to joint 1's
+    axis; ``cos_q5`` the cosine of the wrist bend, the angle between the forearm (joint 3's
+    axis towards the wrist centre) and joint 6's axis oriented as the flange's z; ``a1``,
+    ``b`` and ``c1`` the shoulder offset, lateral offset and shoulder height (mm, from the
+    first sample) for the shoulder ``+`` formula of ``H``.
+    """
+    frames = [np.broadcast_to(np.eye(4), (len(theta), 4, 4))]
+    for i, (alpha, a, d, off) in enumerate(dh):
+        frames.append(frames[-1] @ link(theta[:, i], alpha, a, d, off))
+    org = [F[:, :3, 3] for F in frames]
+    z = [F[:, :3, 2] for F in frames]
+    wrist = _line_foot(org[3], z[3], org[4], z[4])
+    rel1 = wrist - org[0]
+    rho = np.linalg.norm(np.cross(rel1, z[0]), axis=-1)
+    H = np.linalg.norm(np.cross(wrist - org[1], z[1]), axis=-1)
+    P3 = _line_foot(org[2], z[2], wrist, z[3])
+    f = wrist - P3
+    f /= np.linalg.norm(f, axis=-1, keepdims=True)
+    cos_q5 = np.sum(f * z[6], axis=-1)
+    foot1 = _line_foot(org[0], z[0], org[1], z[1])
+    foot2 = _line_foot(org[1], z[1], org[0], z[0])
+    a1 = float(np.linalg.norm(foot2[0] - foot1[0]))
+    c1 = float(np.sum((foot1[0] - org[0][0]) * z[0][0]))
+    b = float(np.sum((wrist[0] - foot2[0]) * z[1][0]))
+    return {"wrist": wrist, "H": H, "rho": rho, "cos_q5": cos_q5, "a1": a1, "b": b, "c1": c1}
 
 
 def check_plan(out: Path) -> dict[str, float]:
@@ -88,34 +132,36 @@ def check_plan(out: Path) -> dict[str, float]:
     # 3. Track within limits.
     lo, hi = cell["track"]["limits"]
     assert (d >= lo - 1e-9).all() and (d <= hi + 1e-9).all()
-    # 4. Redundancy: recompute H, rho from the DH chain (frame 1 origin, wrist centre).
-    shoulder = chain(q[:, :1], arm_dh[:1])[:, :3, 3]
-    wrist = chain(q[:, :5], arm_dh[:5])[:, :3, 3]
-    H = np.linalg.norm(wrist - shoulder, axis=-1)
-    rho = np.hypot(wrist[:, 0], wrist[:, 1])
+    # 4. Redundancy: H, rho and the wrist bend recomputed from the axes of the DH chain.
+    signs = np.asarray(cell["robot"].get("joint_sign", [1] * 6), dtype=float)
+    m = arm_measures(signs * q, arm_dh)
+    H, rho, cos_q5 = m["H"], m["rho"], m["cos_q5"]
     assert np.abs(H - cols["H"]).max() <= 1e-6
     assert np.abs(rho - cols["rho"]).max() <= 1e-6
-    assert np.abs(np.cos(q[:, 4]) - cols["cos_q5"]).max() <= 1e-12
+    assert np.abs(cos_q5 - cols["cos_q5"]).max() <= 1e-9
     case = np.array(cols["case"])
-    C = (arm_dh[1, 1] + arm_dh[3, 2]) / 2
+    C = cell["constraints"].get("C", (arm_dh[1, 1] + arm_dh[3, 2]) / 2)
     if (case == "ta").any():
         assert np.abs(H[case == "ta"] - C).max() <= 1e-6
     tb = case == "tb"
     if tb.any():
         # d minimises H over the track: H(d +- h) >= H(d) for the fixed wrist centre.
-        P_w = np.einsum("nij,nj->ni", O_T_B[:, :3, :3], wrist) + O_T_B[:, :3, 3]
+        P_w = np.einsum("nij,nj->ni", O_T_B[:, :3, :3], m["wrist"]) + O_T_B[:, :3, 3]
         R_o, o = origin[:3, :3], origin[:3, 3]
+        a1, b, c1 = m["a1"], m["b"], m["c1"]
 
         def H_at(dd):
             p = (P_w - o - axis * dd[:, None]) @ R_o
-            return np.linalg.norm(p - [0, 0, arm_dh[0, 2]], axis=-1)
+            X = np.sqrt(np.maximum(p[:, 0] ** 2 + p[:, 1] ** 2 - b**2, 0.0))
+            return np.hypot(X - a1, p[:, 2] - c1)
 
+        assert np.abs(H_at(d)[tb] - H[tb]).max() <= 1e-6
         for h in (1e-3, 1.0, 50.0):
             assert (H_at(d + h)[tb] >= H[tb] - 1e-9).all()
             assert (H_at(d - h)[tb] >= H[tb] - 1e-9).all()
     assert (rho >= cell["constraints"]["delta1"] - 1e-9).all()
     if cell["constraints"]["theta5"] and report["constraints"]["wrist_infeasible_samples"] == 0:
-        assert np.abs(np.cos(q[:, 4])).max() <= cell["constraints"]["delta5"] + 1e-9
+        assert np.abs(cos_q5).max() <= cell["constraints"]["delta5"] + 1e-9
     # 5. Sampling.
     spacing = cell["process"]["spacing"]
     assert np.abs(np.diff(cols["s"]) - spacing).max(initial=0) <= 1e-9
