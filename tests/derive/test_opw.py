@@ -1,4 +1,4 @@
-"""The OPW class (derive/derivations/opw.py, opw_class.py) judged by the test's own kinematics.
+"""The OPW IK (derive/derivations/opw.py) judged by the test's own kinematics.
 
 Forward kinematics here is a plain NumPy product of DH links written in this file; it
 never calls the derivation's chain. The catalogue arms' data (DH rows, signs, OPW
@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 import sympy as sp
 from weldgen_derive.derivations import opw
-from weldgen_derive.derivations.opw_class import NotInClassError, opw_from_dh
 
 from tests.support.arm_catalogue import ARMS
 from tests.support.arm_catalogue import VARIANTS as CATALOGUE_VARIANTS
+from weldgen.geometry.opw_class import opw_from_dh
 
 H, PI = np.pi / 2, np.pi
 EPS_LEN, EPS_ANG = 1e-9, 1e-12
@@ -213,26 +213,6 @@ def test_catalogue_reference_poses(name):
         assert min(np.abs(got - quat).max(), np.abs(got + np.array(quat)).max()) <= 1e-6
 
 
-@pytest.mark.parametrize("name", list(CATALOGUE))
-def test_catalogue_arm_accepted_with_its_parameters(name):
-    rows, signs, params, offsets_deg, opw_signs, _ = CATALOGUE[name]
-    P = opw_from_dh(rows, signs)
-    np.testing.assert_allclose(opw_params(P), params, atol=1e-9)
-    assert np.abs(wrap(np.array(P.offsets) - np.radians(offsets_deg))).max() <= 1e-12
-    assert P.signs == tuple(opw_signs)
-    assert abs(P.C - (params[4] + np.hypot(params[1], params[5])) / 2) <= 1e-9
-
-
-@pytest.mark.parametrize("name", list(VARIANTS))
-def test_catalogue_variant_accepted_with_its_parameters(name):
-    params, offsets_deg, signs = VARIANTS[name]
-    rows = catalogue_rows(params, offsets_deg)
-    P = opw_from_dh(rows, signs)
-    np.testing.assert_allclose(opw_params(P), params, atol=1e-9)
-    assert np.abs(wrap(np.array(P.offsets) - np.radians(offsets_deg))).max() <= 1e-12
-    assert P.signs == tuple(signs)
-
-
 def test_catalogue_round_trips(solver):
     rng = np.random.default_rng(5)
     arms = {n: (v[0], v[1]) for n, v in CATALOGUE.items()}
@@ -410,58 +390,6 @@ def test_measures_are_the_distances(solver):
         assert abs(P.L3 - dist[2]) <= 1e-9
         z4, z6 = frames[3][:3, 2], frames[5][:3, 2]
         assert abs(abs(c5[0, b]) - abs(z4 @ z6)) <= 1e-9
-
-
-# ----------------------------------------------------------------- refusals
-
-
-NOT_MEET = "the axes of joints 4, 5 and 6 do not meet"
-PERP = "joint %d is not perpendicular to joint %d"
-
-
-def _base_rows() -> np.ndarray:
-    return np.array(CATALOGUE["ABB IRB 2600-12/1.65"][0], float)
-
-
-@pytest.mark.parametrize(
-    ("edit", "prop", "message"),
-    [
-        ((4, 2, 12.3), "wrist_meets", f"{NOT_MEET}: closest distance 12.3 mm"),
-        ((3, 1, 7.5), "wrist_meets", f"{NOT_MEET}: closest distance 7.5 mm"),
-        ((1, 0, np.radians(4.2)), "j2_par_j3", "joint 2 is not parallel to joint 3: 4.2 deg"),
-        ((0, 0, -H + np.radians(10)), "j1_perp_j2", f"{PERP % (1, 2)}: 10 deg"),
-        ((2, 0, -H + np.radians(3)), "j3_perp_j4", f"{PERP % (3, 4)}: 3 deg"),
-        ((3, 0, H - np.radians(2)), "j4_perp_j5", f"{PERP % (4, 5)}: 2 deg"),
-        ((1, 1, 0.0), "j2_j3_distinct", "joints 2 and 3 are on one line: their axes are 0 mm"),
-        ((5, 1, 5.0), "flange_on_j6", "the flange origin is not on joint 6's axis: 5 mm"),
-        ((5, 0, np.radians(1)), "flange_z_along_j6",
-         "flange z axis is not along joint 6's axis: 1 deg"),
-    ],
-)  # fmt: skip
-def test_out_of_class_refused(edit, prop, message):
-    rows = _base_rows()
-    i, j, value = edit
-    rows[i, j] = value
-    with pytest.raises(NotInClassError) as err:
-        opw_from_dh(rows)
-    assert err.value.prop == prop
-    assert message in str(err.value)
-
-
-@pytest.mark.parametrize("n", [5, 7])
-def test_wrong_joint_count_refused(n):
-    rows = _base_rows()
-    rows = rows[:5] if n == 5 else np.vstack([rows, [[0, 0, 10, 0]]])
-    with pytest.raises(NotInClassError, match=f"needs 6 revolute joints, the DH table has {n}"):
-        opw_from_dh(rows)
-
-
-def test_wv15_accepted():
-    rows = [[H, 0, 1000, 0], [0, 1000, 0, 0], [-H, 0, 0, 0], [H, 0, 1000, 0], [-H, 0, 0, 0],
-            [0, 0, 0, 0]]  # fmt: skip
-    P = opw_from_dh(rows)
-    np.testing.assert_allclose(opw_params(P), (0, 0, 0, 1000, 1000, 1000, 0), atol=1e-9)
-    assert abs(P.C - 1000.0) <= 1e-9
 
 
 def test_measures_derived_on_the_chain():

@@ -1,48 +1,15 @@
-"""The ortho-parallel spherical-wrist (OPW) class, decided from a numeric DH chain.
+"""The ortho-parallel spherical-wrist (OPW) class: membership and parameters (NumPy).
 
-An arm is in the class when it has six revolute joints, joint 1 is perpendicular to
-joint 2, joint 2 is parallel to joint 3 (and not on the same line), joint 3 is
-perpendicular to joint 4, and the wrist is spherical and orthogonal: the axes of
-joints 4, 5 and 6 meet in one point (the wrist centre), joint 4 perpendicular to 5
-and 5 perpendicular to 6; the flange frame (DH frame 6) has its origin on joint 6's
-axis and its z axis along it. Such an arm is described exactly by the seven OPW
-parameters ``a1, a2, b, c1, c2, c3, c4`` of Brandstoetter, Angerer and Hofbaur (2014)
-plus one sign and one offset per joint (docs/opw.md).
+Public names: :class:`OPWParameters`, :class:`NotInClassError`, :func:`opw_from_dh`,
+:func:`opw_from_axes`, :func:`opw_dh_rows`, :data:`ANGLE_TOL`, :data:`LENGTH_TOL`,
+:data:`OPW_THETA0`. The class, the conventions and how the parameters are read off the
+joint axes are in docs/opw.md ("The class", "Parameters and conventions").
 
-Input convention (the catalogue's, ``../shared/arms/catalogue.md`` section 0): six
-standard DH rows ``(alpha, a, d, theta_off)`` (rad, mm, mm, rad) and signs ``s_i``,
-``T = prod_i Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` with ``theta_i = s_i q_i +
-theta_off_i`` and ``q_i`` the robot's own joint value.
-
-Output convention (``opw_kinematics``): the OPW joint value is
-``q_opw_i = sign_i q_i - offset_i``, and the OPW chain is the generic DH chain of
-:func:`weldgen_derive.derivations.opw.opw_rows` (at ``q_opw = 0`` the arm points
-straight up, the flange frame parallel to the base). The OPW base frame is DH frame 0
-(z along joint 1's axis); the OPW flange frame is DH frame 6.
-
-How the parameters are read off the chain (all at the robot's zero, ``q = 0``; joint
-``i``'s axis is the z axis of DH frame ``i - 1`` through that frame's origin):
-
-* ``x_b``: the common normal from joint 1's axis to joint 2's, or DH frame 1's x axis
-  when the two axes meet (``a1 = 0``); ``y_b = z_b x x_b``. ``a1 >= 0`` is the length
-  of that normal, ``c1`` the height of its foot on joint 1's axis;
-* the wrist centre ``W``: the point nearest the axes of joints 4, 5 and 6 (least
-  squares); ``b = (W - O2).y_b`` with ``O2`` the foot of the normal on joint 2's axis;
-* ``c2 > 0``: the distance between the axes of joints 2 and 3 (``L2``);
-* the forearm direction ``f``: joint 4's axis, pointed from joint 3's axis towards
-  ``W``; ``c3 = (W - P).f >= 0`` and ``a2 = (W - P).(y_b x f)`` with ``P`` the
-  projection of ``W`` on joint 3's axis (so ``L3 = sqrt(a2^2 + c3^2)``);
-* ``c4 = (o6 - W).z6`` along the flange z axis;
-* each joint's sign is ``s_i`` times +-1 as its DH axis agrees with the OPW axis
-  (``z_b``, ``y_b``, ``y_b``, ``f``, joint 5's DH axis, ``z6``), and each offset is minus
-  the OPW joint value of the robot's zero pose.
-
-Tolerances (keyword arguments): :data:`ANGLE_TOL` rad for "perpendicular" and
-"parallel", :data:`LENGTH_TOL` mm for "meet", "on the axis" and for the zero-length
-tie breaks; a returned length shorter than :data:`LENGTH_TOL` is exactly 0 (so that a
-``b = 0`` arm has ``rho^2 - b^2 = rho^2`` exactly). The result is verified: the OPW
-chain with the returned parameters reproduces the DH chain at random joint values (else
-``AssertionError``: a bug here, not the user's arm).
+In short: the robot's joint values ``q`` map to the OPW chain's by
+``q_opw_i = signs[i] * q_i - offsets[i]``; the OPW chain is the generic DH chain of
+:func:`opw_dh_rows`; its base frame is the frame the axes are given in (DH frame 0, z
+along joint 1's axis, origin on it) and its flange frame is the given flange frame (DH
+frame 6). Lengths in mm, angles in rad.
 """
 
 from __future__ import annotations
@@ -51,8 +18,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .dh import dh_frames_numeric
+from .dh import dh_chain, dh_link
 
 __all__ = [
     "ANGLE_TOL",
@@ -61,27 +29,28 @@ __all__ = [
     "NotInClassError",
     "OPWParameters",
     "opw_dh_rows",
+    "opw_from_axes",
     "opw_from_dh",
 ]
 
 #: rad: the largest departure from perpendicular or parallel that is accepted.
 ANGLE_TOL = 1e-6
 #: mm: the largest distance accepted for axes that must meet and points that must be on
-#: an axis; lengths below it count as zero in the direction tie breaks.
+#: an axis; lengths below it count as zero.
 LENGTH_TOL = 1e-6
 
-#: The OPW chain's DH angle offsets: ``theta_i = q_opw_i + OPW_THETA0[i]`` (catalogue section 0).
+#: The OPW chain's DH angle offsets: ``theta_i = q_opw_i + OPW_THETA0[i]``.
 OPW_THETA0 = (0.0, -np.pi / 2, -np.pi / 2, 0.0, 0.0, np.pi)
 
 
 class NotInClassError(ValueError):
     """The arm is not ortho-parallel with a spherical wrist.
 
-    ``prop`` names the failing property (``"joint_count"``, ``"j1_perp_j2"``,
-    ``"j2_par_j3"``, ``"j2_j3_distinct"``, ``"j3_perp_j4"``, ``"j4_perp_j5"``,
-    ``"j5_perp_j6"``, ``"wrist_meets"``, ``"flange_on_j6"``, ``"flange_z_along_j6"``,
-    ``"forearm_length"``); ``amount`` is by how much (deg, mm or a count) and ``unit``
-    its unit. The message says both.
+    ``prop`` names the failing property (``"joint_count"``, ``"base_z_along_j1"``,
+    ``"base_on_j1"``, ``"j1_perp_j2"``, ``"j2_par_j3"``, ``"j2_j3_distinct"``,
+    ``"j3_perp_j4"``, ``"j4_perp_j5"``, ``"j5_perp_j6"``, ``"wrist_meets"``,
+    ``"flange_on_j6"``, ``"flange_z_along_j6"``, ``"forearm_length"``); ``amount`` is by
+    how much, in ``unit`` (``"deg"``, ``"mm"`` or ``"joints"``). The message says both.
     """
 
     def __init__(self, prop: str, amount: float, unit: str, message: str) -> None:
@@ -93,12 +62,8 @@ class NotInClassError(ValueError):
 
 @dataclass(frozen=True)
 class OPWParameters:
-    """The OPW description of an arm: lengths in mm, offsets in rad.
-
-    ``q_opw_i = signs[i] * q_i - offsets[i]`` maps the robot's joint values ``q`` to
-    the OPW chain's (:func:`opw_dh_rows`); its inverse is
-    ``q_i = signs[i] * (q_opw_i + offsets[i])``.
-    """
+    """The OPW description of an arm: lengths ``a1 .. c4`` in mm, ``offsets`` in rad,
+    ``signs`` +-1; ``q_opw_i = signs[i] * q_i - offsets[i]``."""
 
     a1: float
     a2: float
@@ -125,24 +90,29 @@ class OPWParameters:
         """mm: the default ``C = (L2 + L3)/2`` of the redundancy resolution."""
         return (self.L2 + self.L3) / 2
 
-    def to_opw(self, q: np.ndarray) -> np.ndarray:
-        """Robot joint values (..., 6) -> OPW joint values."""
+    @property
+    def lengths(self) -> tuple[float, ...]:
+        """``(a1, a2, b, c1, c2, c3, c4)``, mm."""
+        return (self.a1, self.a2, self.b, self.c1, self.c2, self.c3, self.c4)
+
+    def to_opw(self, q: ArrayLike) -> np.ndarray:
+        """Robot joint values (..., 6) -> OPW joint values, rad."""
         return np.asarray(self.signs) * np.asarray(q, dtype=float) - np.asarray(self.offsets)
 
-    def to_robot(self, q_opw: np.ndarray) -> np.ndarray:
-        """OPW joint values (..., 6) -> robot joint values (not wrapped)."""
+    def to_robot(self, q_opw: ArrayLike) -> np.ndarray:
+        """OPW joint values (..., 6) -> robot joint values (not wrapped), rad."""
         return np.asarray(self.signs) * (np.asarray(q_opw, dtype=float) + np.asarray(self.offsets))
 
 
 def opw_dh_rows(p: OPWParameters | Sequence[float]) -> np.ndarray:
-    """The generic OPW chain as DH rows ``(alpha, a, d, theta0)`` (6, 4), in q_opw.
+    """The generic OPW chain as DH rows ``(alpha, a, d, theta0)`` (6, 4), in ``q_opw``.
 
-    ``p`` is an :class:`OPWParameters` or ``(a1, a2, b, c1, c2, c3, c4)``. The same
-    rows as :func:`weldgen_derive.derivations.opw.opw_rows` (section 0 of the catalogue).
+    ``p`` is an :class:`OPWParameters` or ``(a1, a2, b, c1, c2, c3, c4)`` (mm). The
+    robot's own rows are these with ``theta0 - offsets`` in the last column and signs
+    ``p.signs``.
     """
-    if isinstance(p, OPWParameters):
-        p = (p.a1, p.a2, p.b, p.c1, p.c2, p.c3, p.c4)
-    a1, a2, b, c1, c2, c3, c4 = (float(v) for v in p)
+    lengths = p.lengths if isinstance(p, OPWParameters) else tuple(p)
+    a1, a2, b, c1, c2, c3, c4 = (float(v) for v in lengths)
     h = np.pi / 2
     t0 = OPW_THETA0
     return np.array(
@@ -155,6 +125,9 @@ def opw_dh_rows(p: OPWParameters | Sequence[float]) -> np.ndarray:
             [0.0, 0.0, c4, t0[5]],
         ]
     )
+
+
+# -- line geometry --------------------------------------------------------------------
 
 
 def _angle_between_lines(u: np.ndarray, v: np.ndarray) -> float:
@@ -214,9 +187,19 @@ def _ry(t: float) -> np.ndarray:
     return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
 
 
+def _signs(signs: Sequence[int] | ArrayLike | None) -> tuple[int, ...]:
+    s = tuple(int(v) for v in np.asarray(signs if signs is not None else (1,) * 6).ravel())
+    if len(s) != 6 or any(v not in (1, -1) for v in s):
+        raise ValueError(f"joint signs must be six values of +1 or -1, got {list(s)}")
+    return s
+
+
+# -- the check ------------------------------------------------------------------------
+
+
 def opw_from_dh(
-    rows: Sequence[Sequence[float]],
-    signs: Sequence[int] | None = None,
+    rows: ArrayLike,
+    signs: Sequence[int] | ArrayLike | None = None,
     *,
     angle_tol: float = ANGLE_TOL,
     length_tol: float = LENGTH_TOL,
@@ -225,18 +208,20 @@ def opw_from_dh(
 
     Parameters
     ----------
-    rows : (6, 4)
-        Standard DH rows ``(alpha rad, a mm, d mm, theta_off rad)``.
+    rows : (n, 4)
+        Standard DH rows ``(alpha rad, a mm, d mm, theta_off rad)``,
+        ``A_i = Rz(s_i q_i + theta_off_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``.
     signs : (6,) of +-1, optional
-        ``theta_i = s_i q_i + theta_off_i``; default all +1.
+        ``s_i``; default all +1.
     angle_tol, length_tol
-        rad and mm (module docstring).
+        rad and mm: the limits of "perpendicular"/"parallel" and "meet"/"on the axis".
 
     Raises
     ------
     NotInClassError
-        Naming the first property that fails and by how much, for example
-        ``"the axes of joints 4, 5 and 6 do not meet: closest distance 12.3 mm"``.
+        The first property that fails and by how much (``n != 6`` included).
+    ValueError
+        ``rows`` is not (n, 4), or ``signs`` are not six values of +-1.
     """
     rows_a = np.asarray(rows, dtype=float)
     if rows_a.ndim != 2 or rows_a.shape[1] != 4:
@@ -248,14 +233,84 @@ def opw_from_dh(
         raise NotInClassError(
             "joint_count", n, "joints", f"the class needs 6 revolute joints, the DH table has {n}"
         )
-    s = tuple(int(v) for v in (signs if signs is not None else (1,) * 6))
-    if len(s) != 6 or any(v not in (1, -1) for v in s):
-        raise ValueError(f"joint signs must be six values of +1 or -1, got {list(signs or [])}")
+    s = _signs(signs)
+    frames = [np.eye(4)]
+    for alpha, a, d, offset in rows_a:
+        frames.append(frames[-1] @ dh_link(0.0, alpha, a, d, offset))
+    params = opw_from_axes(
+        [T[:3, 3] for T in frames[:6]],
+        [T[:3, 2] for T in frames[:6]],
+        frames[6],
+        signs=s,
+        x1=frames[1][:3, 0],
+        angle_tol=angle_tol,
+        length_tol=length_tol,
+    )
+    _verify_dh(params, rows_a, s, angle_tol, length_tol)
+    return params
 
-    frames = dh_frames_numeric(rows_a, np.zeros(6))
-    pt = [T[:3, 3] for T in frames]  # pt[i]: a point on joint i+1's axis
-    ax = [T[:3, 2] for T in frames]  # ax[i]: joint i+1's DH axis direction
+
+def opw_from_axes(
+    points: ArrayLike,
+    directions: ArrayLike,
+    flange: ArrayLike,
+    *,
+    signs: Sequence[int] | ArrayLike | None = None,
+    x1: ArrayLike | None = None,
+    angle_tol: float = ANGLE_TOL,
+    length_tol: float = LENGTH_TOL,
+) -> OPWParameters:
+    """Check that six joint axes and a flange frame make an OPW arm; return its parameters.
+
+    Everything is at the robot's zero (``q = 0``) and in the base frame, which becomes the
+    OPW base frame: its z axis must be along joint 1's axis and its origin on it.
+
+    Parameters
+    ----------
+    points : (6, 3)
+        A point on each joint's axis, mm.
+    directions : (6, 3)
+        Each axis's direction (normalised here); the robot's joint ``i`` turns by
+        ``signs[i] * q_i`` about it, right-handed.
+    flange : (4, 4)
+        The flange frame at the robot's zero, mm.
+    signs : (6,) of +-1, optional
+        Default all +1 (a URDF chain: the axes are the URDF's).
+    x1 : (3,), optional
+        The base x direction to take when joints 1 and 2 meet (``a1 = 0``); default the
+        one that makes joint 2's direction ``+y_b``. :func:`opw_from_dh` passes DH ``x1``.
+    angle_tol, length_tol
+        rad and mm (as :func:`opw_from_dh`).
+
+    Raises
+    ------
+    NotInClassError
+        The first property that fails and by how much.
+    ValueError
+        Wrong shapes, a zero direction, or bad signs.
+    """
+    pt = [np.asarray(p, dtype=float) for p in np.asarray(points, dtype=float)]
+    raw = np.asarray(directions, dtype=float)
+    F = np.asarray(flange, dtype=float)
+    if len(pt) != 6 or raw.shape != (6, 3) or F.shape != (4, 4) or pt[0].shape != (3,):
+        raise ValueError("opw_from_axes needs six points, six directions (3,) and a 4x4 flange")
+    norms = np.linalg.norm(raw, axis=1)
+    if not (norms > 1e-12).all():
+        raise ValueError("joint axis directions must not be zero")
+    ax = list(raw / norms[:, None])
+    s = _signs(signs)
     deg = np.degrees
+    z_b = np.array([0.0, 0.0, 1.0])
+    o6, z6 = F[:3, 3], F[:3, 2]
+
+    dev = _angle_between_lines(ax[0], z_b)
+    if dev > angle_tol:
+        raise _refuse(
+            "base_z_along_j1", deg(dev), "deg", "the base z axis is not along joint 1's axis"
+        )
+    off = float(np.linalg.norm(np.cross(-pt[0], ax[0])))
+    if off > length_tol:
+        raise _refuse("base_on_j1", off, "mm", "the base origin is not on joint 1's axis")
 
     def perp(i: int, j: int, prop: str) -> None:
         dev = abs(np.pi / 2 - _angle_between_lines(ax[i - 1], ax[j - 1]))
@@ -290,7 +345,6 @@ def opw_from_dh(
         )
     perp(3, 4, "j3_perp_j4")
     W = _nearest_point(pt[3:6], ax[3:6])
-    o6, z6 = frames[6][:3, 3], frames[6][:3, 2]
     dev = _angle_between_lines(z6, ax[5])
     if dev > angle_tol:
         raise _refuse(
@@ -300,15 +354,18 @@ def opw_from_dh(
     if off_axis > length_tol:
         raise _refuse("flange_on_j6", off_axis, "mm", "the flange origin is not on joint 6's axis")
 
-    # Base: z_b along joint 1, x_b along the normal from joint 1 to joint 2.
-    z_b = ax[0]
+    # Base: x_b along the common normal from joint 1 to joint 2.
     O1, O2 = _closest_points(pt[0], ax[0], pt[1], ax[1])
     a1 = float(np.linalg.norm(O2 - O1))
-    x_b = (O2 - O1) / a1 if a1 > length_tol else frames[1][:3, 0]
-    if a1 <= length_tol:
+    if a1 > length_tol:
+        x_b = (O2 - O1) / a1
+    else:
         a1 = 0.0
+        x_b = np.cross(ax[1], z_b) if x1 is None else np.asarray(x1, dtype=float)
+        x_b = x_b - np.dot(x_b, z_b) * z_b
+        x_b = x_b / np.linalg.norm(x_b)
     y_b = np.cross(z_b, x_b)
-    c1 = float(np.dot(O1 - pt[0], z_b))
+    c1 = float(np.dot(O1, z_b))
     b = float(np.dot(W - O2, y_b))
     # Upper arm: from joint 2's axis to joint 3's, in the plane normal to y_b.
     n23 = _project(O2, pt[2], ax[2]) - O2
@@ -341,10 +398,10 @@ def opw_from_dh(
     q0[3] = np.arctan2(-np.dot(g, e), np.dot(g, y_b))
     q0[4] = np.arctan2(np.dot(z6, np.cross(g, f)), np.dot(z6, f))
     R05 = _rz(q0[0]) @ _ry(q23) @ _rz(q0[3]) @ _ry(q0[4])
-    M = R05.T @ frames[6][:3, :3]
+    M = R05.T @ F[:3, :3]
     q0[5] = np.arctan2(M[1, 0], M[0, 0])
     sigma = (
-        1.0,
+        np.sign(np.dot(ax[0], z_b)),
         np.sign(np.dot(ax[1], y_b)),
         np.sign(np.dot(ax[2], y_b)),
         sigma4,
@@ -359,21 +416,58 @@ def opw_from_dh(
         offsets=tuple(_wrap(-v) for v in q0),
         signs=tuple(int(sg * si) for sg, si in zip(sigma, s, strict=True)),
     )  # fmt: skip
-    _verify(params, rows_a, s, angle_tol, length_tol)
+    _verify_axes(params, pt, ax, s, F, angle_tol, length_tol)
     return params
 
 
-def _verify(
+def _tolerance(params: OPWParameters, angle_tol: float, length_tol: float) -> tuple[float, float]:
+    scale = float(np.abs(params.lengths).sum()) + 1.0
+    return scale, 10 * (length_tol + angle_tol * scale) + 1e-9 * scale
+
+
+def _pose_error(A: np.ndarray, B: np.ndarray, scale: float) -> float:
+    return float(np.abs(A[:3, 3] - B[:3, 3]).max() + scale * np.abs(A - B)[:3, :3].max())
+
+
+def _verify_dh(
     p: OPWParameters, rows: np.ndarray, s: tuple[int, ...], angle_tol: float, length_tol: float
 ) -> None:
     """The OPW chain of ``p`` equals the DH chain at seeded random joint values."""
-    scale = float(np.abs(rows[:, 1:3]).sum()) + 1.0
-    tol = 10 * (length_tol + angle_tol * scale) + 1e-9 * scale
-    rng = np.random.default_rng(0)
-    opw_rows = opw_dh_rows(p)
-    for q in rng.uniform(-np.pi, np.pi, (8, 6)):
-        T_dh = dh_frames_numeric(rows, np.asarray(s) * q)[-1]
-        T_opw = dh_frames_numeric(opw_rows, p.to_opw(q))[-1]
-        err = np.abs(T_dh[:3, 3] - T_opw[:3, 3]).max() + scale * np.abs(T_dh - T_opw)[:3, :3].max()
+    scale, tol = _tolerance(p, angle_tol, length_tol)
+    rows_opw = opw_dh_rows(p)
+    for q in np.random.default_rng(0).uniform(-np.pi, np.pi, (8, 6)):
+        err = _pose_error(dh_chain(np.asarray(s) * q, rows), dh_chain(p.to_opw(q), rows_opw), scale)
         if err > tol:
             raise AssertionError(f"OPW parameters do not reproduce the DH chain: {err:.3g} mm")
+
+
+def _axis_rotation(point: np.ndarray, u: np.ndarray, angle: float) -> np.ndarray:
+    """The rigid motion turning by ``angle`` about the line ``point + t u`` (unit u)."""
+    K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * (K @ K)
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = point - R @ point
+    return T
+
+
+def _verify_axes(
+    p: OPWParameters,
+    pt: list[np.ndarray],
+    ax: list[np.ndarray],
+    s: tuple[int, ...],
+    F: np.ndarray,
+    angle_tol: float,
+    length_tol: float,
+) -> None:
+    """The OPW chain of ``p`` equals the screw product of the axes at random joint values
+    (``T(q) = M_1(q_1) ... M_6(q_6) F``, each ``M_i`` the turn about axis ``i`` at zero)."""
+    scale, tol = _tolerance(p, angle_tol, length_tol)
+    rows_opw = opw_dh_rows(p)
+    for q in np.random.default_rng(0).uniform(-np.pi, np.pi, (8, 6)):
+        T = np.eye(4)
+        for i in range(6):
+            T = T @ _axis_rotation(pt[i], ax[i], s[i] * q[i])
+        err = _pose_error(T @ F, dh_chain(p.to_opw(q), rows_opw), scale)
+        if err > tol:
+            raise AssertionError(f"OPW parameters do not reproduce the joint axes: {err:.3g} mm")
