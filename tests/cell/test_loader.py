@@ -102,6 +102,9 @@ def test_defaults_in_cell_json() -> None:
         ],
         "tool": translation(0, 0, 300).tolist(),
         "joint_limits": [[-pi, pi]] * 6,
+        "joint_sign": [1] * 6,
+        "joint_speed": [math.radians(180)] * 6,
+        "joint_names": [f"joint_{i}" for i in range(1, 7)],
     }
     assert doc["track"] == {
         "origin": identity().tolist(),
@@ -127,7 +130,7 @@ def test_defaults_in_cell_json() -> None:
         "spacing": 2.0,
         "weave": {"amplitude": 0.0, "wavelength": 10.0},
     }
-    assert doc["constraints"] == {"delta1": 100.0, "delta5": 0.98, "theta5": True}
+    assert doc["constraints"] == {"delta1": 100.0, "delta5": 0.98, "theta5": True, "C": 1000.0}
     assert doc["weldgen"] == {"version": "0.1.0", "backend": "numpy"}
 
 
@@ -144,7 +147,10 @@ def test_cell_json_key_order_is_the_contract_order() -> None:
         "constraints",
         "weldgen",
     ]
-    assert list(doc["robot"]) == ["model", "dh", "tool", "joint_limits"]
+    assert list(doc["robot"]) == [
+        "model", "dh", "tool", "joint_limits", "joint_sign", "joint_speed", "joint_names",
+    ]  # fmt: skip
+    assert list(doc["constraints"]) == ["delta1", "delta5", "theta5", "C"]
     assert list(doc["table"]) == ["base", "dh", "fixed", "part"]
 
 
@@ -355,6 +361,8 @@ def test_pose_keys_are_optional() -> None:
 # -- every validity rule ------------------------------------------------------------------
 
 SIX_ROWS = [[0, 0, 0, 0]] * 6
+WV15_DH = [[90, 0, 1000, 0], [0, 1000, 0, 0], [-90, 0, 0, 0], [90, 0, 1000, 0], [-90, 0, 0, 0],
+           [0, 0, 0, 0]]  # fmt: skip
 
 RULES: list[tuple[str, Any, str, str]] = [
     # (what to change, how, key in the message, code)
@@ -373,7 +381,7 @@ RULES: list[tuple[str, Any, str, str]] = [
     ("constraints.theta5", 1, "[constraints] theta5", "wrong-type"),
     ("robot.model", 15, "[robot] model", "wrong-type"),
     ("seam.lam", "0..2000", "[seam] lam", "wrong-type"),
-    ("robot.dh", SIX_ROWS[:5], "[robot] dh", "wrong-length"),
+    ("robot.dh", SIX_ROWS[:5], "[robot] dh", "arm-not-in-class"),
     ("robot.dh", [*SIX_ROWS[:3], [0, 0, 0], *SIX_ROWS[:2]], "[robot] dh[3]", "wrong-length"),
     (
         "robot.dh",
@@ -427,6 +435,17 @@ RULES: list[tuple[str, Any, str, str]] = [
     ("seam.alpha", 5, "[seam] alpha", "expr-type"),
     ("seam.z", "lam +", "[seam] z", "expr-syntax"),
     ("seam.z", "__import__('os')", "[seam] z", "expr-dunder"),
+    ("robot.dh", SIX_ROWS, "[robot] dh", "arm-not-in-class"),
+    ("robot.dh", [*WV15_DH, [0, 0, 10, 0]], "[robot] dh", "arm-not-in-class"),
+    ("robot.joint_sign", [1, 1, 1, 1, 1, 1], "[robot] joint_sign", "joint-sign-without-dh"),
+    ("robot.urdf", {"file": "no-such.urdf"}, "[robot] urdf.file", "urdf-unreadable"),
+    ("robot.urdf", {"base": "base_link"}, "[robot] urdf.file", "missing-key"),
+    ("robot.urdf", {"file": "a.urdf", "root": "x"}, "[robot] urdf.root", "unknown-key"),
+    ("robot.joint_speed_deg_s", [180, 180, 0, 180, 180, 180],
+     "[robot] joint_speed_deg_s[2]", "out-of-range"),
+    ("robot.joint_speed_deg_s", [180] * 5, "[robot] joint_speed_deg_s", "wrong-length"),
+    ("constraints.C", 0, "[constraints] C", "out-of-range"),
+    ("constraints.C", "big", "[constraints] C", "wrong-type"),
 ]
 
 

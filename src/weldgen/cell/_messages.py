@@ -33,6 +33,30 @@ MESSAGES: Final[Mapping[str, str]] = {
     "bad-track-limits": "needs d_min <= d_max, got {value}",
     "not-unit-vector": "must be a unit vector, got {value} (length {length})",
     "model-and-dh": "give either model or dh, not both",
+    "arm-given-twice": (
+        "the arm is given twice, by robot.{first} and by robot.{second}; keep one of "
+        "model, dh and urdf"
+    ),
+    "joint-sign-without-dh": (
+        "joint_sign goes with robot.dh only: a model's or a URDF's joint signs are its own"
+    ),
+    "bad-joint-sign": "each joint sign must be 1 or -1, got {value}",
+    "arm-not-in-class": (
+        "the arm is not in the ortho-parallel spherical-wrist class (docs/opw.md): {reason}"
+    ),
+    "urdf-unreadable": "cannot read the URDF file {path} ({reason})",
+    "urdf-syntax": "the URDF file {path} is not well-formed XML ({reason})",
+    "urdf-invalid": "the URDF file {path} is not a plain URDF: {reason}",
+    "urdf-no-link": "link {name} is not in {path}{hint}; its links are {known}",
+    "urdf-not-chain": "link {tip} is not below link {base} in {path} ({reason})",
+    "urdf-joint-type": (
+        "joint {name} is {kind}: the arm's chain may hold revolute, continuous and fixed "
+        "joints only"
+    ),
+    "urdf-joint-count": (
+        "the chain from {base} to {tip} has {count} moving joint(s) ({names}); the class "
+        "needs 6 revolute joints"
+    ),
     "unknown-model": "unknown arm model {name}{hint}; built-in models are {known}",
     "no-table-joints": "the table needs at least one joint row, got none",
     "bad-joint-number": "table joints are numbered 1, 2, ...; got {name}",

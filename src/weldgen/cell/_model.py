@@ -17,6 +17,8 @@ import numpy as np
 import sympy
 
 from ..geometry.arrays import frozen
+from ..geometry.opw_class import OPWParameters
+from .catalogue import CATALOGUE
 
 __all__ = [
     "BACKENDS",
@@ -34,6 +36,9 @@ __all__ = [
 
 BACKENDS = ("c", "numpy")
 """Values accepted for ``weldgen.backend`` in ``cell.json``."""
+
+WV15_TOLERANCE = 1e-9
+"""rad and mm: how close DH rows must be to the WV15's for :attr:`Robot.is_wv15`."""
 
 
 def frozen_array(values: Any, shape: tuple[int | None, ...]) -> np.ndarray:
@@ -59,31 +64,61 @@ def _plain(values: np.ndarray) -> list[Any]:
 
 @dataclass(frozen=True, eq=False)
 class Robot:
-    """The six-axis arm.
+    """The six-axis arm, an arm of the ortho-parallel spherical-wrist class (docs/opw.md).
 
     Attributes
     ----------
     model : str or None
-        Built-in model name (``"wv15"``), or None when the cell gave its own ``dh``.
+        Built-in model key (``"wv15"``, ``weldgen models``), or None when the cell gave
+        its own ``dh`` or ``urdf``.
     dh : numpy.ndarray, shape (6, 4)
         Standard DH rows ``[alpha, a, d, offset]``: rad, mm, mm, rad;
-        ``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``.
+        ``A_i = Rz(joint_sign_i q_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` with ``q``
+        the robot's own joint values. For a URDF arm, the class's rows
+        (:func:`~weldgen.geometry.opw_class.opw_dh_rows`, offsets ``theta0 - offsets``).
     tool : numpy.ndarray, shape (4, 4)
         ``6_T_tip``: flange frame 6 to torch tip, mm.
     joint_limits : numpy.ndarray, shape (6, 2)
         ``[lo, hi]`` per joint, rad.
+    joint_sign : numpy.ndarray, shape (6,)
+        +1 or -1 per joint (int).
+    joint_speed : numpy.ndarray, shape (6,)
+        Largest joint speeds, rad/s, > 0.
+    opw : OPWParameters
+        The class check's parameters (``a1 .. c4`` mm, offsets rad, signs).
+    joint_names : tuple of 6 str
+        The joints' names (the URDF's or the model's; default ``joint_1 .. joint_6``).
+    source : str
+        Where the arm comes from: the model's sources, the URDF file and chain, or
+        ``"[robot] dh"``.
     """
 
     model: str | None
     dh: np.ndarray
     tool: np.ndarray
     joint_limits: np.ndarray
+    joint_sign: np.ndarray
+    joint_speed: np.ndarray
+    opw: OPWParameters
+    joint_names: tuple[str, ...]
+    source: str
 
     @property
     def reach(self) -> float:
-        """The arm's reach ``a2 + d4`` (eq. 18), mm: the largest shoulder-to-wrist-centre
-        distance ``H`` (``dh[1, 1] + dh[3, 2]``)."""
-        return float(self.dh[1, 1] + self.dh[3, 2])
+        """The arm's reach ``L2 + L3``, mm: the largest distance ``H`` from joint 2's axis
+        to the wrist centre (``a2 + d4`` for the WV15, eq. 18)."""
+        return float(self.opw.L2 + self.opw.L3)
+
+    @property
+    def is_wv15(self) -> bool:
+        """Whether the DH rows and joint signs are the built-in WV15's (within 1e-9)."""
+        wv15 = CATALOGUE["wv15"]
+        rows = np.array(wv15.dh_deg, dtype=float)
+        rows[:, [0, 3]] = np.radians(rows[:, [0, 3]])
+        return bool(
+            np.all(np.abs(np.asarray(self.dh, dtype=float) - rows) <= WV15_TOLERANCE)
+            and np.array_equal(np.asarray(self.joint_sign), np.asarray(wv15.joint_sign))
+        )
 
     def to_json_dict(self) -> dict[str, Any]:
         return {
@@ -91,6 +126,9 @@ class Robot:
             "dh": _plain(self.dh),
             "tool": _plain(self.tool),
             "joint_limits": _plain(self.joint_limits),
+            "joint_sign": [float(s) for s in self.joint_sign],
+            "joint_speed": _plain(self.joint_speed),
+            "joint_names": list(self.joint_names),
         }
 
 
@@ -276,14 +314,23 @@ class Constraints:
         Wrist: keep ``|cos q5| <= delta5``, in (0, 1).
     theta5 : bool
         Whether the wrist constraint is enforced.
+    C : float
+        The target distance ``H`` from joint 2's axis to the wrist centre, mm, > 0;
+        default ``(L2 + L3)/2`` of the arm.
     """
 
     delta1: float
     delta5: float
     theta5: bool
+    C: float
 
     def to_json_dict(self) -> dict[str, Any]:
-        return {"delta1": self.delta1, "delta5": self.delta5, "theta5": self.theta5}
+        return {
+            "delta1": self.delta1,
+            "delta5": self.delta5,
+            "theta5": self.theta5,
+            "C": float(self.C),
+        }
 
 
 @dataclass(frozen=True, eq=False)

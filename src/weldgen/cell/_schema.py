@@ -11,7 +11,8 @@ import math
 import os
 import tomllib
 from collections.abc import Mapping, Sequence
-from functools import cache
+from dataclasses import dataclass
+from functools import cache, lru_cache
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Final
@@ -19,6 +20,14 @@ from typing import Any, Final
 import numpy as np
 
 from ..errors import CellError
+from ..geometry.arrays import frozen
+from ..geometry.opw_class import (
+    NotInClassError,
+    OPWParameters,
+    opw_dh_rows,
+    opw_from_axes,
+    opw_from_dh,
+)
 from . import _values as values
 from ._expr import parse_expression
 from ._messages import cell_error, show
@@ -36,7 +45,9 @@ from ._model import (
     frozen_array,
 )
 from ._pose import pose_matrix
+from ._urdf import read_urdf_chain
 from ._values import UNIT_AXIS_TOLERANCE
+from .catalogue import CATALOGUE
 
 __all__ = [
     "ARM_MODELS",
@@ -46,6 +57,7 @@ __all__ = [
     "SECTIONS",
     "SURFACE_VARIABLES",
     "UNIT_AXIS_TOLERANCE",
+    "URDF_KEYS",
     "WEAVE_KEYS",
     "arm_model_dh",
     "load_cell",
@@ -54,34 +66,30 @@ __all__ = [
 ]
 
 SECTIONS: Final[Mapping[str, tuple[str, ...]]] = {
-    "robot": ("model", "dh", "tool", "joint_limits_deg"),
+    "robot": (
+        "model", "dh", "joint_sign", "urdf", "tool", "joint_limits_deg", "joint_speed_deg_s",
+    ),
     "track": ("origin", "axis", "limits"),
     "table": ("base", "dh", "fixed", "part"),
     "part": ("surface",),
     "seam": ("r", "alpha", "z", "lam"),
     "torch": ("beta1_deg", "beta2_deg", "stickout"),
     "process": ("speed", "spacing", "weave"),
-    "constraints": ("delta1", "delta5", "theta5"),
+    "constraints": ("delta1", "delta5", "theta5", "C"),
 }
 """Every section of the cell file and its keys, in the file's order."""
 
 POSE_KEYS: Final = ("xyz", "rpy_deg")
+URDF_KEYS: Final = ("file", "base", "tip")
 WEAVE_KEYS: Final = ("amplitude", "wavelength")
 SURFACE_VARIABLES: Final = ("r", "alpha", "z")
 SEAM_VARIABLES: Final = ("lam",)
 
-ARM_MODELS: Final[Mapping[str, tuple[tuple[float, float, float, float], ...]]] = {
-    # Cybotech WV15, Table 1 of Ahmad & Luo: rows [alpha_deg, a, d, offset_deg], mm.
-    "wv15": (
-        (90, 0, 1000, 0),
-        (0, 1000, 0, 0),
-        (-90, 0, 0, 0),
-        (90, 0, 1000, 0),
-        (-90, 0, 0, 0),
-        (0, 0, 0, 0),
-    ),
-}
-"""Built-in arms: model name -> six standard DH rows ``[alpha_deg, a, d, offset_deg]``."""
+ARM_MODELS: Final[Mapping[str, tuple[tuple[float, float, float, float], ...]]] = (
+    MappingProxyType({name: model.dh_deg for name, model in CATALOGUE.items()})
+)
+"""Built-in arms (:data:`~weldgen.cell.catalogue.CATALOGUE`): model name -> six standard
+DH rows ``[alpha_deg, a, d, offset_deg]``; the signs, limits and sources are the catalogue's."""
 
 
 def _freeze(value: Any) -> Any:
@@ -97,8 +105,12 @@ DEFAULTS: Final[Mapping[str, Mapping[str, Any]]] = _freeze(
     {
         "robot": {
             "model": "wv15",
+            "joint_sign": (1,) * 6,
+            "urdf": {"base": "base_link", "tip": "tool0"},
             "tool": {"xyz": (0, 0, 300), "rpy_deg": (0, 0, 0)},
+            # the defaults of a `dh` arm; a model's or a URDF's own limits come first
             "joint_limits_deg": ((-180, 180),) * 6,
+            "joint_speed_deg_s": (180,) * 6,
         },
         "track": {"origin": _IDENTITY_POSE, "axis": (0, 1, 0), "limits": (-2000, 2000)},
         "table": {
@@ -116,7 +128,9 @@ DEFAULTS: Final[Mapping[str, Mapping[str, Any]]] = _freeze(
 """Defaults of every optional key, in cell-file form (degrees).
 
 ``table.fixed`` defaults to ``{1 = 0.0}`` only with the default ``table.dh``;
-a cell that gives its own ``table.dh`` has no fixed joints unless it says so.
+a cell that gives its own ``table.dh`` has no fixed joints unless it says so. The robot's
+``joint_limits_deg`` and ``joint_speed_deg_s`` are those of a ``dh`` arm: a model or a URDF
+brings its own. ``constraints.C`` defaults to ``(L2 + L3)/2`` of the arm.
 """
 
 _REQUIRED: Final[Mapping[str, str]] = {
@@ -125,6 +139,7 @@ _REQUIRED: Final[Mapping[str, str]] = {
     "seam.alpha": 'the seam angle (rad) as a string in lam, e.g. "lam/100"',
     "seam.z": 'the seam height as a string in lam, e.g. "lam"',
     "seam.lam": "the parameter range [lo, hi], e.g. [0, 2000]",
+    "robot.urdf.file": 'the URDF file, relative to the cell file\'s folder, e.g. "robot.urdf"',
 }
 
 
@@ -162,21 +177,28 @@ def load_cell(path: str | os.PathLike[str]) -> Cell:
         err = cell_error("", "file-encoding", reason=f"bad byte at offset {exc.start}")
         err.source = source
         raise err from None
-    return loads_cell(text, source=source)
+    return loads_cell(text, source=source, base_dir=Path(path).parent)
 
 
-def loads_cell(text: str, source: str = "<string>") -> Cell:
-    """Validate a cell given as TOML text (see :func:`load_cell`)."""
+def loads_cell(
+    text: str, source: str = "<string>", *, base_dir: str | os.PathLike[str] | None = None
+) -> Cell:
+    """Validate a cell given as TOML text (see :func:`load_cell` and :func:`parse_cell`)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         err = cell_error("", "toml-syntax", message=str(exc))
         err.source = source
         raise err from None
-    return parse_cell(data, source=source)
+    return parse_cell(data, source=source, base_dir=base_dir)
 
 
-def parse_cell(data: Mapping[str, Any], source: str = "<cell>") -> Cell:
+def parse_cell(
+    data: Mapping[str, Any],
+    source: str = "<cell>",
+    *,
+    base_dir: str | os.PathLike[str] | None = None,
+) -> Cell:
     """Validate a cell given as the dict that :func:`tomllib.loads` returns.
 
     Parameters
@@ -186,6 +208,9 @@ def parse_cell(data: Mapping[str, Any], source: str = "<cell>") -> Cell:
         tuples, dicts), exactly as in the TOML file (angles ``_deg`` in degrees).
     source : str
         Name used in error messages and kept as :attr:`Cell.source`.
+    base_dir : path-like, optional
+        The folder a relative ``robot.urdf.file`` is read from (the cell file's folder
+        for :func:`load_cell`); default the current directory.
 
     Returns
     -------
@@ -198,14 +223,14 @@ def parse_cell(data: Mapping[str, Any], source: str = "<cell>") -> Cell:
         a refused expression.
     """
     try:
-        return _parse_root(data, source)
+        return _parse_root(data, source, Path(base_dir) if base_dir is not None else Path())
     except CellError as err:
         if err.source is None:
             err.source = source
         raise
 
 
-def _parse_root(data: Mapping[str, Any], source: str) -> Cell:
+def _parse_root(data: Mapping[str, Any], source: str, base_dir: Path) -> Cell:
     root = values.mapping(data, "")
     for name in root:
         if name not in SECTIONS:
@@ -216,15 +241,16 @@ def _parse_root(data: Mapping[str, Any], source: str) -> Cell:
                 allowed=", ".join(SECTIONS),
             )
     sections = {name: _section(root, name) for name in SECTIONS}
+    robot = _parse_robot(sections["robot"], base_dir)
     return Cell(
-        robot=_parse_robot(sections["robot"]),
+        robot=robot,
         track=_parse_track(sections["track"]),
         table=_parse_table(sections["table"]),
         part=_parse_part(sections["part"]),
         seam=_parse_seam(sections["seam"]),
         torch=_parse_torch(sections["torch"]),
         process=_parse_process(sections["process"]),
-        constraints=_parse_constraints(sections["constraints"]),
+        constraints=_parse_constraints(sections["constraints"], robot),
         source=source,
     )
 
@@ -239,24 +265,170 @@ def _section(root: Mapping[str, Any], name: str) -> Mapping[str, Any]:
 # -- sections -----------------------------------------------------------------------
 
 
-def _parse_robot(section: Mapping[str, Any]) -> Robot:
-    if "model" in section and "dh" in section:
+def _parse_robot(section: Mapping[str, Any], base_dir: Path) -> Robot:
+    given = [name for name in ("model", "dh", "urdf") if name in section]
+    if given[:2] == ["model", "dh"]:
         raise cell_error("robot.dh", "model-and-dh")
+    if len(given) > 1:
+        raise cell_error(f"robot.{given[1]}", "arm-given-twice", first=given[0], second=given[1])
+    if "joint_sign" in section and "dh" not in section:
+        raise cell_error("robot.joint_sign", "joint-sign-without-dh")
     if "dh" in section:
-        model = None
-        dh_deg = values.rows(section["dh"], "robot.dh", columns=4, count=6)
+        arm = _dh_arm(section)
+    elif "urdf" in section:
+        arm = _urdf_arm(section["urdf"], base_dir)
     else:
-        model = _model_name(section.get("model", DEFAULTS["robot"]["model"]), "robot.model")
-        dh_deg = ARM_MODELS[model]
-    limits = values.intervals(
-        _get(section, "robot", "joint_limits_deg"), "robot.joint_limits_deg", count=6
-    )
+        name = _model_name(section.get("model", DEFAULTS["robot"]["model"]), "robot.model")
+        arm = _model_arm(name)
+    if "joint_limits_deg" in section:
+        limits = np.radians(
+            values.intervals(section["joint_limits_deg"], "robot.joint_limits_deg", count=6)
+        )
+    else:
+        limits = arm.limits
+    if "joint_speed_deg_s" in section:
+        speeds = values.numbers(section["joint_speed_deg_s"], "robot.joint_speed_deg_s", count=6)
+        for index, speed in enumerate(speeds):
+            values.require(speed > 0, f"robot.joint_speed_deg_s[{index}]", "> 0 deg/s", speed)
+        speed_rad = np.radians(speeds)
+    else:
+        speed_rad = arm.speeds
     return Robot(
-        model=model,
-        dh=_dh_radians(dh_deg),
+        model=arm.model,
+        dh=frozen_array(arm.dh, (6, 4)),
         tool=_pose(_get(section, "robot", "tool"), "robot.tool"),
-        joint_limits=frozen_array(np.radians(limits), (6, 2)),
+        joint_limits=frozen_array(limits, (6, 2)),
+        joint_sign=frozen(np.array(arm.opw_signs_robot, dtype=np.int64)),
+        joint_speed=frozen_array(speed_rad, (6,)),
+        opw=arm.opw,
+        joint_names=arm.names,
+        source=arm.source,
     )
+
+
+@dataclass(frozen=True)
+class _Arm:
+    """An arm resolved from ``model``, ``dh`` or ``urdf``, before the cell's overrides."""
+
+    model: str | None
+    dh: np.ndarray  # (6, 4) rad, mm
+    opw_signs_robot: tuple[int, ...]  # the DH rows' joint signs
+    opw: OPWParameters
+    limits: np.ndarray  # (6, 2) rad
+    speeds: np.ndarray  # (6,) rad/s
+    names: tuple[str, ...]
+    source: str
+
+
+_DEFAULT_NAMES: Final = tuple(f"joint_{i}" for i in range(1, 7))
+
+
+def _dh_defaults() -> tuple[np.ndarray, np.ndarray]:
+    robot = DEFAULTS["robot"]
+    return np.radians(np.array(robot["joint_limits_deg"], dtype=float)), np.radians(
+        np.array(robot["joint_speed_deg_s"], dtype=float)
+    )
+
+
+def _dh_arm(section: Mapping[str, Any]) -> _Arm:
+    rows_deg = values.rows(section["dh"], "robot.dh", columns=4)
+    dh = _dh_radians(rows_deg) if rows_deg else np.zeros((0, 4))
+    if len(rows_deg) != 6:
+        _class_check(dh, (1,) * 6, "robot.dh")
+    signs = _joint_signs(_get(section, "robot", "joint_sign"), "robot.joint_sign")
+    limits, speeds = _dh_defaults()
+    return _Arm(
+        model=None,
+        dh=dh,
+        opw_signs_robot=signs,
+        opw=_class_check(dh, signs, "robot.dh"),
+        limits=limits,
+        speeds=speeds,
+        names=_DEFAULT_NAMES,
+        source="[robot] dh",
+    )
+
+
+def _model_arm(name: str) -> _Arm:
+    model = CATALOGUE[name]
+    dh = arm_model_dh(name)
+    return _Arm(
+        model=name,
+        dh=dh,
+        opw_signs_robot=model.joint_sign,
+        opw=_class_check(dh, model.joint_sign, "robot.model"),
+        limits=np.radians(np.array(model.joint_limits_deg, dtype=float)),
+        speeds=np.radians(np.array(model.joint_speed_deg_s, dtype=float)),
+        names=model.joint_names,
+        source=f"{model.maker} {model.title}: {model.source}",
+    )
+
+
+def _urdf_arm(value: object, base_dir: Path) -> _Arm:
+    table = values.mapping(value, "robot.urdf")
+    values.check_keys(table, "robot.urdf", URDF_KEYS)
+    defaults = DEFAULTS["robot"]["urdf"]
+    if "file" not in table:
+        raise cell_error("robot.urdf.file", "missing-key", what=_REQUIRED["robot.urdf.file"])
+    file = values.string(table["file"], "robot.urdf.file")
+    base = values.string(table.get("base", defaults["base"]), "robot.urdf.base")
+    tip = values.string(table.get("tip", defaults["tip"]), "robot.urdf.tip")
+    path = base_dir / file
+    chain = read_urdf_chain(path, base, tip, shown=show(file))
+    try:
+        params = opw_from_axes(chain.points, chain.directions, chain.flange)
+    except NotInClassError as exc:
+        raise cell_error("robot.urdf", "arm-not-in-class", reason=str(exc)) from None
+    rows = opw_dh_rows(params)
+    rows[:, 3] = [_wrap(t0 - off) for t0, off in zip(rows[:, 3], params.offsets, strict=True)]
+    limits, speeds = _dh_defaults()
+    have = np.isfinite(chain.limits).all(axis=1)
+    limits[have] = chain.limits[have]
+    fast = np.isfinite(chain.speeds)
+    speeds[fast] = chain.speeds[fast]
+    return _Arm(
+        model=None,
+        dh=rows,
+        opw_signs_robot=params.signs,
+        opw=params,
+        limits=limits,
+        speeds=speeds,
+        names=chain.names,
+        source=f"URDF {path} ({base} -> {tip})",
+    )
+
+
+def _wrap(angle: float) -> float:
+    """rad to (-pi, pi]."""
+    return float(-((-angle + math.pi) % (2 * math.pi) - math.pi))
+
+
+def _joint_signs(value: object, key: str) -> tuple[int, ...]:
+    signs = values.numbers(value, key, count=6)
+    for index, sign in enumerate(signs):
+        if sign not in (1.0, -1.0):
+            raise cell_error(f"{key}[{index}]", "bad-joint-sign", value=show(value))
+    return tuple(int(s) for s in signs)
+
+
+def _class_check(dh: np.ndarray, signs: tuple[int, ...], key: str) -> OPWParameters:
+    """The OPW class check of DH rows (rad, mm), as a ``arm-not-in-class`` CellError."""
+    try:
+        return _class_check_cached(
+            tuple(tuple(float(v) for v in row) for row in dh), tuple(signs)
+        )
+    except NotInClassError as exc:
+        reason = str(exc)
+        if exc.prop == "joint_count":
+            reason += f" (expected 6 rows, got {len(dh)} element(s))"
+        raise cell_error(key, "arm-not-in-class", reason=reason) from None
+
+
+@lru_cache(maxsize=256)
+def _class_check_cached(
+    rows: tuple[tuple[float, ...], ...], signs: tuple[int, ...]
+) -> OPWParameters:
+    return opw_from_dh(np.array(rows, dtype=float).reshape(-1, 4), signs)
 
 
 def _parse_track(section: Mapping[str, Any]) -> Track:
@@ -341,13 +513,18 @@ def _weave(value: object) -> Weave:
     return Weave(amplitude=amplitude, wavelength=wavelength)
 
 
-def _parse_constraints(section: Mapping[str, Any]) -> Constraints:
+def _parse_constraints(section: Mapping[str, Any], robot: Robot) -> Constraints:
     delta1 = values.number(_get(section, "constraints", "delta1"), "constraints.delta1")
     values.require(delta1 >= 0, "constraints.delta1", ">= 0 mm", delta1)
     delta5 = values.number(_get(section, "constraints", "delta5"), "constraints.delta5")
     values.require(0 < delta5 < 1, "constraints.delta5", "in the open interval (0, 1)", delta5)
     theta5 = values.boolean(_get(section, "constraints", "theta5"), "constraints.theta5")
-    return Constraints(delta1=delta1, delta5=delta5, theta5=theta5)
+    if "C" in section:
+        C = values.number(section["C"], "constraints.C")
+        values.require(C > 0, "constraints.C", "> 0 mm", C)
+    else:
+        C = robot.opw.C
+    return Constraints(delta1=delta1, delta5=delta5, theta5=theta5, C=float(C))
 
 
 # -- composite values ---------------------------------------------------------------

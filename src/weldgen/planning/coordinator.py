@@ -151,9 +151,22 @@ def check_arm(cell: Cell) -> None:
     CellError
         Code ``unsupported-arm``, naming the first differing entry, e.g. ``[robot] dh[1][1]``.
     """
+    if cell.robot.is_wv15:
+        return
     wv15 = arm_model_dh("wv15")
     dh = np.asarray(cell.robot.dh, dtype=float)
     bad = np.argwhere(~(np.abs(dh - wv15) <= _ARM_TOL))
+    if not bad.size:  # the WV15's rows with other joint signs
+        i = int(np.flatnonzero(np.asarray(cell.robot.joint_sign) != 1)[0])
+        err = cell_error(
+            f"robot.joint_sign[{i}]",
+            "unsupported-arm",
+            what=f"the sign of joint {i + 1}",
+            expected="1",
+            value=show(int(cell.robot.joint_sign[i])),
+        )
+        err.source = cell.source
+        raise err
     if bad.size:
         i, j = (int(v) for v in bad[0])
         to_file = np.degrees if j in (0, 3) else float
