@@ -4,6 +4,7 @@
 built-in skewed-pipe example of Section V when no cell is given) and writes
 ``trajectory.csv``, ``cell.json``, ``report.json`` and the figures;
 ``weldgen kernels`` lists the generated kernels, their backend and op counts;
+``weldgen models`` lists the built-in arms of ``[robot] model`` (``--json`` for machines);
 ``weldgen demo`` runs the arm pipeline end to end (FK -> all-branch IK -> FK) on
 seeded random poses and prints the closure errors. ``weldgen export`` (URDF, ROS 2,
 ABB RAPID) and ``weldgen view`` (:mod:`weldgen.export.cli`) and ``weldgen layout``
@@ -44,6 +45,44 @@ def _cmd_kernels(_args: argparse.Namespace) -> int:
     print(f"{'kernel':<16}" + "".join(f"{c:>7}" for c in cats))
     for name, spec in sorted(lib.manifest.kernels.items()):
         print(f"{name:<16}" + "".join(f"{spec.ops.get(c, 0):>7}" for c in cats))
+    return 0
+
+
+def _model_rows() -> list[dict[str, object]]:
+    """One row per built-in arm: key, maker, title, reach (mm), a1..c4 (mm), source."""
+    from .cell import CATALOGUE, loads_cell
+
+    rows: list[dict[str, object]] = []
+    for name, model in CATALOGUE.items():
+        text = f'[robot]\nmodel = "{name}"\n[part]\nsurface = "r - 100"\n'
+        text += '[seam]\nr = "100"\nalpha = "lam/100"\nz = "lam"\nlam = [0, 1]\n'
+        robot = loads_cell(text, source=f"<model {name}>").robot
+        opw = robot.opw
+        rows.append(
+            {"name": name, "maker": model.maker, "title": model.title, "reach": robot.reach}
+            | dict(zip(("a1", "a2", "b", "c1", "c2", "c3", "c4"), opw.lengths, strict=True))
+            | {"source": model.source}
+        )
+    return rows
+
+
+def _cmd_models(args: argparse.Namespace) -> int:
+    import json
+
+    rows = _model_rows()
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    lengths = ("a1", "a2", "b", "c1", "c2", "c3", "c4")
+    head = f"{'model':<20}{'maker':<10}{'title':<34}{'reach':>8}"
+    print(head + "".join(f"{k:>8}" for k in lengths))
+    for row in rows:
+        print(
+            f"{row['name']:<20}{row['maker']:<10}{row['title']:<34}{row['reach']:>8.1f}"
+            + "".join(f"{float(row[k]) + 0.0:>8.1f}" for k in lengths)  # type: ignore[arg-type]
+        )
+        print(f"{'':<20}source: {row['source']}")
+    print("mm; the parameters of the ortho-parallel spherical-wrist class (docs/opw.md)")
     return 0
 
 
@@ -112,6 +151,9 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plan)
     k = sub.add_parser("kernels", help="list the generated kernels and their op counts")
     k.set_defaults(func=_cmd_kernels)
+    m = sub.add_parser("models", help="list the built-in arms of [robot] model")
+    m.add_argument("--json", action="store_true", help="machine-readable output (a JSON list)")
+    m.set_defaults(func=_cmd_models)
     d = sub.add_parser("demo", help="IK round trip of the arm kernels on random poses")
     d.add_argument("--poses", type=int, default=10000)
     d.add_argument("--seed", type=int, default=0)

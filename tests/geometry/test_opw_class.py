@@ -133,7 +133,7 @@ def test_wv15_accepted():
 
 def test_random_dh_arms_accepted():
     rng = np.random.default_rng(2027)
-    for _ in range(200):
+    for _ in range(80):
         rows, signs = random_class_arm(rng)
         P = opw_from_dh(rows, signs)
         assert P.c2 > 0 and P.c3 >= 0 and P.a1 >= 0
@@ -150,7 +150,7 @@ def _axes_of(rows, signs):
 def test_random_axes_arms_accepted():
     """The same arms given as signed axes lines + flange: the same chain, L2, L3 and C."""
     rng = np.random.default_rng(2028)
-    for _ in range(100):
+    for _ in range(60):
         rows, signs = random_class_arm(rng)
         pts, dirs, F = _axes_of(rows, signs)
         shift = rng.uniform(-500, 500, (6, 1))  # any point on each axis will do

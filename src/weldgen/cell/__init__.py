@@ -6,6 +6,8 @@ process and the redundancy constraints. :func:`load_cell` turns it into a
 frozen :class:`Cell` in mm and rad, with every default filled in;
 :meth:`Cell.to_json_dict` gives the resolved ``cell.json``.
 
+The built-in arms of ``[robot] model`` are :data:`CATALOGUE` (:mod:`.catalogue`).
+
 Expressions (the surface and the seam) are parsed by :func:`parse_expression`,
 a whitelist parser that never evaluates Python.
 """
@@ -27,10 +29,12 @@ from ._schema import (
     loads_cell,
     parse_cell,
 )
+from .catalogue import CATALOGUE, ArmModel
 
 __all__ = [
     *_model.__all__,
     "ARM_MODELS",
+    "CATALOGUE",
     "CONSTANTS",
     "DEFAULTS",
     "EXAMPLE_TOML",
@@ -39,6 +43,7 @@ __all__ = [
     "SEAM_VARIABLES",
     "SECTIONS",
     "SURFACE_VARIABLES",
+    "ArmModel",
     "arm_model_dh",
     "load_cell",
     "loads_cell",

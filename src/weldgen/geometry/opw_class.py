@@ -396,7 +396,11 @@ def opw_from_axes(
     q23 = np.arctan2(np.dot(f, x_b), np.dot(f, z_b))
     q0[2] = q23 - q0[1]
     q0[3] = np.arctan2(-np.dot(g, e), np.dot(g, y_b))
-    q0[4] = np.arctan2(np.dot(z6, np.cross(g, f)), np.dot(z6, f))
+    # Joint 5 from the flange origin's direction (exact positions when the flange z axis
+    # is tilted within angle_tol, as in a URDF with rounded angles), else from z6.
+    reach6 = o6 - W
+    a6 = np.sign(c4) * reach6 / abs(c4) if abs(c4) > length_tol else z6
+    q0[4] = np.arctan2(np.dot(a6, np.cross(g, f)), np.dot(a6, f))
     R05 = _rz(q0[0]) @ _ry(q23) @ _rz(q0[3]) @ _ry(q0[4])
     M = R05.T @ F[:3, :3]
     q0[5] = np.arctan2(M[1, 0], M[0, 0])
@@ -426,7 +430,13 @@ def _tolerance(params: OPWParameters, angle_tol: float, length_tol: float) -> tu
 
 
 def _pose_error(A: np.ndarray, B: np.ndarray, scale: float) -> float:
-    return float(np.abs(A[:3, 3] - B[:3, 3]).max() + scale * np.abs(A - B)[:3, :3].max())
+    """The largest position difference plus ``scale`` times the largest rotation one."""
+    dp = np.abs(A[..., :3, 3] - B[..., :3, 3]).max()
+    return float(dp + scale * np.abs(A[..., :3, :3] - B[..., :3, :3]).max())
+
+
+#: Seeded random joint values (rad) at which the result is verified.
+_CHECK_Q = np.random.default_rng(0).uniform(-np.pi, np.pi, (8, 6))
 
 
 def _verify_dh(
@@ -434,20 +444,22 @@ def _verify_dh(
 ) -> None:
     """The OPW chain of ``p`` equals the DH chain at seeded random joint values."""
     scale, tol = _tolerance(p, angle_tol, length_tol)
-    rows_opw = opw_dh_rows(p)
-    for q in np.random.default_rng(0).uniform(-np.pi, np.pi, (8, 6)):
-        err = _pose_error(dh_chain(np.asarray(s) * q, rows), dh_chain(p.to_opw(q), rows_opw), scale)
-        if err > tol:
-            raise AssertionError(f"OPW parameters do not reproduce the DH chain: {err:.3g} mm")
+    T_dh = dh_chain(np.asarray(s) * _CHECK_Q, rows)
+    err = _pose_error(T_dh, dh_chain(p.to_opw(_CHECK_Q), opw_dh_rows(p)), scale)
+    if err > tol:
+        raise AssertionError(f"OPW parameters do not reproduce the DH chain: {err:.3g} mm")
 
 
-def _axis_rotation(point: np.ndarray, u: np.ndarray, angle: float) -> np.ndarray:
-    """The rigid motion turning by ``angle`` about the line ``point + t u`` (unit u)."""
+def _axis_rotation(point: np.ndarray, u: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """The rigid motions (..., 4, 4) turning by ``angle`` (...,) about the line
+    ``point + t u`` (unit u)."""
     K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    angle = np.asarray(angle, dtype=float)[..., None, None]
     R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * (K @ K)
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = point - R @ point
+    T = np.zeros((*R.shape[:-2], 4, 4))
+    T[..., :3, :3] = R
+    T[..., :3, 3] = point - R @ point
+    T[..., 3, 3] = 1.0
     return T
 
 
@@ -463,11 +475,9 @@ def _verify_axes(
     """The OPW chain of ``p`` equals the screw product of the axes at random joint values
     (``T(q) = M_1(q_1) ... M_6(q_6) F``, each ``M_i`` the turn about axis ``i`` at zero)."""
     scale, tol = _tolerance(p, angle_tol, length_tol)
-    rows_opw = opw_dh_rows(p)
-    for q in np.random.default_rng(0).uniform(-np.pi, np.pi, (8, 6)):
-        T = np.eye(4)
-        for i in range(6):
-            T = T @ _axis_rotation(pt[i], ax[i], s[i] * q[i])
-        err = _pose_error(T @ F, dh_chain(p.to_opw(q), rows_opw), scale)
-        if err > tol:
-            raise AssertionError(f"OPW parameters do not reproduce the joint axes: {err:.3g} mm")
+    T = np.broadcast_to(np.eye(4), (len(_CHECK_Q), 4, 4))
+    for i in range(6):
+        T = T @ _axis_rotation(pt[i], ax[i], s[i] * _CHECK_Q[:, i])
+    err = _pose_error(T @ F, dh_chain(p.to_opw(_CHECK_Q), opw_dh_rows(p)), scale)
+    if err > tol:
+        raise AssertionError(f"OPW parameters do not reproduce the joint axes: {err:.3g} mm")
