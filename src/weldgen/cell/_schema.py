@@ -86,10 +86,12 @@ SURFACE_VARIABLES: Final = ("r", "alpha", "z")
 SEAM_VARIABLES: Final = ("lam",)
 
 ARM_MODELS: Final[Mapping[str, tuple[tuple[float, float, float, float], ...]]] = (
-    MappingProxyType({name: model.dh_deg for name, model in CATALOGUE.items()})
+    MappingProxyType({"wv15": CATALOGUE["wv15"].dh_deg})
 )
-"""Built-in arms (:data:`~weldgen.cell.catalogue.CATALOGUE`): model name -> six standard
-DH rows ``[alpha_deg, a, d, offset_deg]``; the signs, limits and sources are the catalogue's."""
+"""The arms the generated arm kernels are for (``weldgen.arm``'s ``model``): model name ->
+six standard DH rows ``[alpha_deg, a, d, offset_deg]``. Only the WV15 until the kernels
+take any arm of the class; every built-in arm of ``[robot] model`` is in
+:data:`~weldgen.cell.catalogue.CATALOGUE`."""
 
 
 def _freeze(value: Any) -> Any:
@@ -542,8 +544,8 @@ def _pose(value: object, key: str) -> np.ndarray:
 @cache
 def arm_model_dh(name: str) -> np.ndarray:
     """The DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad) of built-in arm ``name``
-    (:data:`ARM_MODELS`), read-only (6, 4), built once per model."""
-    return _dh_radians(ARM_MODELS[name])
+    (:data:`~weldgen.cell.catalogue.CATALOGUE`), read-only (6, 4), built once per model."""
+    return _dh_radians(CATALOGUE[name].dh_deg)
 
 
 def _dh_radians(rows_deg: Sequence[Sequence[float]]) -> np.ndarray:
@@ -555,13 +557,13 @@ def _dh_radians(rows_deg: Sequence[Sequence[float]]) -> np.ndarray:
 
 def _model_name(value: object, key: str) -> str:
     name = values.string(value, key)
-    if name not in ARM_MODELS:
+    if name not in CATALOGUE:
         raise cell_error(
             key,
             "unknown-model",
             name=show(name),
-            hint=values.key_hint(name, ARM_MODELS),
-            known=", ".join(ARM_MODELS),
+            hint=values.key_hint(name, list(CATALOGUE)),
+            known=", ".join(CATALOGUE),
         )
     return name
 
