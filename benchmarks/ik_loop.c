@@ -1,8 +1,13 @@
 /*
- * benchmarks/ik_loop.c: the batch IK kernel timed from C alone (no Python, no
- * allocation per call): N random poses by the generated FK, then the generated
- * all-branch IK over them REPEATS times; prints the best ns per pose.
- * Built and run by benchmarks/bench_arm.py against generated/wg_arm.c.
+ * benchmarks/ik_loop.c: a batch IK kernel timed from C alone (no Python, no allocation
+ * per call): N random joint vectors, their poses by the generated FK, then the
+ * generated all-branch IK over them REPEATS times; prints the best ns per pose.
+ *
+ *   ik_loop N REPEATS                 the WV15's arm_ik (generated/wg_arm.c)
+ *   ik_loop N REPEATS a1 a2 b c1 c2 c3 c4 sign1..sign6 offset1..offset6
+ *                                     opw_ik (generated/wg_opw.c) for that arm (mm, rad)
+ *
+ * Built and run by benchmarks/bench_arm.py against generated/wg_arm.c and wg_opw.c.
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -10,27 +15,44 @@
 #include <time.h>
 
 #include "wg_arm.h"
+#include "wg_opw.h"
+
+static double now_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e9 + t.tv_nsec;
+}
 
 int main(int argc, char **argv)
 {
     const size_t n = argc > 1 ? (size_t)strtoul(argv[1], NULL, 10) : 100000;
     const int repeats = argc > 2 ? atoi(argv[2]) : 15;
+    const int is_opw = argc == 3 + 19;
+    if (argc > 3 && !is_opw) {
+        fprintf(stderr, "usage: ik_loop N REPEATS [a1 a2 b c1 c2 c3 c4 signs[6] offsets[6]]\n");
+        return 2;
+    }
+    double opw[7], joint_map[12];
+    for (int k = 0; is_opw && k < 19; ++k) {
+        const double v = strtod(argv[3 + k], NULL);
+        if (k < 7) opw[k] = v; else joint_map[k - 7] = v;
+    }
     double *q = malloc(n * 6 * sizeof *q), *T = malloc(n * 16 * sizeof *T);
     double *qs = malloc(n * 48 * sizeof *qs);
     int *status = malloc(n * 8 * sizeof *status);
     if (!q || !T || !qs || !status) return 1;
     srand(1);
     for (size_t i = 0; i < n * 6; ++i) q[i] = (rand() / (double)RAND_MAX - 0.5) * 6.283185307179586;
-    weldgen_arm_fk_batch(n, q, T);
-    weldgen_arm_ik_batch(n, T, 1e-9, 1e-12, qs, status); /* warm-up, first touch */
+    if (is_opw) weldgen_opw_fk_batch(n, q, opw, joint_map, T);
+    else weldgen_arm_fk_batch(n, q, T);
     double best = 1e300;
-    for (int r = 0; r < repeats; ++r) {
-        struct timespec a, b;
-        clock_gettime(CLOCK_MONOTONIC, &a);
-        weldgen_arm_ik_batch(n, T, 1e-9, 1e-12, qs, status);
-        clock_gettime(CLOCK_MONOTONIC, &b);
-        const double ns = ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / (double)n;
-        if (ns < best) best = ns;
+    for (int r = 0; r <= repeats; ++r) { /* r = 0: warm-up, first touch */
+        const double a = now_ns();
+        if (is_opw) weldgen_opw_ik_batch(n, T, opw, joint_map, 1e-9, 1e-12, qs, status);
+        else weldgen_arm_ik_batch(n, T, 1e-9, 1e-12, qs, status);
+        const double ns = (now_ns() - a) / (double)n;
+        if (r > 0 && ns < best) best = ns;
     }
     printf("%.1f\n", best);
     free(q); free(T); free(qs); free(status);

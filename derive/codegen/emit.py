@@ -42,6 +42,12 @@ class _Emitted:
     temps: tuple[_Line, ...]
     outputs: tuple[tuple[_Line, ...], ...]
     ops: dict[str, int]
+    #: C only: the temporaries computed once per call (:attr:`Kernel.hoist`) and the
+    #: per-sample rest; without hoisting ``hoisted`` is empty and ``per_sample`` is
+    #: ``temps``.
+    hoisted: tuple[_Line, ...] = ()
+    per_sample: tuple[_Line, ...] = ()
+    ops_per_call: dict[str, int] | None = None
 
 
 @dataclass(frozen=True)
@@ -153,8 +159,25 @@ def _emit_kernel(kernel: Kernel) -> _Emitted:
             lines.append(_Line(f"{out.name}[{i}]", cp.doprint(e), f"{py_target} = {pp.doprint(e)}"))
         outs.append(tuple(lines))
         pos += out.size
-    ops = count_c_ops([ln.c for ln in temp_lines] + [ln.c for o in outs for ln in o])
-    return _Emitted(kernel, temp_lines, tuple(outs), ops)
+    hoisted = _hoisted(kernel, body)
+    per_sample = tuple(ln for (s, _), ln in zip(body, temp_lines, strict=True) if s not in hoisted)
+    once = tuple(ln for (s, _), ln in zip(body, temp_lines, strict=True) if s in hoisted)
+    ops = count_c_ops([ln.c for ln in per_sample] + [ln.c for o in outs for ln in o])
+    per_call = count_c_ops([ln.c for ln in once]) if kernel.hoist else None
+    return _Emitted(kernel, temp_lines, tuple(outs), ops, once, per_sample, per_call)
+
+
+def _hoisted(kernel: Kernel, body: list[tuple[sp.Symbol, sp.Expr]]) -> set[sp.Symbol]:
+    """The lines of ``body`` that read only shared inputs and earlier such lines (empty
+    unless ``kernel.hoist``)."""
+    if not kernel.hoist:
+        return set()
+    shared: set[sp.Symbol] = {s for a in kernel.inputs if not a.batched for s in a.symbols()}
+    out: set[sp.Symbol] = set()
+    for s, e in body:
+        if e.free_symbols <= shared | out:
+            out.add(s)
+    return out
 
 
 def _c_params(kernel: Kernel, *, restrict: bool, batch: bool) -> list[str]:
@@ -196,7 +219,19 @@ def _c_context(e: _Emitted) -> dict:
     k = e.kernel
     scalar, batch = c_prototypes(k, restrict=True)
     impl_params = ", ".join(_c_params(k, restrict=True, batch=False))
+    hoist_params = ", ".join(
+        f"double {a.name}" if not a.shape else f"const double *restrict {a.name}"
+        for a in k.inputs
+        if not a.batched
+    )
+    if e.hoisted:
+        impl_params += ", const double *restrict wg_h"
     return {
+        "hoist": (
+            f"static inline void {C_PREFIX}{k.name}_hoist({hoist_params}, double *restrict wg_h)"
+        ),
+        "hoist_name": f"{C_PREFIX}{k.name}_hoist",
+        "hoist_args": ", ".join(a.name for a in k.inputs if not a.batched),
         "impl": f"static inline void {C_PREFIX}{k.name}_impl({impl_params})",
         "impl_name": f"{C_PREFIX}{k.name}_impl",
         "scalar": scalar,
@@ -227,6 +262,7 @@ def kernel_manifest(e: _Emitted) -> dict:
         ],
         "outputs": [_output_manifest(o) for o in k.outputs],
         "ops": e.ops,
+        **({"ops_per_call": e.ops_per_call} if e.ops_per_call is not None else {}),
         "temporaries": len(e.temps),
         "c_prototypes": list(c_prototypes(k, restrict=False)),
     }

@@ -137,6 +137,9 @@ class Kernel:
     #: several outputs share (an angle and its turned copies) is written once,
     #: and SymPy never has to fold a Piecewise whose condition holds another.
     bindings: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
+    #: Compute the lines that read only inputs shared by the batch (``batched=False``)
+    #: once per call in C, before the batch loop, instead of once per sample.
+    hoist: bool = False
 
     @property
     def derivation_names(self) -> tuple[str, ...]:

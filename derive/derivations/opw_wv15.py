@@ -1,11 +1,13 @@
 """The WV15 (:mod:`.arm`) as the special case of the OPW class (:mod:`.opw`).
 
 The WV15's DH table (Table 1: ``d1, a2, d4``, offsets 0, signs +1) is in the class with
-``a1 = a2_opw = b = c4 = 0``, ``c1 = d1``, ``c2 = a2``, ``c3 = d4``; its class check
-(:func:`.opw_class.opw_from_dh`) gives the joint map ``q_opw = sign q - offset`` with
-``sign = (1, -1, -1, 1, 1, 1)`` and ``offset = (0, -pi/2, pi/2, pi, 0, pi)``: the WV15's
-joint 2 axis points along ``-y_b`` of the OPW base (``alpha1 = +pi/2``), and at the WV15's
-zero the upper arm is horizontal where the OPW zero has it vertical.
+``a1 = a2_opw = b = c4 = 0``, ``c1 = d1``, ``c2 = a2``, ``c3 = d4`` and the joint map
+``q_opw = sign q - offset`` with ``sign = (1, -1, -1, 1, 1, 1)`` and
+``offset = (0, -pi/2, pi/2, pi, 0, pi)`` (:data:`WV15_JOINT_MAP`): the WV15's joint 2 axis
+points along ``-y_b`` of the OPW base (``alpha1 = +pi/2``), and at the WV15's zero the
+upper arm is horizontal where the OPW zero has it vertical. :func:`wv15_chain_identity`
+asserts it: the OPW chain with these parameters and this map is the WV15's chain
+(:mod:`.arm`), as a matrix identity in the joint symbols.
 
 Branches: the OPW shoulder sign is the WV15's (``X = s1 rho`` in both); the OPW elbow
 sign ``sign(sin(q3_opw + psi3))`` is minus the WV15's ``sign(cos theta3)``
@@ -29,11 +31,11 @@ import sympy as sp
 
 from . import arm, opw
 from .dh import dh_frames_numeric
-from .opw_class import opw_from_dh
 
 __all__ = [
     "WV15_BRANCH_OF_OPW",
     "WV15_JOINT_MAP",
+    "wv15_chain_identity",
     "wv15_opw_substitution",
     "wv15_reduction_residuals",
 ]
@@ -59,6 +61,30 @@ def wv15_opw_substitution(osym: opw.OPWSymbols, asym: arm.ArmSymbols) -> dict[sp
     sub |= {osym.T[i, j]: asym.T[i, j] for i in range(4) for j in range(4)}
     sub |= {osym.eps_len: asym.eps_len, osym.eps_ang: asym.eps_ang}
     return sub
+
+
+def wv15_chain_identity() -> sp.Matrix:
+    """``0_T_6`` of the OPW chain at ``q_opw = sign theta - offset`` (:data:`WV15_JOINT_MAP`)
+    with the WV15's parameters, minus the WV15's own ``0_T_6(theta)``; asserted to be the
+    zero matrix (returned, for a report row).
+
+    Raises
+    ------
+    AssertionError
+        An entry is not identically zero (the map or the parameters are wrong).
+    """
+    osym, asym = opw.OPWSymbols.make(), arm.ArmSymbols.make()
+    signs, offsets = WV15_JOINT_MAP
+    q_opw = [s * t - o for s, t, o in zip(signs, asym.q, offsets, strict=True)]
+    sub = {k: v for k, v in wv15_opw_substitution(osym, asym).items() if k in osym.params}
+    T_opw = opw.forward_kinematics(osym)[-1].xreplace(sub)
+    T_opw = T_opw.xreplace(dict(zip(osym.q, q_opw, strict=True)))
+    diff = (T_opw - arm.forward_kinematics(asym)[-1]).applyfunc(
+        lambda e: sp.simplify(sp.expand_trig(sp.expand(e)))
+    )
+    if diff != sp.zeros(4, 4):
+        raise AssertionError(f"the WV15's joint map does not give the WV15's chain: {diff}")
+    return diff
 
 
 def _generic(expr: sp.Expr) -> sp.Expr:
@@ -222,16 +248,12 @@ def _numeric_rows(osym, oik, asym, aik, seed: int, n: int) -> dict[str, float]:
     wrap = lambda x: -((-x + np.pi) % (2 * np.pi) - np.pi)  # noqa: E731
     for _ in range(n):
         d1, a2, d4 = rng.uniform(300, 1500, 3)
-        rows = [[np.pi / 2, 0, d1, 0], [0, a2, 0, 0], [-np.pi / 2, 0, 0, 0],
-                [np.pi / 2, 0, d4, 0], [-np.pi / 2, 0, 0, 0], [0, 0, 0, 0]]  # fmt: skip
-        P = opw_from_dh(rows)
-        if P.signs != signs or np.abs(wrap(np.array(P.offsets) - np.array(offs))).max() > 1e-12:
-            raise AssertionError(f"the WV15's joint map is not {WV15_JOINT_MAP}: {P}")
-        # A random reachable pose, from the WV15's own chain.
+        # A random reachable pose, from the WV15's own chain; the OPW parameters
+        # a1 = a2 = b = c4 = 0, c1 = d1, c2 = a2, c3 = d4 (L3 = d4), the WV15's joint map.
         q = rng.uniform(-np.pi, np.pi, 6)
         T = _wv15_fk(q, d1, a2, d4)
-        vals = [*T[:3, :].ravel(), P.a1, P.a2, P.b, P.c1, P.c2, P.c3, P.c4, P.L3, 1e-9, 1e-12]
-        out = f_opw(*vals, -P.offsets[0], -P.offsets[3])
+        vals = [*T[:3, :].ravel(), 0.0, 0.0, 0.0, d1, a2, d4, 0.0, d4, 1e-9, 1e-12]
+        out = f_opw(*vals, -offs[0], -offs[3])
         for b, (s1, s3, s5) in enumerate(opw.BRANCHES):
             if int(out[8][b]) & dict(opw.IK_STATUS_BITS)["OUT_OF_REACH"]:
                 continue
@@ -263,4 +285,9 @@ def wv15_reduction_residuals(seed: int = 20261220, n: int = 200) -> dict[str, fl
     ``branches compared`` counts those branches (at most ``8 n``).
     """
     osym, oik, asym, aik = _derived()
-    return _symbolic_rows(osym, oik, asym, aik) | _numeric_rows(osym, oik, asym, aik, seed, n)
+    chain = float(max(abs(e) for e in wv15_chain_identity()))  # raises unless all are 0
+    return (
+        {"0_T_6 (OPW chain, WV15 map) - 0_T_6 (WV15)": chain}
+        | _symbolic_rows(osym, oik, asym, aik)
+        | _numeric_rows(osym, oik, asym, aik, seed, n)
+    )

@@ -12,6 +12,7 @@ wrist '-' branch is the flip of the '+' one (no atan2 of its own).
 from __future__ import annotations
 
 import types
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -36,7 +37,7 @@ SEED = 20261222
 _T_DOC = "pose B_T_6 of the flange in the arm base frame B (OPW base), row-major 4x4, mm"
 _OPW_DOC = "OPW parameters (a1, a2, b, c1, c2, c3, c4), mm (docs/opw.md)"
 _MAP_DOC = (
-    "joint map (sign_1..sign_6, offset_1..offset_6): +-1 and rad, offsets in [-pi, pi]; "
+    "joint map (sign_1..sign_6, offset_1..offset_6): +-1 and rad; "
     "q_i = sign_i (q_opw_i + offset_i)"
 )
 _STATUS_DOC = (
@@ -112,7 +113,8 @@ def _pw(*args: tuple[sp.Expr, sp.Basic]) -> sp.Expr:
 
 def _turn_pi(theta: sp.Expr) -> sp.Expr:
     """``theta + pi`` in (-pi, pi], theta in (-pi, pi]."""
-    return _pw((theta - sp.pi, sp.StrictGreaterThan(theta, 0, evaluate=False)), (theta + sp.pi, True))
+    positive = sp.StrictGreaterThan(theta, 0, evaluate=False)
+    return _pw((theta - sp.pi, positive), (theta + sp.pi, True))
 
 
 def _wrap_once(x: sp.Expr) -> sp.Expr:
@@ -139,12 +141,32 @@ class _Branches:
     """The derivation's eight branches with the kernel's inputs substituted."""
 
     def __init__(self, prm: _Params, tsub: dict[sp.Symbol, sp.Expr], *, joint_map: bool = True):
-        sym, ik = opw.derived_opw_ik()
+        sym, _ = opw.derived_opw_ik()
         br = _branches()
         self.sym, self.prm = sym, prm
         sub = {**prm.subs(sym, joint_map=joint_map), **tsub}
         trig = prm.trig()
         self.bindings = [(s, e.xreplace(sub).xreplace(trig)) for s, e in br.bindings]
+        # 0_R_3 takes (cos q23, sin q23) = (C23n, S23n) / H^2. Divided by their own norm
+        # instead, 0_R_3 is orthonormal even where rounding moves (cos q3, sin q3) off
+        # the unit circle (near the stretched elbow, sqrt(D) small), so 3_R_6 is a
+        # rotation and FK(IK) keeps the rotation to rounding; the norm is floored at
+        # eps_len^2, so that at H = 0 (C23n = S23n = 0, flagged ELBOW_FOLDED) the wrist
+        # angles stay finite.
+        names = {s.name: s for s, _ in self.bindings}
+        guarded: list[tuple[sp.Symbol, sp.Expr]] = []
+        for s, e in self.bindings:
+            tag = s.name.rsplit("_", 1)[1]
+            if s.name.startswith("ik_R36_") and f"ik_C23n_{tag}" in names:
+                n23 = _sym(f"n23_{tag}")
+                if n23.name not in names:
+                    c23, s23 = names[f"ik_C23n_{tag}"], names[f"ik_S23n_{tag}"]
+                    norm = sp.Max(sp.sqrt(c23**2 + s23**2), sub[sym.eps_len] ** 2)
+                    guarded.append((n23, norm))
+                    names[n23.name] = n23
+                e = e.xreplace({names[f"ik_Hsq_{tag[0]}"]: n23})
+            guarded.append((s, e))
+        self.bindings = guarded
         self.expr = dict(self.bindings)
         self.by_name = {s.name: s for s, _ in self.bindings}
         self.status = [e.xreplace(sub) for e in br.status]
@@ -205,18 +227,10 @@ def _eps(sym: opw.OPWSymbols, eps_len: Arg, eps_ang: Arg | None) -> dict[sp.Symb
     return out
 
 
+@cache
 def _branches() -> opw.OPWIKBranches:
-    return _cached_branches()
-
-
-_BR: list[opw.OPWIKBranches] = []
-
-
-def _cached_branches() -> opw.OPWIKBranches:
-    if not _BR:
-        sym, ik = opw.derived_opw_ik()
-        _BR.append(opw.opw_ik_branches(sym, ik))
-    return _BR[0]
+    sym, ik = opw.derived_opw_ik()
+    return opw.opw_ik_branches(sym, ik)
 
 
 def _fk_kernel(prm: _Params) -> Kernel:
@@ -237,7 +251,8 @@ def _fk_kernel(prm: _Params) -> Kernel:
         bindings.append((s, sg * sp.sin(qs[i]) * co - sp.cos(qs[i]) * so))
         c0, s0 = sp.cos(row.offset), sp.sin(row.offset)
         ct, st = c * c0 - s * s0, s * c0 + c * s0
-        T = T * _link(ct, st, DHRow(row.alpha, sp.sympify(row.a).xreplace(sub), sp.sympify(row.d).xreplace(sub)))
+        a, d = (sp.sympify(v).xreplace(sub) for v in (row.a, row.d))
+        T = T * _link(ct, st, DHRow(row.alpha, a, d))
         if i < 5:
             F = sp.Matrix(3, 4, lambda a, b, i=i: _sym(f"F{i + 1}_{a}{b}"))
             bindings += [(F[a, b], T[a, b]) for a in range(3) for b in range(4)]
@@ -250,6 +265,7 @@ def _fk_kernel(prm: _Params) -> Kernel:
         equations="docs/opw.md (OPW chain)",
         inputs=(q, prm.opw, prm.joint_map),
         bindings=(*prm.bindings, *bindings),
+        hoist=True,
         outputs=(Output("T", (4, 4), tuple(exprs), doc=_T_DOC),),
     )
 
@@ -282,6 +298,7 @@ def _ik_kernel(prm: _Params, eps_len: Arg, eps_ang: Arg) -> Kernel:
         equations="docs/opw.md (inverse kinematics)",
         inputs=(T, prm.opw, prm.joint_map, eps_len, eps_ang),
         bindings=bindings,
+        hoist=True,
         outputs=(
             Output("q", (8, 6), tuple(q_exprs), doc="q1..q6 of each branch, rad, in (-pi, pi]"),
             _status(br.status, _STATUS_DOC),
@@ -331,6 +348,7 @@ def _ik_on_track_kernel(prm: _Params, eps_len: Arg, eps_ang: Arg) -> Kernel:
         equations="docs/opw.md (inverse kinematics); eq. 44",
         inputs=(T, d, R_o, o, u, prm.opw, prm.joint_map, eps_len, eps_ang),
         bindings=bindings,
+        hoist=True,
         outputs=(
             Output("q", (2, 6), tuple(q_exprs), doc="q1..q6 of +++ and ++-, rad, in (-pi, pi]"),
             _status(br.status[:2], "bit mask as opw_ik's"),
@@ -367,6 +385,7 @@ def _measures_kernel(prm: _Params, eps_len: Arg) -> Kernel:
         equations="docs/opw.md (measures)",
         inputs=(p, a, prm.opw, eps_len),
         bindings=bindings,
+        hoist=True,
         outputs=(
             Output("H", (2,), tuple(H), doc="mm, shoulder + and -"),
             Output("rho", (), (rho,), doc="mm"),
@@ -378,6 +397,7 @@ def _measures_kernel(prm: _Params, eps_len: Arg) -> Kernel:
     )  # fmt: skip
 
 
+@cache
 def group() -> KernelGroup:
     """FK, all-branch IK, the IK on the track and the measures, parameters as inputs."""
     prm = _Params()
@@ -427,13 +447,14 @@ def opw_frames_numeric(q: np.ndarray, prm: np.ndarray, jmap: np.ndarray) -> np.n
 
 
 def random_arm(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """Random OPW parameters (a1, a2, b != 0 in general) and a random joint map."""
+    """Random OPW parameters (a1, a2, b != 0 in general) and a random joint map (offsets
+    in (-2 pi, 2 pi): the kernels take any)."""
     prm = np.array([
         rng.uniform(0, 400), rng.uniform(-250, 250), rng.uniform(-250, 250),
         rng.uniform(300, 900), rng.uniform(400, 1200), rng.uniform(400, 1200),
         rng.uniform(0, 200),
     ])  # fmt: skip
-    jmap = np.concatenate([rng.choice([-1.0, 1.0], 6), rng.uniform(-np.pi, np.pi, 6)])
+    jmap = np.concatenate([rng.choice([-1.0, 1.0], 6), rng.uniform(-2 * np.pi, 2 * np.pi, 6)])
     return prm, jmap
 
 
@@ -491,11 +512,18 @@ def _check_arm(mod, prm, jmap, rng, worst: dict[str, float]) -> None:
     dtr = rng.uniform(-800, 800, n)
     O_T_B = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
     O_T_B[:, :3, :3], O_T_B[:, :3, 3] = R_o, o + u * dtr[:, None]
-    q2, st2, H2, rho2 = mod.opw_ik_on_track(O_T_B @ T_ref, dtr, R_o, o, u, prm, jmap, 1e-9, 1e-12)
-    both = valid[:, :2] & ((st2 & _UNREACHED) == 0)
+    q2, st2, H2, rho2 = mod.opw_ik_on_track(
+        O_T_B @ T_ref, dtr, R_o, o, u, prm, jmap, 1e-9, 1e-12
+    )
+    # Compared where the wrist is well conditioned: at |sin q5| = s, the rounding of
+    # O_T_B^-1 O_T_6 (1e-13 of 1e3 mm) moves q4 and q6 by about 1e-13 / s.
+    sin5 = np.abs(np.sin(jmap[4] * qs[:, :2, 4] - jmap[10]))
+    both = valid[:, :2] & ((st2 & _UNREACHED) == 0) & (sin5 > 1e-3)
+    # and H where X^2 = rho^2 - b^2 > 1 mm^2: X = sqrt(rho^2 - b^2) magnifies rounding.
+    planar = rho**2 - prm[2] ** 2 > 1.0
     keep("ik_on_track_vs_ik", max(
         float(np.where(both, np.abs(wrap_angle(q2 - qs[:, :2])).max(axis=-1), 0).max()),
-        float(np.abs(H2 - H[:, 0]).max()), float(np.abs(rho2 - rho).max()),
+        float(np.abs(H2 - H[:, 0])[planar].max()), float(np.abs(rho2 - rho).max()),
     ))  # fmt: skip
     if not np.array_equal(st2 & _UNREACHED, status[:, :2] & _UNREACHED):
         raise AssertionError("opw_ik_on_track reach flags differ from opw_ik's")
