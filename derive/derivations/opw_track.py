@@ -38,17 +38,26 @@ What stays, what changes (each derived and asserted below):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import sympy as sp
 
 from . import opw, track
+from .status import StatusBits, status_mask
 from .track import LineSymbols
 
 __all__ = [
+    "EVAL_STATUS_BITS",
+    "LINE_TOL",
+    "SOLVE_STATUS_BITS",
+    "GuardedOPWTrack",
     "OPWLineSymbols",
     "assert_h_squared_is_the_iks",
     "cos_q5_along_track",
+    "cos_q5_staged",
     "general_track_quartics",
+    "guarded_opw_track",
+    "h_plus",
     "h_squared",
     "horizontal_track",
     "no_shoulder_offset",
@@ -260,3 +269,282 @@ def cos_q5_along_track() -> tuple[
         for s1, s3 in ((1, 1), (1, -1), (-1, 1), (-1, -1))
     }
     return osym, ls, aB, forms
+
+
+# ----------------------------------------------------------- guarded kernel forms
+
+#: Bits of :attr:`GuardedOPWTrack.status` (kernel ``opw_track_solve``): the four of
+#: :data:`.track.SOLVE_STATUS_BITS` (same names and values) and ``NO_CLOSED_FORM``.
+SOLVE_STATUS_BITS: StatusBits = (*track.SOLVE_STATUS_BITS, ("NO_CLOSED_FORM", 16))
+#: Bits of the kernel ``opw_track_eval``: the wrist centre inside the cylinder ``rho < |b|``.
+EVAL_STATUS_BITS: StatusBits = (("INSIDE_B_CYLINDER", 1),)
+
+#: A track is horizontal in B when ``beta_z^2 <= LINE_TOL |beta|^2`` and vertical when
+#: ``beta_x^2 + beta_y^2 <= LINE_TOL |beta|^2`` (``|beta_z| / |beta| <= 1e-13``): then
+#: over +-5000 mm of track the neglected ``Z`` (``rho``) moves by at most 1e-9 mm.
+LINE_TOL = sp.Rational(1, 10**26)
+
+
+class GuardedOPWTrack(NamedTuple):
+    """The closed forms of the OPW track as ``opw_track_solve`` evaluates them (shoulder
+    '+'), in :class:`OPWLineSymbols` (``ls.d1`` = ``c1``); finite for finite inputs.
+
+    ``d_tb``, ``d_ta``, ``d_t1`` are ascending pairs; ``H_min`` and ``Delta = C^2 - H_min^2``;
+    ``disc1`` as :func:`.track.solve_t1`; ``status`` the mask of :data:`SOLVE_STATUS_BITS`;
+    ``cases`` the case conditions ``a1 = 0``, ``vertical``, ``horizontal`` (in that
+    priority) and ``no_closed_form``; every expression may use the 0/1 indicators of
+    ``bindings`` (in order; :meth:`flat` substitutes them).
+    """
+
+    d_tb: tuple[sp.Expr, sp.Expr]
+    H_min: sp.Expr
+    Delta: sp.Expr
+    d_ta: tuple[sp.Expr, sp.Expr]
+    disc1: sp.Expr
+    d_t1: tuple[sp.Expr, sp.Expr]
+    status: sp.Expr
+    cases: dict[str, sp.Basic]
+    bindings: tuple[tuple[sp.Symbol, sp.Expr], ...]
+
+    def flat(self, expr: sp.Basic) -> sp.Basic:
+        """``expr`` with the indicator bindings substituted away (for lambdify)."""
+        out = sp.sympify(expr)
+        for sym, e in reversed(self.bindings):
+            out = out.xreplace({sym: e})
+        return out
+
+
+class _Conditions:
+    """Compound conditions as 0/1 indicator bindings.
+
+    ``And``/``Or`` are not emitted: SymPy folds a Piecewise inside a condition back into
+    them, and the NumPy printer's logical reduce needs operands of one shape (a kernel mixes
+    conditions on shared and on per-sample values). Each indicator is a binding symbol
+    ``otk_<n>`` (:attr:`GuardedOPWTrack.bindings`), opaque to that folding.
+    """
+
+    def __init__(self) -> None:
+        self.bindings: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def ind(self, cond: sp.Basic) -> sp.Symbol:
+        sym = sp.Symbol(f"otk_{len(self.bindings)}", real=True)
+        self.bindings.append((sym, sp.Piecewise((1, cond), (0, True))))
+        return sym
+
+    def all(self, *conds: sp.Basic) -> sp.Basic:
+        return self.ind_all(*conds) > sp.Rational(1, 2)
+
+    def ind_all(self, *conds: sp.Basic) -> sp.Expr:
+        return sp.Mul(*(self.ind(c) for c in conds))
+
+    def any(self, *conds: sp.Basic) -> sp.Basic:
+        return sp.Add(*(self.ind(c) for c in conds)) > sp.Rational(1, 2)
+
+    def pick(self, cases: list[tuple[sp.Expr, sp.Basic]], last: sp.Expr) -> sp.Expr:
+        """``Piecewise(*cases, (last, True))`` with equal neighbours merged here (SymPy
+        would merge them into an ``Or``)."""
+        merged: list[tuple[sp.Expr, sp.Basic]] = []
+        for v, c in cases:
+            if merged and merged[-1][0] == v:
+                merged[-1] = (v, self.any(merged[-1][1], c))
+            else:
+                merged.append((v, c))
+        return sp.Piecewise(*merged, (last, True))
+
+    def pair(
+        self, cases: list[tuple[tuple[sp.Expr, sp.Expr], sp.Basic]], last: tuple[sp.Expr, sp.Expr]
+    ) -> tuple[sp.Expr, sp.Expr]:
+        """:meth:`pick` per component of pairs."""
+        return tuple(self.pick([(v[k], c) for v, c in cases], last[k]) for k in range(2))
+
+
+def h_plus(s: OPWLineSymbols, d: sp.Expr) -> sp.Expr:
+    """The '+' shoulder's ``H`` at ``d`` as the kernels evaluate it:
+    ``sqrt((X - a1)^2 + Z^2)``, ``X = sqrt(max(rho^2 - b^2, 0))`` (so ``X = 0`` inside the
+    unreachable cylinder ``rho < |b|``)."""
+    p = s.ls.p(d)
+    X = sp.sqrt(sp.Max(0, p[0] ** 2 + p[1] ** 2 - s.b**2))
+    return sp.sqrt((X - s.a1) ** 2 + (p[2] - s.ls.d1) ** 2)
+
+
+def guarded_opw_track(s: OPWLineSymbols) -> GuardedOPWTrack:
+    """Guard and select the closed forms of :func:`no_shoulder_offset`,
+    :func:`vertical_track` and :func:`horizontal_track` for the '+' shoulder.
+
+    ``d_tb`` minimises ``H`` over the reachable part of the line (``rho >= |b|``); ``d_ta``
+    are the ``H = C`` points on the outer side (``X >= a1``). Per case (docs/opw.md,
+    "The track, generalised"):
+
+    * ``a1 = 0`` (exactly): ``d* = -B/A`` if ``rho(d*) >= |b|``, else the edge(s)
+      ``rho = |b|`` with the smaller ``|Z|`` (both on a tie or a horizontal track);
+      ``d_ta`` the roots of the quadratic with ``rho >= |b|`` (one valid root: returned
+      twice);
+    * vertical: ``d* = -B/A``, ``X`` constant; the ``H = C`` points only if ``X >= a1``
+      and ``rho >= |b|`` (else bit 1, even where ``Delta >= 0``);
+    * horizontal: ``X_t = max(a1, X_min)``, ``d_tb`` the two ``d`` of ``rho^2 = X_t^2 + b^2``
+      (equal when ``X_t = X_min > 0``); ``d_ta`` those of ``rho^2 = (a1 + sqrt(C^2 - Z^2))^2
+      + b^2``, both roots of :func:`.track.solve_t1` with ``delta1 -> rho``;
+    * otherwise ``NO_CLOSED_FORM``: ``d_tb = d_ta = (d*, d*)``, ``H_min = H(d*)`` (a start
+      for the bracketed root, not the minimum), bit 1 never set.
+
+    Where no ``H = C`` point is found (bit 1) ``d_ta = d_tb``.
+    """
+    ls = s.ls
+    cc = _Conditions()
+    a1, b, c1, C = s.a1, s.b, ls.d1, ls.C
+    al, be = ls.alpha, ls.beta
+    eps = track.AXIS_EPS
+    A = be.dot(be)
+    A_s = sp.Max(A, eps)
+    t1 = track.derive_track_forms().t1
+    A_xy, B_xy, disc1 = t1.A_xy, t1.B_xy, t1.disc1
+    cross = al[0] * be[1] - al[1] * be[0]
+    A_xy_s = sp.Max(A_xy, eps * A_s)
+    d_rm = -B_xy / A_xy_s
+
+    def gap(v: sp.Expr) -> sp.Expr:
+        """Half the distance between the two ``d`` with ``rho^2 = v`` (0 if none)."""
+        return sp.sqrt(sp.Max(0, A_xy * v - cross**2)) / A_xy_s
+
+    def Z(d: sp.Expr) -> sp.Expr:
+        return al[2] + be[2] * d - c1
+
+    def rho_sq(d: sp.Expr) -> sp.Expr:
+        p = ls.p(d)
+        return p[0] ** 2 + p[1] ** 2
+
+    g = ls.g()
+    d_star = -be.dot(g) / A_s
+    v_star = g + be * d_star
+    vertical = A_xy <= LINE_TOL * A_s
+    horizontal = be[2] ** 2 <= LINE_TOL * A_s
+    a1_zero = sp.Eq(a1, 0)
+    star = (d_star, d_star)
+
+    # a1 = 0: H^2 = |p - c1 e3|^2 - b^2 where rho >= |b|.
+    star_ok = cc.any(rho_sq(d_star) >= b**2, vertical)
+    e = (d_rm - gap(b**2), d_rm + gap(b**2))
+    ze = (sp.Abs(Z(e[0])), sp.Abs(Z(e[1])))
+    tb0 = cc.pair(
+        [
+            (star, star_ok),
+            (e, horizontal),
+            ((e[0], e[0]), ze[0] < ze[1]),
+            ((e[1], e[1]), ze[1] < ze[0]),
+        ],
+        e,
+    )
+    H0_sq = sp.Piecewise(
+        (sp.Max(0, v_star.dot(v_star) - b**2), rho_sq(d_star) >= b**2),
+        (h_plus(s, d_star) ** 2, vertical),
+        (sp.Min(ze[0], ze[1]) ** 2, True),
+    )
+    rad0 = C**2 + b**2 - v_star.dot(v_star)
+    root0 = sp.sqrt(sp.Max(0, rad0) / A_s)
+    r = (d_star - root0, d_star + root0)
+    ok = [cc.all(rad0 >= 0, rho_sq(x) >= b**2) for x in r]
+    ta0 = cc.pair([(r, cc.all(*ok)), ((r[0], r[0]), ok[0]), ((r[1], r[1]), ok[1])], tb0)
+    no_ta0 = sp.Not(cc.any(*ok))
+
+    # vertical, a1 != 0: X constant, H^2 = (X - a1)^2 + Z^2 quadratic.
+    u_v = rho_sq(d_star)
+    X_v = sp.sqrt(sp.Max(0, u_v - b**2))
+    Hv_sq = (X_v - a1) ** 2 + Z(d_star) ** 2
+    root_v = sp.sqrt(sp.Max(0, C**2 - Hv_sq) / A_s)
+    ok_v = cc.all(u_v >= b**2, X_v >= a1, Hv_sq <= C**2)
+    ta_v = cc.pair([((d_star - root_v, d_star + root_v), ok_v)], star)
+
+    # horizontal, a1 != 0: conditions on rho.
+    Z_h = Z(d_rm)
+    X_min = sp.sqrt(sp.Max(0, cross**2 - A_xy * b**2) / A_xy_s)
+    half_tb = sp.Piecewise((gap(a1**2 + b**2), a1 > X_min), (gap(b**2), True))
+    tb_h = (d_rm - half_tb, d_rm + half_tb)
+    Hh_sq = (sp.Max(a1, X_min) - a1) ** 2 + Z_h**2
+    X_o = a1 + sp.sqrt(sp.Max(0, C**2 - Z_h**2))
+    ok_h = cc.all(Z_h**2 <= C**2, X_o >= X_min)
+    half_ta = gap(X_o**2 + b**2)
+    ta_h = cc.pair([((d_rm - half_ta, d_rm + half_ta), ok_h)], tb_h)
+
+    closed = cc.any(a1_zero, vertical, horizontal)
+    d_tb = cc.pair([(tb0, a1_zero), (star, vertical), (tb_h, horizontal)], star)
+    d_ta = cc.pair([(ta0, a1_zero), (ta_v, vertical), (ta_h, horizontal)], star)
+    H_min_sq = sp.Piecewise(
+        (H0_sq, a1_zero), (Hv_sq, vertical), (Hh_sq, horizontal), (h_plus(s, d_star) ** 2, True)
+    )
+    not0, notv = sp.Not(a1_zero), sp.Not(vertical)
+    no_ta = cc.any(
+        cc.all(a1_zero, no_ta0),
+        cc.all(not0, vertical, sp.Not(ok_v)),
+        cc.all(not0, notv, horizontal, sp.Not(ok_h)),
+    )
+    xy_ok = A_xy >= eps * A_s
+    root1 = sp.sqrt(sp.Max(0, disc1)) / A_xy_s
+    d_t1 = tuple(sp.Piecewise((d_rm + sg * root1, xy_ok), (d_star, True)) for sg in (-1, 1))
+    status = status_mask(
+        SOLVE_STATUS_BITS,
+        {
+            "H_OUT_OF_REACH": no_ta,
+            "RHO_OUT_OF_REACH": disc1 < 0,
+            "AXIS_ALONG_Z": A_xy < eps * A_s,
+            "AXIS_DEGENERATE": eps > A,
+            "NO_CLOSED_FORM": sp.Not(closed),
+        },
+    )
+    H_min = sp.sqrt(H_min_sq)
+    cases = {
+        "a1 = 0": a1_zero,
+        "vertical": vertical,
+        "horizontal": horizontal,
+        "no_closed_form": sp.Not(closed),
+    }
+    return GuardedOPWTrack(
+        d_tb, H_min, C**2 - H_min_sq, d_ta, disc1, d_t1, status, cases, tuple(cc.bindings)
+    )
+
+
+def cos_q5_staged(
+    position: sp.Matrix, approach: sp.Matrix, values: dict[sp.Symbol, sp.Expr]
+) -> tuple[tuple[tuple[sp.Symbol, sp.Expr], ...], dict[tuple[int, int], tuple[sp.Expr, sp.Expr]]]:
+    """The OPW IK's own ``cos q5`` and ``H^2`` per ``(s1, s3)``, staged for a kernel.
+
+    ``position`` and ``approach`` (3x1) stand for the flange origin and z axis in the arm
+    base frame, ``values`` maps the IK's parameters (``a1..c4``, ``L3``) and ``eps_len``
+    to kernel expressions; ``q1_free`` is 0 (on joint 1's axis). Returns the bindings
+    (those :func:`.opw.opw_ik` needs for ``cos q5``, once per combination of the signs
+    they depend on, in order) and ``{(s1, s3): (cos q5, H^2)}`` in the binding symbols.
+    """
+    osym, oik = opw.derived_opw_ik()
+    signs = (osym.s1, osym.s3)
+    by_name = {s.name: s for s, _ in oik.bindings}
+    wanted = {by_name["ik_R36_22"], by_name["ik_Hsq"]}
+    needed: set[sp.Symbol] = set()
+    for sym, expr in reversed(oik.bindings):
+        if sym in wanted or sym in needed:
+            needed.add(sym)
+            needed |= expr.free_symbols & set(by_name.values())
+    deps: dict[sp.Symbol, set[sp.Symbol]] = {}
+    for sym, expr in oik.bindings:
+        d = set(expr.free_symbols & set(signs))
+        for f in expr.free_symbols & deps.keys():
+            d |= deps[f]
+        deps[sym] = d
+    on = {osym.T[i, 3]: position[i] for i in range(3)}
+    on |= {osym.T[i, 2]: approach[i] for i in range(3)}
+    on |= dict(values) | {osym.q1_free: 0}
+    bindings: list[tuple[sp.Symbol, sp.Expr]] = []
+    made: dict[str, sp.Symbol] = {}
+    out: dict[tuple[int, int], tuple[sp.Expr, sp.Expr]] = {}
+    for s1, s3 in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+        here = dict(zip(signs, (s1, s3), strict=True))
+        mapping: dict[sp.Symbol, sp.Symbol] = {}
+        for sym, expr in oik.bindings:
+            if sym not in needed:
+                continue
+            tag = "".join("p" if here[g] > 0 else "m" for g in signs if g in deps[sym])
+            name = "c5_" + sym.name.removeprefix("ik_") + (f"_{tag}" if tag else "")
+            if name not in made:
+                made[name] = sp.Symbol(name, real=True)
+                bindings.append((made[name], expr.xreplace(mapping).xreplace(here).xreplace(on)))
+            mapping[sym] = made[name]
+        out[(s1, s3)] = (mapping[by_name["ik_R36_22"]], mapping[by_name["ik_Hsq"]])
+    return tuple(bindings), out
