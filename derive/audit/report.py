@@ -214,6 +214,36 @@ def _ops_section(rows: list[ro.OpRow], totals: dict[str, ro.Ops]) -> list[str]:
     return lines
 
 
+#: The OPW track kernels (derive/groups/opw_track.py) and what each computes.
+_OPW_TRACK_KERNELS = {
+    "opw_track_solve": "closed forms d_tb, d_ta, d_t1 (a1 = 0, horizontal, vertical tracks)",
+    "opw_track_eval": "H, d(H^2)/dd, rho, cos q5 per branch at one track position",
+}
+
+
+def _opw_track_section(manifest: dict) -> list[str]:
+    """Which OPW track case has a closed form, and the op counts of its kernels."""
+    ops = {k["name"]: k["ops"] for g in manifest["groups"] for k in g["kernels"]}
+    lines = [
+        "## The track generalised to the OPW class",
+        "",
+        "For any arm of the OPW class (docs/opw.md) the track positions are closed forms "
+        "on the '+' shoulder in three cases: no shoulder offset (a1 = 0, any track), a "
+        "horizontal track and a vertical track in B (each within 1e-13 of the direction). "
+        "On any other track with a1 != 0 `opw_track_solve` sets NO_CLOSED_FORM (bit 16) and "
+        "a bracketed root remains: Brent's method on `opw_track_eval` (H - C and d(H^2)/dd). "
+        "The residuals are the rows 'OPW track: …' above; the op counts are those of the "
+        "emitted C (same counter as below).",
+        "",
+        "| kernel | computes | ops |",
+        "|---|---|---|",
+    ]
+    for name, what in _OPW_TRACK_KERNELS.items():
+        if name in ops:
+            lines.append(f"| `{name}` | {_cell(what)} | {ro.fmt_ops(ops[name])} |")
+    return [*lines, ""]
+
+
 def render_report(manifest: dict, rows: list[Row] | None = None) -> dict[str, str]:
     """``{"REPORT.md": ..., "report.json": ...}`` for ``generated/``, from ``manifest``
     (the ``kernels.json`` data of the emitted groups) and the derivations alone;
@@ -255,6 +285,7 @@ def render_report(manifest: dict, rows: list[Row] | None = None) -> dict[str, st
     for r in rows:
         md += _row_section(r)
     md += _readings_section(readings)
+    md += _opw_track_section(manifest)
     md += _ops_section(op_rows, totals)
     data = {
         "format": 1,

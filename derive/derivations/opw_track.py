@@ -38,6 +38,7 @@ What stays, what changes (each derived and asserted below):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from typing import NamedTuple
 
 import sympy as sp
@@ -55,6 +56,7 @@ __all__ = [
     "assert_h_squared_is_the_iks",
     "cos_q5_along_track",
     "cos_q5_staged",
+    "derived_guarded",
     "general_track_quartics",
     "guarded_opw_track",
     "h_plus",
@@ -548,3 +550,10 @@ def cos_q5_staged(
             mapping[sym] = made[name]
         out[(s1, s3)] = (mapping[by_name["ik_R36_22"]], mapping[by_name["ik_Hsq"]])
     return tuple(bindings), out
+
+
+@cache
+def derived_guarded() -> tuple[OPWLineSymbols, GuardedOPWTrack]:
+    """:func:`guarded_opw_track` on fresh symbols, once per process, with the symbols."""
+    s = OPWLineSymbols.make()
+    return s, guarded_opw_track(s)

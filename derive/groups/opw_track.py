@@ -13,20 +13,21 @@ from __future__ import annotations
 
 import types
 from dataclasses import dataclass
+from functools import cache
 
 import mpmath
 import numpy as np
 import sympy as sp
 from scipy.optimize import brentq, minimize_scalar
 
-from ..codegen import Arg, Kernel, KernelGroup, Output
+from ..codegen import Arg, Kernel, KernelGroup, Output, emit_group
 from ..derivations import opw
 from ..derivations import opw_track as ot
 from ..derivations import track as tr
 from ..derivations.dh import dh_frames_numeric
 from ..derivations.opw_class import opw_dh_rows
 from ..derivations.status import status_mask
-from ..derivations.verify import random_rotation
+from ..derivations.verify import load_module, random_rotation
 
 #: opw_track_solve's bits by name.
 _BITS = dict(ot.SOLVE_STATUS_BITS)
@@ -86,9 +87,8 @@ def _solve_kernel(args: dict[str, Arg]) -> Kernel:
     alpha_e, beta_e = tr.affine_wrist(w["R_o"], w["o"], w["u"], w["W"])
     b_al, alpha = _bind("line_alpha", alpha_e)
     b_be, beta = _bind("line_beta", beta_e)
-    s = ot.OPWLineSymbols.make()
+    s, g = ot.derived_guarded()
     ls = s.ls
-    g = ot.guarded_opw_track(s)
     opw = w["opw"]
     sub = dict(zip(ls.alpha, alpha, strict=True)) | dict(zip(ls.beta, beta, strict=True))
     sub |= {s.a1: opw[0], s.b: opw[2], ls.d1: opw[3]}
@@ -631,6 +631,13 @@ def _degenerate_inputs(mod: types.ModuleType, res: _Residuals) -> None:
                                           np.array(u), arm_p, 1e-9)  # fmt: skip
                 bad += sum(int(np.count_nonzero(~np.isfinite(np.asarray(x, float)))) for x in outs)
     res.add("nonfinite_outputs_degenerate_inputs", float(bad))
+
+
+@cache
+def kernel_residuals() -> dict[str, float]:
+    """:func:`check` of the emitted NumPy kernels, once per process (the audit's rows)."""
+    emitted = emit_group(group())
+    return check(load_module("wg_opw_track", emitted.files["wg_opw_track.py"]))
 
 
 def check(mod: types.ModuleType) -> dict[str, float]:

@@ -3,7 +3,8 @@
 The findings were worked out in :mod:`weldgen_derive.derivations` and are collected here
 by topic, not redone: :mod:`.seam` (eqs. 6-13, 51-54), :mod:`.table` (eqs. 14-15,
 Section V), :mod:`.arm` (eqs. 16-24, 48, appendix), :mod:`.track` (eqs. 25-49, 56-58),
-:mod:`.readings` (the track model reading by reading). Each section function returns
+:mod:`.readings` (the track model reading by reading); :mod:`.opw_track` (the track
+generalised to the OPW class: not the paper's, unnumbered rows). Each section function returns
 :class:`~weldgen_derive.audit.evidence.Row` objects: the printed form (a key of
 :data:`weldgen_derive.audit.paper_text.PRINTED`), the derived form (``sympy.latex`` of the
 expression used), a verdict, the evidence (the residual of the print as it reads against
@@ -19,6 +20,7 @@ from __future__ import annotations
 from ..evidence import Row
 from ._common import SEED
 from .arm import arm_rows
+from .opw_track import opw_track_rows
 from .readings import track_readings
 from .seam import seam_rows
 from .table import table_rows
@@ -30,6 +32,7 @@ __all__ = [
     "TRACK_SEED",
     "all_rows",
     "arm_rows",
+    "opw_track_rows",
     "seam_rows",
     "table_rows",
     "track_findings",
@@ -40,7 +43,7 @@ __all__ = [
 
 def all_rows() -> list[Row]:
     """Every row of the report, in equation order (numbered heads first, then by text)."""
-    rows = seam_rows() + table_rows() + arm_rows() + track_rows()
+    rows = seam_rows() + table_rows() + arm_rows() + track_rows() + opw_track_rows()
 
     def key(row: Row) -> tuple[int, str]:
         head = row.eq.split("-")[0]
