@@ -3,6 +3,8 @@
 #ifndef WELDGEN_KERNELS_H
 #define WELDGEN_KERNELS_H
 #include "wg_arm.h"
+#include "wg_opw.h"
 #include "wg_table.h"
 #include "wg_track.h"
+#include "wg_opw_track.h"
 #endif

@@ -43,8 +43,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
+from collections.abc import Sequence
 from itertools import product
 
+import numpy as np
 import sympy as sp
 
 from . import arm as wv15_arm
@@ -52,6 +54,7 @@ from .dh import DHRow, dh_chain
 from .status import StatusBits, status_mask
 
 __all__ = [
+    "opw_dh_rows",
     "BRANCHES",
     "IK_STATUS_BITS",
     "OPWIK",
@@ -136,6 +139,19 @@ def opw_rows(sym: OPWSymbols) -> list[DHRow]:
         DHRow(-h, 0, 0, 0),
         DHRow(0, 0, sym.c4, sp.pi),
     ]
+
+
+def opw_dh_rows(lengths: Sequence[float]) -> np.ndarray:
+    """:func:`opw_rows` at numbers: ``(a1, a2, b, c1, c2, c3, c4)`` (mm) -> (6, 4) rows
+    ``(alpha, a, d, theta0)`` in ``q_opw``, for numeric checks."""
+    sym = OPWSymbols.make()
+    values = dict(zip(sym.params, (float(v) for v in lengths), strict=True))
+    return np.array(
+        [
+            [float(sp.sympify(e).subs(values)) for e in (r.alpha, r.a, r.d, r.offset)]
+            for r in opw_rows(sym)
+        ]
+    )
 
 
 def forward_kinematics(sym: OPWSymbols) -> list[sp.Matrix]:
