@@ -41,9 +41,9 @@ Status bits (:data:`IK_STATUS_BITS`, the WV15 kernel's names and meanings):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
-from collections.abc import Sequence
 from itertools import product
 
 import numpy as np
@@ -54,7 +54,6 @@ from .dh import DHRow, dh_chain
 from .status import StatusBits, status_mask
 
 __all__ = [
-    "opw_dh_rows",
     "BRANCHES",
     "IK_STATUS_BITS",
     "OPWIK",
@@ -64,6 +63,7 @@ __all__ = [
     "derived_opw_ik",
     "forward_kinematics",
     "linear_trig_solution",
+    "opw_dh_rows",
     "opw_ik",
     "opw_ik_branches",
     "opw_measures",

@@ -8,7 +8,6 @@ import re
 from pathlib import Path
 
 import sympy as sp
-
 from weldgen_derive.derivations import opw_wv15
 
 GENERATED = Path(__file__).resolve().parents[2] / "generated"

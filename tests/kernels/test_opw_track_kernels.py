@@ -93,7 +93,7 @@ def track(rng: np.random.Generator, kind: str):
 
 def poses(rng: np.random.Generator, p, R_o, o, u):
     """Flange poses in O whose wrist centres are within the arm's reach at some d."""
-    a1, a2, b, c1, c2, c3, c4 = p
+    a1, a2, _b, c1, c2, c3, c4 = p
     reach = c2 + np.hypot(a2, c3)
     W_B = np.array([a1, 0.0, c1]) + rng.uniform(0.2, 1.0, (N, 1)) * reach * _unit(
         rng.normal(size=(N, 3))

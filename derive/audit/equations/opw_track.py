@@ -41,7 +41,7 @@ def opw_track_rows() -> list[Row]:
     """The OPW track: the unchanged shoulder bound, the three closed-form cases, the
     general track (no closed form: a bracketed root) and the measures along the track."""
     res = gk.kernel_residuals()
-    s, g = ot.derived_guarded()
+    s, _g = ot.derived_guarded()
     ls = s.ls
     n = gk.N_TRACKS * gk.N_POINTS
     h_sq = ot.h_squared(s)
