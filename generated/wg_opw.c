@@ -86,7 +86,6 @@ static inline void weldgen_opw_fk_impl(const double * restrict q, const double *
     const double opw_F1_21 = wg_h[15];
     const double opw_F1_22 = wg_h[16];
     const double opw_F1_23 = wg_h[17];
-    const double opw_F2_22 = wg_h[18];
     const double opw_F3_21 = wg_h[19];
     const double t0 = cos(q[0]);
     const double t1 = joint_map[0]*sin(q[0]);
@@ -296,7 +295,6 @@ static inline void weldgen_opw_ik_hoist(const double *restrict opw, const double
 
 static inline void weldgen_opw_ik_impl(const double * restrict T, const double * restrict opw, const double * restrict joint_map, double eps_len, double eps_ang, double * restrict q, int * restrict status, const double *restrict wg_h)
 {
-    const double opw_L3 = wg_h[0];
     const double opw_co1 = wg_h[1];
     const double opw_so1 = wg_h[2];
     const double opw_co2 = wg_h[3];
@@ -317,11 +315,6 @@ static inline void weldgen_opw_ik_impl(const double * restrict T, const double *
     const double t10 = wg_h[18];
     const double t12 = wg_h[19];
     const double t13 = wg_h[20];
-    const double t16 = wg_h[21];
-    const double t17 = wg_h[22];
-    const double t18 = wg_h[23];
-    const double t19 = wg_h[24];
-    const double t20 = wg_h[25];
     const double t21 = wg_h[26];
     const double t24 = wg_h[27];
     const double t25 = wg_h[28];
@@ -842,7 +835,6 @@ static inline void weldgen_opw_measures_hoist(const double *restrict opw, double
 
 static inline void weldgen_opw_measures_impl(const double * restrict p, const double * restrict a, const double * restrict opw, double eps_len, double * restrict H, double * restrict rho, double * restrict cos_q5, const double *restrict wg_h)
 {
-    const double opw_L3 = wg_h[0];
     const double t3 = wg_h[1];
     const double t6 = wg_h[2];
     const double t8 = wg_h[3];
@@ -850,11 +842,6 @@ static inline void weldgen_opw_measures_impl(const double * restrict p, const do
     const double t10 = wg_h[5];
     const double t12 = wg_h[6];
     const double t13 = wg_h[7];
-    const double t16 = wg_h[8];
-    const double t17 = wg_h[9];
-    const double t18 = wg_h[10];
-    const double t19 = wg_h[11];
-    const double t20 = wg_h[12];
     const double t21 = wg_h[13];
     const double t24 = wg_h[14];
     const double t25 = wg_h[15];

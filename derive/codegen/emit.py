@@ -48,6 +48,8 @@ class _Emitted:
     hoisted: tuple[_Line, ...] = ()
     per_sample: tuple[_Line, ...] = ()
     ops_per_call: dict[str, int] | None = None
+    #: C only: ``(slot, line)`` of the hoisted temporaries the per-sample code reads.
+    hoisted_read: tuple[tuple[int, _Line], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -164,7 +166,12 @@ def _emit_kernel(kernel: Kernel) -> _Emitted:
     once = tuple(ln for (s, _), ln in zip(body, temp_lines, strict=True) if s in hoisted)
     ops = count_c_ops([ln.c for ln in per_sample] + [ln.c for o in outs for ln in o])
     per_call = count_c_ops([ln.c for ln in once]) if kernel.hoist else None
-    return _Emitted(kernel, temp_lines, tuple(outs), ops, once, per_sample, per_call)
+    sample_exprs = [e for s, e in body if s not in hoisted] + list(reduced)
+    read = {str(x) for e in sample_exprs for x in sp.sympify(e).free_symbols}
+    hoisted_read = tuple((i, ln) for i, ln in enumerate(once) if ln.target in read)
+    return _Emitted(
+        kernel, temp_lines, tuple(outs), ops, once, per_sample, per_call, hoisted_read
+    )
 
 
 def _hoisted(kernel: Kernel, body: list[tuple[sp.Symbol, sp.Expr]]) -> set[sp.Symbol]:
