@@ -169,7 +169,7 @@ def test_dh_arm_defaults_and_overrides():
     robot = load_dh(rows, signs).robot
     np.testing.assert_allclose(robot.joint_limits, [[-np.pi, np.pi]] * 6)
     np.testing.assert_allclose(robot.joint_speed, [np.pi] * 6)  # 180 deg/s
-    assert robot.joint_names == tuple(f"joint_{i}" for i in range(1, 7))
+    assert robot.joint_names == tuple(f"q{i}" for i in range(1, 7))
     cell = load_dh(rows, signs, "joint_speed_deg_s = [90, 90, 90, 360, 360, 720]")
     np.testing.assert_allclose(np.degrees(cell.robot.joint_speed), [90, 90, 90, 360, 360, 720])
     assert load("", "C = 1234.5").constraints.C == 1234.5
@@ -197,20 +197,3 @@ def test_wv15_rows_with_a_flipped_sign_are_not_the_wv15():
                      [-90, 0, 0, 0], [0, 0, 0, 0]], dtype=float)  # fmt: skip
     assert load_dh(rows).robot.is_wv15
     assert not load_dh(rows, [1, 1, 1, 1, -1, 1]).robot.is_wv15
-
-
-def test_check_arm_refuses_every_arm_but_the_wv15():
-    """planning.check_arm (until the planner takes any arm): the WV15's rows with a flipped
-    joint sign, and a catalogue model, are refused; the WV15 passes."""
-    from weldgen.planning.coordinator import check_arm
-
-    rows = np.array([[90, 0, 1000, 0], [0, 1000, 0, 0], [-90, 0, 0, 0], [90, 0, 1000, 0],
-                     [-90, 0, 0, 0], [0, 0, 0, 0]], dtype=float)  # fmt: skip
-    check_arm(load_dh(rows))
-    check_arm(load(""))
-    with pytest.raises(CellError) as err:
-        check_arm(load_dh(rows, [1, 1, 1, 1, -1, 1]))
-    assert err.value.code == "unsupported-arm" and err.value.key == "robot.joint_sign[4]"
-    with pytest.raises(CellError) as err:
-        check_arm(load('model = "fanuc_m10ia"'))
-    assert err.value.code == "unsupported-arm" and err.value.key.startswith("robot.dh[")

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.support.arm_catalogue import ARMS, VARIANTS
+from tests.support.arm_catalogue import ARMS, VARIANTS, robot_wrist
 from tests.support.dh_reference import chain
 from weldgen.cell import CATALOGUE, loads_cell
 from weldgen.cli import main
@@ -172,6 +172,7 @@ def test_every_model_loads_with_sane_data(name):
 def test_model_reproduces_the_sources_reference_poses(name):
     robot = load_model(name)
     rows, signs, params, offsets_deg, opw_signs, refs = ARMS[REFERENCE[name]]
+    offsets_deg, opw_signs = robot_wrist(offsets_deg, opw_signs)
     for q, position, quat in refs:
         assert_pose(flange(robot, q), position, quat)
     np.testing.assert_allclose(robot.opw.lengths, params, atol=1e-9)
@@ -185,6 +186,7 @@ def test_model_reproduces_the_sources_reference_poses(name):
 def test_variant_model_has_the_catalogues_parameters(name):
     robot = load_model(name)
     params, offsets_deg, signs = VARIANTS[VARIANT[name]]
+    offsets_deg, signs = robot_wrist(offsets_deg, signs)
     np.testing.assert_allclose(robot.opw.lengths, params, atol=1e-9)
     assert np.abs(wrap(np.array(robot.opw.offsets) - np.radians(offsets_deg))).max() <= 1e-12
     assert robot.opw.signs == signs

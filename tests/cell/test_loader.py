@@ -104,7 +104,7 @@ def test_defaults_in_cell_json() -> None:
         "joint_limits": [[-pi, pi]] * 6,
         "joint_sign": [1] * 6,
         "joint_speed": [math.radians(180)] * 6,
-        "joint_names": [f"joint_{i}" for i in range(1, 7)],
+        "joint_names": [f"q{i}" for i in range(1, 7)],
     }
     assert doc["track"] == {
         "origin": identity().tolist(),

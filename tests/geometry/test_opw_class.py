@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from tests.support.arm_catalogue import ARMS as CATALOGUE
-from tests.support.arm_catalogue import VARIANTS
+from tests.support.arm_catalogue import VARIANTS, robot_wrist
 from weldgen.geometry.opw_class import (
     NotInClassError,
     OPWParameters,
@@ -93,6 +93,7 @@ def assert_opw_is_the_arm(P: OPWParameters, rows, signs, rng, n: int = 20) -> No
 @pytest.mark.parametrize("name", list(CATALOGUE))
 def test_catalogue_arm_accepted_with_its_parameters(name):
     rows, signs, params, offsets_deg, opw_signs, _ = CATALOGUE[name]
+    offsets_deg, opw_signs = robot_wrist(offsets_deg, opw_signs)
     P = opw_from_dh(rows, signs)
     np.testing.assert_allclose(P.lengths, params, atol=1e-9)
     assert np.abs(wrap(np.array(P.offsets) - np.radians(offsets_deg))).max() <= 1e-12
@@ -107,6 +108,7 @@ def test_catalogue_variant_accepted_with_its_parameters(name):
     params, offsets_deg, signs = VARIANTS[name]
     rows = catalogue_rows(params, offsets_deg)
     P = opw_from_dh(rows, signs)
+    offsets_deg, signs = robot_wrist(offsets_deg, signs)
     np.testing.assert_allclose(P.lengths, params, atol=1e-9)
     assert np.abs(wrap(np.array(P.offsets) - np.radians(offsets_deg))).max() <= 1e-12
     assert P.signs == tuple(signs)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ARMS", "VARIANTS"]
+__all__ = ["ARMS", "VARIANTS", "robot_wrist"]
 
 _DATA = tomllib.loads((Path(__file__).with_name("arm_catalogue.toml")).read_text())
 
@@ -45,3 +45,20 @@ VARIANTS = {
     v["name"]: (tuple(v["opw"]), tuple(v["opw_offsets_deg"]), tuple(v["opw_signs"]))
     for v in _DATA["variant"]
 }
+
+
+def robot_wrist(
+    offsets_deg: tuple[float, ...], signs: tuple[int, ...]
+) -> tuple[tuple[float, ...], tuple[int, ...]]:
+    """The OPW offsets (deg) and signs as weldgen describes the wrist (docs/opw.md): joint
+    5's OPW sign is +1. Where the catalogue's (opw_kinematics') sign is -1, the same arm
+    in the wrist-flipped description ``(q4 + pi, -q5, q6 + pi)``: joint 5's sign +1 and
+    offsets 4 and 6 turned by 180 deg."""
+    if signs[4] == 1:
+        return tuple(offsets_deg), tuple(signs)
+    off = list(offsets_deg)
+    off[3] += 180.0
+    off[5] += 180.0
+    sg = list(signs)
+    sg[4] = 1
+    return tuple(off), tuple(sg)

@@ -322,7 +322,7 @@ class _Arm:
     source: str
 
 
-_DEFAULT_NAMES: Final = tuple(f"joint_{i}" for i in range(1, 7))
+_DEFAULT_NAMES: Final = tuple(f"q{i}" for i in range(1, 7))
 
 
 def _dh_defaults() -> tuple[np.ndarray, np.ndarray]:

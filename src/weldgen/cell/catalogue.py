@@ -93,7 +93,7 @@ _MODELS: Final = (
         joint_sign=(1, 1, 1, 1, 1, 1),
         joint_limits_deg=((-180, 180),) * 6,
         joint_speed_deg_s=(180,) * 6,
-        joint_names=_ROS_NAMES,
+        joint_names=tuple(f"q{i}" for i in range(1, 7)),
         source="Ahmad and Luo, Table 1 (the paper's arm)",
         note="The paper gives no joint limits or speeds: the limits are weldgen's long-standing "
         "default (+-180 deg) and the speeds the default of a [robot] dh arm (180 deg/s).",

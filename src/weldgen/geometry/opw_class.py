@@ -250,6 +250,26 @@ def opw_from_dh(
     return params
 
 
+def _front(
+    j2: np.ndarray,
+    z_b: np.ndarray,
+    points: Sequence[np.ndarray],
+    x1: ArrayLike | None,
+    length_tol: float,
+) -> np.ndarray:
+    """The base x axis where joints 1 and 2 meet: ``+-(j2 x z_b)``, the sign putting the
+    first of ``points`` off joint 1's axis in front (positive x), else ``x1``'s."""
+    x_b = np.cross(j2, z_b)
+    x_b = x_b / np.linalg.norm(x_b)
+    for p in points:
+        ahead = float(np.dot(p, x_b))
+        if abs(ahead) > length_tol:
+            return x_b if ahead > 0 else -x_b
+    if x1 is not None and float(np.dot(np.asarray(x1, dtype=float), x_b)) < 0:
+        return -x_b
+    return x_b
+
+
 def opw_from_axes(
     points: ArrayLike,
     directions: ArrayLike,
@@ -277,8 +297,11 @@ def opw_from_axes(
     signs : (6,) of +-1, optional
         Default all +1 (a URDF chain: the axes are the URDF's).
     x1 : (3,), optional
-        The base x direction to take when joints 1 and 2 meet (``a1 = 0``); default the
-        one that makes joint 2's direction ``+y_b``. :func:`opw_from_dh` passes DH ``x1``.
+        When joints 1 and 2 meet (``a1 = 0``) the base x axis is the normal of joints 1
+        and 2 on the side of the wrist centre at the robot's zero (else of the foot of the
+        wrist centre on joint 3's axis): the arm's front, the same in every spelling of
+        the arm. ``x1`` (:func:`opw_from_dh` passes DH ``x1``) decides only where both
+        are on joint 1's axis; default the sign that makes joint 2's direction ``+y_b``.
     angle_tol, length_tol
         rad and mm (as :func:`opw_from_dh`).
 
@@ -361,9 +384,7 @@ def opw_from_axes(
         x_b = (O2 - O1) / a1
     else:
         a1 = 0.0
-        x_b = np.cross(ax[1], z_b) if x1 is None else np.asarray(x1, dtype=float)
-        x_b = x_b - np.dot(x_b, z_b) * z_b
-        x_b = x_b / np.linalg.norm(x_b)
+        x_b = _front(ax[1], z_b, (W, _project(W, pt[2], ax[2])), x1, length_tol)
     y_b = np.cross(z_b, x_b)
     c1 = float(np.dot(O1, z_b))
     b = float(np.dot(W - O2, y_b))
@@ -388,8 +409,12 @@ def opw_from_axes(
         )
     c4 = float(np.dot(o6 - W, z6))
 
-    # The OPW joint values of the robot's zero pose.
-    g = ax[4]
+    # The OPW joint values of the robot's zero pose. Joint 5's OPW axis is the direction
+    # about which the robot's own q5 turns positive: of the two OPW descriptions of one
+    # wrist ((q4, q5, q6) and (q4 + pi, -q5, q6 + pi)) the one that depends on the robot
+    # alone, not on how its DH rows or URDF spell the axis (joint 5's OPW sign is +1).
+    g = s[4] * ax[4]
+    sigma5 = float(s[4])
     q0 = np.zeros(6)
     q0[0] = np.arctan2(x_b[1], x_b[0])
     q0[1] = np.arctan2(np.dot(n23, x_b), np.dot(n23, z_b))
@@ -409,7 +434,7 @@ def opw_from_axes(
         np.sign(np.dot(ax[1], y_b)),
         np.sign(np.dot(ax[2], y_b)),
         sigma4,
-        1.0,
+        sigma5,
         np.sign(np.dot(ax[5], z6)),
     )
     a1, a2, b, c1, c2, c3, c4 = (
