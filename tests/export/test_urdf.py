@@ -24,8 +24,9 @@ yourdfpy = pytest.importorskip("yourdfpy")
 # fixed joint at 12.5 deg and offsets: every term of the export is exercised.
 TRICKY = """
 [robot]
-dh = [[90, 10, 800, 5], [3, 900, 20, -7], [-90, 30, 0, 12], [90, 0, 950, 0],
+dh = [[90, 10, 800, 5], [0, 900, 20, -7], [-90, 30, 0, 12], [90, 0, 950, 0],
       [-90, 0, 0, 33], [0, 0, 120, -21]]
+joint_sign = [1, -1, -1, 1, -1, -1]
 tool = { xyz = [10, -20, 280], rpy_deg = [0, 90, 0] }
 joint_limits_deg = [[-170, 170], [-100, 120], [-80, 200], [-300, 300], [-125, 125], [-360, 360]]
 [track]
@@ -86,7 +87,8 @@ def test_fk_of_the_urdf_equals_the_cells_at_random_joint_values(tricky):
     q = rng.uniform(cell.robot.joint_limits[:, 0], cell.robot.joint_limits[:, 1], (n, 6))
     tq = rng.uniform(-np.pi, np.pi, (n, 2))
     O_T_B = track_pose(cell.track.origin, cell.track.axis, d)
-    tool = O_T_B @ chain(q, cell.robot.dh) @ np.array(cell.robot.tool)
+    signs = np.asarray(cell.robot.joint_sign, dtype=float)
+    tool = O_T_B @ chain(signs * q, cell.robot.dh) @ np.array(cell.robot.tool)
     weld = tool[:, :3, 3] + cell.torch.stickout * tool[:, :3, 2]
     table_q = np.column_stack([np.full(n, cell.table.fixed[1]), tq])
     part = part_pose(cell.table.base, cell.table.dh, cell.table.part, table_q)

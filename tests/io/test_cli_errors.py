@@ -232,11 +232,9 @@ PLAN_ERRORS: list[tuple[str, str, str]] = [
      r"^\[part\] surface, \[seam\]: the seam kernels cannot be derived"),
     ("weave-too-wide", edit("amplitude = 0", "amplitude = 400"),
      r"^\[process\] weave: a weave point cannot be put back onto the surface"),
-    ("other-arm", dh([WV15_ROWS[0], "[0, 500, 0, 0]", *WV15_ROWS[2:]]),
-     r"cell\.toml: \[robot\] dh\[1\]\[1\]: the planner's arm kinematics are those of the "
-     r"WV15 \(Table 1\): a of joint 2 must be 1000, got 500; "),
-    ("other-arm-offset", dh([*WV15_ROWS[:5], "[0, 0, 0, 10]"]),
-     r"\[robot\] dh\[5\]\[3\]: .* offset_deg of joint 6 must be 0, got 10; "),
+    ("arm-not-in-class", dh([WV15_ROWS[0], "[3, 1000, 0, 0]", *WV15_ROWS[2:]]),
+     r"cell\.toml: \[robot\] dh: the arm is not in the ortho-parallel spherical-wrist class "
+     r"\(docs/opw\.md\): joint 2 is not parallel to joint 3: 3 deg"),
     ("table-free-joints", edit("[table]\n", "[table]\ndh = [[-90, 0, 0, 0], [90, 0, 0, 0], "
                                              "[0, 0, 0, 0]]\n"),
      r"^\[table\] dh, fixed: the down-hand table needs exactly two free joints"),

@@ -69,8 +69,9 @@ def arm_measures(theta: np.ndarray, dh: np.ndarray) -> dict[str, np.ndarray | fl
     ``theta`` (N, 6) the DH joint angles (signs applied), rad. Joint ``i``'s axis is the z
     axis of DH frame ``i - 1`` through that frame's origin. The wrist centre is where the
     axes of joints 4 and 5 meet; ``H`` its distance to joint 2's axis, ``rho`` to joint 1's
-    axis; ``cos_q5`` the cosine of the wrist bend, the angle between the forearm (joint 3's
-    axis towards the wrist centre) and joint 6's axis oriented as the flange's z; ``a1``,
+    axis; ``cos_q5`` the cosine of the wrist bend, the angle between the forearm (joint 4's
+    axis, from its point nearest joint 3's axis towards the wrist centre) and joint 6's axis
+    oriented as the flange's z; ``a1``,
     ``b`` and ``c1`` the shoulder offset, lateral offset and shoulder height (mm, from the
     first sample) for the shoulder ``+`` formula of ``H``.
     """
@@ -83,7 +84,7 @@ def arm_measures(theta: np.ndarray, dh: np.ndarray) -> dict[str, np.ndarray | fl
     rel1 = wrist - org[0]
     rho = np.linalg.norm(np.cross(rel1, z[0]), axis=-1)
     H = np.linalg.norm(np.cross(wrist - org[1], z[1]), axis=-1)
-    P3 = _line_foot(org[2], z[2], wrist, z[3])
+    P3 = _line_foot(wrist, z[3], org[2], z[2])
     f = wrist - P3
     f /= np.linalg.norm(f, axis=-1, keepdims=True)
     cos_q5 = np.sum(f * z[6], axis=-1)

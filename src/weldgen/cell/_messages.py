@@ -63,10 +63,6 @@ MESSAGES: Final[Mapping[str, str]] = {
     "no-such-joint": "joint {joint} does not exist: the table has {count} joint(s)",
     "duplicate-joint": "joint {joint} is given more than once",
     "surface-constant": "the surface must depend on r, alpha or z, got the constant {value}",
-    "unsupported-arm": (
-        "the planner's arm kinematics are those of the WV15 (Table 1): {what} must be "
-        '{expected}, got {value}; write model = "wv15" (or the WV15\'s rows)'
-    ),
     # expressions
     "expr-type": "expected an expression string, got {got}",
     "expr-empty": "the expression is empty",

@@ -35,6 +35,12 @@ class CellGeometry:
         ``6_T_tool``: flange to torch tip, mm.
     arm_limits : (6, 2)
         ``[lo, hi]`` per arm joint, rad.
+    arm_sign : (6,)
+        ``joint_sign``: the DH angle is ``sign_i q_i + offset_i`` for the robot's own ``q``.
+    arm_speed : (6,)
+        Joint speed limits, rad/s.
+    arm_joint_names : 6 str
+        The arm's joint names (the model's or its URDF's; ``q1..q6`` for the WV15).
     track_origin : (4, 4)
         ``O_T_B`` at ``d = 0``, mm.
     track_axis : (3,)
@@ -60,6 +66,9 @@ class CellGeometry:
     arm_dh: np.ndarray
     tool: np.ndarray
     arm_limits: np.ndarray
+    arm_sign: np.ndarray
+    arm_speed: np.ndarray
+    arm_joint_names: tuple[str, ...]
     track_origin: np.ndarray
     track_axis: np.ndarray
     track_limits: np.ndarray
@@ -97,6 +106,9 @@ def from_cell(cell: Cell) -> CellGeometry:
         arm_dh=np.array(cell.robot.dh, dtype=float),
         tool=np.array(cell.robot.tool, dtype=float),
         arm_limits=np.array(cell.robot.joint_limits, dtype=float),
+        arm_sign=np.array(cell.robot.joint_sign, dtype=float),
+        arm_speed=np.array(cell.robot.joint_speed, dtype=float),
+        arm_joint_names=tuple(cell.robot.joint_names),
         track_origin=np.array(cell.track.origin, dtype=float),
         track_axis=np.array(cell.track.axis, dtype=float),
         track_limits=np.array(cell.track.limits, dtype=float),
@@ -139,6 +151,28 @@ def _number(data: Mapping[str, Any], section: str, key: str, source: str) -> flo
     return float(value)
 
 
+#: What a cell.json written before ``joint_sign``, ``joint_speed`` and ``joint_names``
+#: existed means: the WV15's signs and names, and the exports' former speed limit.
+_OLD_ARM = {"joint_sign": [1.0] * 6, "joint_speed": [3.14] * 6}
+_OLD_NAMES = ("q1", "q2", "q3", "q4", "q5", "q6")
+
+
+def _arm_names(data: Mapping[str, Any], source: str) -> tuple[str, ...]:
+    robot = data.get("robot") if isinstance(data.get("robot"), Mapping) else {}
+    names = robot.get("joint_names", _OLD_NAMES)
+    ok = isinstance(names, list | tuple) and len(names) == 6
+    if not (ok and all(isinstance(n, str) and n.strip() for n in names) and len(set(names)) == 6):
+        raise ExportError(f"{source}: [robot] joint_names: expected 6 distinct names")
+    return tuple(names)
+
+
+def _optional(data: Mapping[str, Any], key: str, source: str) -> np.ndarray:
+    robot = data.get("robot")
+    if isinstance(robot, Mapping) and key in robot:
+        return _array(data, "robot", key, (6,), source)
+    return np.array(_OLD_ARM[key], dtype=float)
+
+
 def from_cell_json(data: Any, source: str) -> CellGeometry:
     """The geometry of a resolved ``cell.json`` document (already parsed JSON).
 
@@ -164,6 +198,14 @@ def from_cell_json(data: Any, source: str) -> CellGeometry:
         if not (number and math.isfinite(value)):
             raise ExportError(f"{source}: [table] fixed.{name}: expected a finite number")
         fixed[int(name)] = float(value)
+    sign = _optional(data, "joint_sign", source)
+    if not np.isin(sign, (-1.0, 1.0)).all():
+        raise ExportError(
+            f"{source}: [robot] joint_sign: each must be 1 or -1, got {sign.tolist()}"
+        )
+    speed = _optional(data, "joint_speed", source)
+    if not (speed > 0).all():
+        raise ExportError(f"{source}: [robot] joint_speed: must be positive, got {speed.tolist()}")
     axis = _array(data, "track", "axis", (3,), source)
     if abs(float(np.linalg.norm(axis)) - 1.0) > 1e-9:
         raise ExportError(f"{source}: [track] axis: must be a unit vector, got {axis.tolist()}")
@@ -171,6 +213,9 @@ def from_cell_json(data: Any, source: str) -> CellGeometry:
         arm_dh=_array(data, "robot", "dh", (6, 4), source),
         tool=_array(data, "robot", "tool", (4, 4), source),
         arm_limits=_array(data, "robot", "joint_limits", (6, 2), source),
+        arm_sign=sign,
+        arm_speed=speed,
+        arm_joint_names=_arm_names(data, source),
         track_origin=_array(data, "track", "origin", (4, 4), source),
         track_axis=axis,
         track_limits=_array(data, "track", "limits", (2,), source),

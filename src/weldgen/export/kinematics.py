@@ -1,7 +1,7 @@
 """Forward kinematics of a whole cell for the exports (NumPy, any DH rows).
 
 Frames and formulas (CONTRACT.md, docs/conventions.md):
-``O_T_tool = O_T_B(d) * prod(arm DH)(q) * 6_T_tool`` and
+``O_T_tool = O_T_B(d) * prod(arm DH)(sign q) * 6_T_tool`` and
 ``O_T_Part = O_T_Torg * prod(table DH)(tbl_q) * Tbl_T_Part``; mm and rad. The weld point
 lies on the tool z axis at ``stickout`` beyond the tip. Both DH products are the runtime's
 :func:`weldgen.geometry.dh.dh_chain`; the table's is taken from ``O_T_Torg`` as
@@ -19,8 +19,9 @@ __all__ = ["part_pose", "tool_pose", "torch_points_in_part"]
 
 
 def tool_pose(g: CellGeometry, track_d: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """``O_T_tool`` for track positions ``(N,)`` mm and arm joints ``(N, 6)`` rad: (N, 4, 4)."""
-    return g.track_pose(track_d) @ dh_chain(q, g.arm_dh) @ g.tool
+    """``O_T_tool`` for track positions ``(N,)`` mm and the robot's arm joint values
+    ``(N, 6)`` rad (``joint_sign`` applied): (N, 4, 4)."""
+    return g.track_pose(track_d) @ dh_chain(np.asarray(q) * g.arm_sign, g.arm_dh) @ g.tool
 
 
 def part_pose(g: CellGeometry, table_q: np.ndarray) -> np.ndarray:

@@ -206,8 +206,8 @@ def rapid_program(
         f"MODULE {module}",
         f"  ! Written by weldgen {__version__} from {comment_text(plan.source)}: {plan.n} samples, "
         f"{len(kept)} targets.",
-        "  ! Robot axes: weldgen's DH joint angles q1..q6 in degrees; check them against the",
-        "  ! controller's axis calibration (zero position and direction of each axis).",
+        "  ! Robot axes: q1..q6 in degrees, the arm's own joint values (its DH offsets and",
+        "  ! joint_sign); check them against the controller's axis calibration.",
         f"  ! External axes: eax_a = track (mm, linear){', ' + axes_doc if axes_doc else ''};",
         f"  ! unused axes {UNUSED_AXIS}.",
         f"  ! Decimation tolerance {_fmt(tolerance)} mm on the torch tip and the weld point in",

@@ -18,7 +18,7 @@ from .. import __version__
 from ..geometry.dh import dh_fixed
 from ..geometry.rigid import homogeneous, rot_z, translation
 from .cell_geometry import CellGeometry
-from .names import ARM_JOINTS, TRACK_JOINT, table_joint_name
+from .names import TRACK_JOINT, table_joint_name
 from .sampling import frame_indices
 from .text import comment_text
 from .transforms import frame_with_z, rpy
@@ -41,7 +41,6 @@ _COLOURS = {
 }
 # Placeholders: weldgen knows no dynamics. Documented in docs/export-urdf.md.
 _EFFORT = "1000"
-_VELOCITY_REV = "3.14"
 _VELOCITY_LIN = "1"
 
 
@@ -158,7 +157,7 @@ def _add_track_and_arm(b: _Builder, g: CellGeometry) -> None:
         limits=(lo * 1e-3, hi * 1e-3, _VELOCITY_LIN),
     )
     b.box("arm_base", translation([0.0, 0.0, -0.5 * r]), (6 * r, 6 * r, r), "track")
-    b.comment("arm: standard DH rows; link_i = DH frame i-1 turned by q_i + offset_i")
+    b.comment("arm: standard DH rows; link_i = DH frame i-1 turned by sign_i q_i + offset_i")
     previous_fixed = np.eye(4)
     parent = "arm_base"
     for i, (alpha, a, d, offset) in enumerate(g.arm_dh, start=1):
@@ -166,13 +165,13 @@ def _add_track_and_arm(b: _Builder, g: CellGeometry) -> None:
         b.link(child)
         lo_q, hi_q = (float(v) for v in g.arm_limits[i - 1])
         b.joint(
-            ARM_JOINTS[i - 1],
+            g.arm_joint_names[i - 1],
             "revolute",
             parent,
             child,
             previous_fixed @ homogeneous(rot_z(offset)),
-            axis=(0.0, 0.0, 1.0),
-            limits=(lo_q, hi_q, _VELOCITY_REV),
+            axis=(0.0, 0.0, float(g.arm_sign[i - 1])),
+            limits=(lo_q, hi_q, _num(float(g.arm_speed[i - 1]))),
         )
         b.cylinder(child, np.eye(4), 1.2 * r, 2.4 * r, "joint")
         elbow = np.array([0.0, 0.0, d])

@@ -4,7 +4,7 @@
 // rad; 4x4 matrices row-major nested lists (CONTRACT.md). Forward kinematics as in
 // docs/conventions.md: O_T_tool = O_T_B(d) prod(arm DH) tool, O_T_Part = O_T_Torg
 // prod(table DH) Tbl_T_Part, DH rows [alpha, a, d, offset] with
-// A = Rz(theta + offset) Tz(d) Tx(a) Rx(alpha).
+// A = Rz(theta + offset) Tz(d) Tx(a) Rx(alpha), theta = sign q for the arm (joint_sign).
 // Drawing: faces and lines projected with a perspective camera, sorted far to near
 // (painter's order), shaded by a light fixed to the camera.
 "use strict";
@@ -63,7 +63,7 @@
   }
 
   // ---- the cell at one frame (interpolated in s) -----------------------------------
-  const armDH = D.arm.dh, tool = mat(D.arm.tool);
+  const armDH = D.arm.dh, armSign = D.arm.sign, tool = mat(D.arm.tool);
   const trackOrigin = mat(D.track.origin), trackAxis = D.track.axis;
   const tableBase = mat(D.table.base), tableDH = D.table.dh, tablePart = mat(D.table.part);
   let reach = 0;
@@ -89,7 +89,7 @@
     const base = trackOrigin.slice();
     base[3] += trackAxis[0] * d; base[7] += trackAxis[1] * d; base[11] += trackAxis[2] * d;
     const arm = [base];
-    for (let i = 0; i < 6; i++) { arm.push(mul(arm[i], dhLink(q[i], armDH[i]))); }
+    for (let i = 0; i < 6; i++) { arm.push(mul(arm[i], dhLink(armSign[i] * q[i], armDH[i]))); }
     const table = [tableBase];
     for (let j = 0; j < tableDH.length; j++) { table.push(mul(table[j], dhLink(tq[j], tableDH[j]))); }
     const part = mul(table[table.length - 1], tablePart);

@@ -49,7 +49,12 @@ def view_data(plan: PlanData) -> dict[str, Any]:
     return {
         "title": f"weldgen {__version__}: {plan.source}",
         "samples": plan.n,
-        "arm": {"dh": _r(g.arm_dh), "tool": _r(g.tool), "stickout": g.stickout},
+        "arm": {
+            "dh": _r(g.arm_dh),
+            "sign": _r(g.arm_sign),
+            "tool": _r(g.tool),
+            "stickout": g.stickout,
+        },
         "track": {
             "origin": _r(g.track_origin),
             "axis": _r(g.track_axis),

@@ -19,7 +19,6 @@ import numpy as np
 from .. import __version__
 from ..cell import Cell
 from ..geometry.masks import runs
-from ..kernels import library
 from ..planning.coordinator import Plan
 from ..planning.track import CASES
 
@@ -59,7 +58,7 @@ def closure_errors(cell: Cell, p: Plan) -> dict[str, float]:
     (mm and rad), the weld point on the torch axis at ``stickout`` (mm), and the
     world normal against +z (rad).
     """
-    B_T_6 = library(p.backend).arm_fk(p.q).T
+    B_T_6 = p.arm.fk(p.q)
     tip = p.O_T_B @ B_T_6 @ np.asarray(cell.robot.tool, dtype=float)
     target = p.weld.O_T_tool
     pos = np.linalg.norm(tip[:, :3, 3] - target[:, :3, 3], axis=-1)

@@ -1,19 +1,24 @@
-"""The arm: forward and inverse kinematics of the Cybotech WV15 (Table 1, eqs. 16-24).
+"""The arm: forward and inverse kinematics of a built-in arm (eqs. 16-24 for the WV15).
 
-Validated wrappers over the generated kernels ``arm_fk``, ``arm_ik`` and ``arm_measures``
-(``weldgen_derive.derivations.arm``): :func:`fk`, :func:`ik`, :func:`ik_status`,
-:func:`measures`, :class:`PoseIK`, the branch labels and the ``STATUS_*`` bits. ``B`` is
-the arm base frame, frame 6 the flange; mm and rad. Frames, the branch numbering
-``b = 4 i1 + 2 i3 + i5`` and the singular choices are in docs/conventions.md, "Arm".
+Validated wrappers over the generated kernels: ``arm_fk``, ``arm_ik`` and
+``arm_measures`` of the Cybotech WV15 (Table 1, the default), ``opw_fk``, ``opw_ik`` and
+``opw_measures`` with the parameters of any other model of ``weldgen models`` (the OPW
+class, docs/opw.md): :func:`fk`, :func:`ik`, :func:`ik_status`, :func:`measures`,
+:class:`PoseIK`, the branch labels and the ``STATUS_*`` bits (the same for every arm).
+``B`` is the arm base frame, frame 6 the flange; joint values are the robot's own; mm and
+rad. Frames, the branch numbering ``b = 4 i1 + 2 i3 + i5`` and the singular choices are in
+docs/conventions.md, "Arm".
 """
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Final
 
 import numpy as np
 
 from ..kernels import library, status_bits
+from .kinematics import EPS_ANG, EPS_LEN, ArmKinematics, opw_kinematics
 
 __all__ = [
     "BRANCH_LABELS",
@@ -43,20 +48,36 @@ STATUS_ELBOW_FOLDED: Final = _IK_BITS["ELBOW_FOLDED"]
 #: The bits that make a branch invalid (it does not reach the pose); singular branches
 #: (shoulder or wrist singular) still reach it.
 STATUS_UNREACHED: Final = STATUS_OUT_OF_REACH | STATUS_ELBOW_FOLDED
-#: Default singularity tolerances: mm for rho and H, unitless for |sin theta5|.
-EPS_LEN: Final = 1e-9
-EPS_ANG: Final = 1e-12
 
 
-def _check_model(model: str | None) -> None:
-    """Raise ValueError unless ``model`` is None or a built-in arm (``weldgen.cell.ARM_MODELS``)."""
+def _check_model(model: str | None) -> str:
+    """The catalogue key of ``model`` (``"wv15"`` for None).
+
+    Raises
+    ------
+    ValueError
+        ``model`` is not a name of ``weldgen.cell.CATALOGUE`` (``weldgen models``).
+    """
     if model is None:
-        return
-    from ..cell import ARM_MODELS
+        return "wv15"
+    from ..cell import CATALOGUE
 
-    if model.lower() not in ARM_MODELS:
-        names = ", ".join(ARM_MODELS)
+    if not isinstance(model, str) or model.lower() not in CATALOGUE:
+        names = ", ".join(CATALOGUE)
         raise ValueError(f"unknown arm model {model!r}; built-in models: {names}")
+    return model.lower()
+
+
+@cache
+def _model_kinematics(name: str, backend: str | None) -> ArmKinematics | None:
+    """The OPW kernels bound to catalogue model ``name``; None for the WV15 (its own)."""
+    if name == "wv15":
+        return None
+    from ..cell import CATALOGUE, arm_model_dh
+    from ..geometry.opw_class import opw_from_dh
+
+    params = opw_from_dh(arm_model_dh(name), CATALOGUE[name].joint_sign)
+    return opw_kinematics(params, library(backend), wv15=False)
 
 
 def _check_tolerances(eps_len: float, eps_ang: float) -> None:
@@ -70,16 +91,23 @@ def fk(q: np.ndarray, model: str | None = None) -> np.ndarray:
     Parameters
     ----------
     q : array_like, shape (..., 6)
-        Joint angles theta1..theta6, rad.
+        The robot's joint values q1..q6, rad.
     model : str, optional
-        Built-in arm model; default ``"wv15"``.
+        Built-in arm model (``weldgen models``); default ``"wv15"``.
 
     Returns
     -------
     ndarray, shape (..., 4, 4)
         Flange pose in the arm base frame B, mm.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``model``.
     """
-    _check_model(model)
+    kin = _model_kinematics(_check_model(model), None)
+    if kin is not None:
+        return kin.fk(q)
     return library().arm_fk(q).T
 
 
@@ -93,7 +121,7 @@ def ik_status(
     T : array_like, shape (..., 4, 4)
         Flange poses ``B_T_6``, mm.
     model : str, optional
-        Built-in arm model; default ``"wv15"``.
+        Built-in arm model (``weldgen models``); default ``"wv15"``.
     eps_len : float
         Singularity tolerance on ``rho`` and ``H``, mm.
     eps_ang : float
@@ -114,12 +142,14 @@ def ik_status(
     ValueError
         Unknown ``model``, a tolerance not positive, or a pose with NaN or infinity.
     """
-    _check_model(model)
+    kin = _model_kinematics(_check_model(model), None)
     _check_tolerances(eps_len, eps_ang)
     T = np.asarray(T)
     shaped = T.ndim >= 2 and T.shape[-2:] == (4, 4) and T.dtype.kind in "biuf"
     if shaped and not np.isfinite(T).all():
         raise ValueError("ik: the pose contains NaN or infinity")
+    if kin is not None:
+        return kin.ik(T, float(eps_len), float(eps_ang))
     return library().arm_ik(T, float(eps_len), float(eps_ang))
 
 
@@ -142,23 +172,36 @@ def ik(
 
 
 def measures(
-    p: np.ndarray, a: np.ndarray, *, eps_len: float = EPS_LEN
+    p: np.ndarray, a: np.ndarray, model: str | None = None, *, eps_len: float = EPS_LEN
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Singularity measures from the wrist centre and the approach vector alone.
+    """Singularity measures from the flange origin and the approach vector alone.
 
     Parameters
     ----------
     p : array_like, shape (..., 3)
-        Wrist centre in B, mm.
+        Flange origin in B, mm (the wrist centre for the WV15, whose flange is there).
     a : array_like, shape (..., 3)
         Approach vector (z of frame 6) in B.
+    model : str, optional
+        Built-in arm model (``weldgen models``); default ``"wv15"``.
 
     Returns
     -------
-    H : (...,) distance from the shoulder (frame 1 origin) to the wrist centre, mm (eq. 18).
-    rho : (...,) ``sqrt(px^2 + py^2)``, mm (eq. 23).
-    cos_q5 : (..., 4) ``cos theta5`` for (shoulder, elbow) = ``++ +- -+ --`` (eq. 48).
+    H : distance from the wrist centre to joint 2's axis, mm (eq. 18): (...,) on the
+        shoulder ``+`` for the WV15 (its shoulder is on joint 1's axis), (..., 2) for the
+        shoulder ``+`` and ``-`` of any other model.
+    rho : (...,) distance from the wrist centre to joint 1's axis, mm (eq. 23).
+    cos_q5 : (..., 4) ``cos q5`` for (shoulder, elbow) = ``++ +- -+ --`` (eq. 48).
+
+    Raises
+    ------
+    ValueError
+        Unknown ``model``.
     """
+    kin = _model_kinematics(_check_model(model), None)
+    if kin is not None:
+        m = kin.lib.opw_measures(p, a, kin.opw, float(eps_len))
+        return m.H, m.rho, m.cos_q5
     return library().arm_measures(p, a, float(eps_len))
 
 
@@ -173,14 +216,31 @@ class PoseIK:
     ----------
     backend : ``"c"``, ``"numpy"`` or None (the default backend)
     eps_len, eps_ang : the singularity tolerances of :func:`ik_status`.
+    model : str, optional
+        Built-in arm model (``weldgen models``); default ``"wv15"``.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``model`` or a tolerance not positive.
     """
 
     def __init__(
-        self, *, backend: str | None = None, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG
+        self,
+        *,
+        backend: str | None = None,
+        eps_len: float = EPS_LEN,
+        eps_ang: float = EPS_ANG,
+        model: str | None = None,
     ) -> None:
         _check_tolerances(eps_len, eps_ang)
-        self._kernel = library(backend).one("arm_ik")
-        self._eps = (float(eps_len), float(eps_ang))
+        kin = _model_kinematics(_check_model(model), backend)
+        if kin is None:
+            self._kernel = library(backend).one("arm_ik")
+            self._eps: tuple = (float(eps_len), float(eps_ang))
+        else:
+            self._kernel = kin.lib.one("opw_ik")
+            self._eps = (kin.opw, kin.joint_map, float(eps_len), float(eps_ang))
         self._mask = np.zeros(8, dtype=np.int32)
         self._valid = np.zeros(8, dtype=bool)
 

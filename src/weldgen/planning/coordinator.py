@@ -1,8 +1,9 @@
 """The paper's per-sample algorithm (Steps 1-8) over a whole seam: :func:`plan`.
 
-Public names: :class:`Plan`, :func:`plan`, :func:`check_arm`. Step 1 is
+Public names: :class:`Plan`, :func:`plan`. Step 1 is
 :mod:`weldgen.planning.weld_trajectory`, Steps 2-6 :mod:`weldgen.planning.track`, Step 7
-the closed-form IK on the track (kernel ``arm_ik_on_track``, eqs. 17-24). The steps and
+the closed-form IK on the track (kernel ``arm_ik_on_track`` for the WV15, ``opw_ik_on_track``
+for any other arm of the class: :mod:`weldgen.planning.kinematics`; eqs. 17-24). The steps and
 the branch rules are in docs/architecture.md, "The plan, step by step", and
 docs/conventions.md, "Arm".
 """
@@ -17,18 +18,18 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from ..cell import Cell, Track, arm_model_dh
-from ..cell._messages import cell_error, show
+from ..cell import Cell, Track
 from ..errors import UnreachableError
 from ..geometry.angles import unwrap, wrapped_step
 from ..geometry.arrays import FloatArray
 from ..geometry.masks import runs
 from ..kernels import library
-from .arm import BRANCH_LABELS, EPS_ANG, EPS_LEN, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
+from .arm import BRANCH_LABELS, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
+from .kinematics import ArmKinematics, arm_kinematics
 from .track import CASES, TrackResolution, resolve_track
 from .weld_trajectory import WeldTrajectory, weld_trajectory
 
-__all__ = ["Plan", "check_arm", "plan"]
+__all__ = ["Plan", "plan"]
 
 PAIR = 0  # (shoulder, elbow) = (+, +): the pair arm_ik_on_track computes
 _REACH_TOL = 1e-9  # mm
@@ -51,6 +52,7 @@ class Plan:
     reachable : (N,) bool.
     timings : seconds per stage.
     track_model : the cell's track (for :attr:`O_T_B`).
+    arm : the arm's kernels (:mod:`weldgen.planning.kinematics`), e.g. for ``arm.fk(q)``.
 
     ``branch`` (labels) and ``O_T_B`` are computed on first use.
     """
@@ -66,6 +68,7 @@ class Plan:
     reachable: NDArray[np.bool_]
     backend: str
     track_model: Track
+    arm: ArmKinematics
     timings: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -118,8 +121,10 @@ def _wrist_continuity(q_pair: FloatArray, wrist_singular: NDArray[np.bool_]) -> 
     return chosen ^ np.bitwise_xor.accumulate(toggles)
 
 
-def _diagnose_reach(cell: Cell, weld: WeldTrajectory, res: TrackResolution, H: FloatArray) -> None:
-    reach = cell.robot.reach
+def _diagnose_reach(
+    arm: ArmKinematics, weld: WeldTrajectory, res: TrackResolution, H: FloatArray
+) -> None:
+    reach = arm.reach
     never = res.H_min > reach + _REACH_TOL
     limited = (~never) & (reach + _REACH_TOL < H)
     parts = []
@@ -132,53 +137,10 @@ def _diagnose_reach(cell: Cell, weld: WeldTrajectory, res: TrackResolution, H: F
             worst = float(deficit[a:end].max())
             parts.append(
                 f"samples {a}-{b} (s = {weld.s[a]:.1f}..{weld.s[b]:.1f} mm): {why}; "
-                f"short by up to {worst:.3f} mm beyond a2 + d4 = {reach:g} mm"
+                f"short by up to {worst:.3f} mm beyond {arm.reach_name} = {reach:g} mm"
             )
     if parts:
         raise UnreachableError("weld points out of reach: " + "; ".join(parts[:5]))
-
-
-_DH_NAMES = ("alpha_deg", "a", "d", "offset_deg")
-_ARM_TOL = 1e-9  # rad and mm
-
-
-def check_arm(cell: Cell) -> None:
-    """Refuse a ``[robot] dh`` other than the WV15's: the generated arm kernels (closed-form
-    IK, FK, measures) are those of the built-in WV15 (Table 1) alone.
-
-    Raises
-    ------
-    CellError
-        Code ``unsupported-arm``, naming the first differing entry, e.g. ``[robot] dh[1][1]``.
-    """
-    if cell.robot.is_wv15:
-        return
-    wv15 = arm_model_dh("wv15")
-    dh = np.asarray(cell.robot.dh, dtype=float)
-    bad = np.argwhere(~(np.abs(dh - wv15) <= _ARM_TOL))
-    if not bad.size:  # the WV15's rows with other joint signs
-        i = int(np.flatnonzero(np.asarray(cell.robot.joint_sign) != 1)[0])
-        err = cell_error(
-            f"robot.joint_sign[{i}]",
-            "unsupported-arm",
-            what=f"the sign of joint {i + 1}",
-            expected="1",
-            value=show(int(cell.robot.joint_sign[i])),
-        )
-        err.source = cell.source
-        raise err
-    if bad.size:
-        i, j = (int(v) for v in bad[0])
-        to_file = np.degrees if j in (0, 3) else float
-        err = cell_error(
-            f"robot.dh[{i}][{j}]",
-            "unsupported-arm",
-            what=f"{_DH_NAMES[j]} of joint {i + 1}",
-            expected=show(float(to_file(wv15[i, j]))),
-            value=show(float(to_file(dh[i, j]))),
-        )
-        err.source = cell.source
-        raise err
 
 
 def plan(
@@ -216,10 +178,7 @@ def plan(
         Some weld points cannot be reached from any track position within the
         limits (unless ``allow_unreachable``): the message names the samples and
         the reach deficit in mm.
-    CellError
-        ``[robot] dh`` is not the WV15's (:func:`check_arm`).
     """
-    check_arm(cell)
     say = progress or (lambda _msg: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -228,24 +187,25 @@ def plan(
         weld = weld_trajectory(cell, backend=backend)
     timings["step1_seam_table_torch"] = time.perf_counter() - t0
     lib = library(backend)
+    arm = arm_kinematics(cell.robot, lib)
 
     t = time.perf_counter()
     O_T_6 = weld.O_T_flange
     P_w, a_w = O_T_6[:, :3, 3], O_T_6[:, :3, 2]
     origin = np.asarray(cell.track.origin, dtype=float)
-    on_track = (origin[:3, :3], origin[:3, 3], cell.track.axis, EPS_LEN, EPS_ANG)
+    on_track = (origin[:3, :3], origin[:3, 3], cell.track.axis)
     ik: dict[str, object] = {"seconds": 0.0}
 
     def measures_at(d: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Step 7 at the Stage 2 track positions; its rho and cos q5 serve Steps 3-6."""
         t_ik = time.perf_counter()
-        out = lib.arm_ik_on_track(O_T_6, d, *on_track)
+        out = arm.ik_on_track(O_T_6, d, *on_track)
         ik.update(d=d, out=out, seconds=time.perf_counter() - t_ik)
-        return out.rho, np.cos(out.q[:, 0, 4])
+        return out.rho, arm.cos_q5(out.q[:, 0])
 
     say(f"steps 2-6: track for {len(P_w)} samples")
     res = resolve_track(
-        cell, np.ascontiguousarray(P_w), np.ascontiguousarray(a_w), lib, pair=PAIR,
+        cell, np.ascontiguousarray(P_w), np.ascontiguousarray(a_w), arm, pair=PAIR,
         measures_at=measures_at,
     )  # fmt: skip
     timings["steps2_6_track"] = time.perf_counter() - t - float(ik["seconds"])
@@ -254,13 +214,13 @@ def plan(
     sol = ik["out"]
     moved = np.flatnonzero(res.d != ik["d"])  # Steps 3-6 moved the track: solve again there
     if moved.size:
-        again = lib.arm_ik_on_track(O_T_6[moved], res.d[moved], *on_track)
+        again = arm.ik_on_track(O_T_6[moved], res.d[moved], *on_track)
         for whole, part in zip(sol, again, strict=True):
             whole[moved] = part
     pair, status, H, rho = sol.q, sol.status, sol.H, sol.rho  # type: ignore[attr-defined]
     reachable = (status[:, 0] & STATUS_UNREACHED) == 0
     if not allow_unreachable:
-        _diagnose_reach(cell, weld, res, H)
+        _diagnose_reach(arm, weld, res, H)
     wrist = _wrist_continuity(pair, (status[:, 1] & STATUS_WRIST_SINGULAR) != 0)
     q = unwrap(pair[np.arange(len(wrist)), wrist])
     timings["step7_ik"] = time.perf_counter() - t + float(ik["seconds"])
@@ -272,9 +232,10 @@ def plan(
         wrist=wrist,
         H=H,
         rho=rho,
-        cos_q5=np.cos(q[:, 4]),
+        cos_q5=arm.cos_q5(q),
         reachable=reachable,
         backend=lib.backend,
         track_model=cell.track,
+        arm=arm,
         timings=timings,
     )

@@ -1,0 +1,156 @@
+"""The cell's arm as the planner sees it: its generated kernels with its parameters bound.
+
+Public names: :class:`ArmKinematics`, :func:`arm_kinematics`. The Cybotech WV15 of the
+paper runs on its own kernels (``arm_*``, ``track_*``: Table 1, eqs. 16-24 and 38-49); any
+other arm of the ortho-parallel spherical-wrist class on the parametric OPW kernels
+(``opw_*``, ``opw_track_*``) with its parameters ``(a1, a2, b, c1, c2, c3, c4)`` and joint
+map (signs, offsets) as inputs (docs/opw.md). Both give the robot's own joint values and
+the same measures: ``H`` the distance from the wrist centre to joint 2's axis, ``rho`` to
+joint 1's axis, ``cos q5`` of the wrist bend. Inputs are flange poses: the wrist centre is
+``p - c4 a`` (``c4 = 0`` for the WV15). mm, rad.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Final
+
+import numpy as np
+
+from ..cell import Robot
+from ..geometry.arrays import FloatArray
+from ..geometry.opw_class import OPWParameters
+from ..kernels import KernelLibrary
+
+__all__ = ["EPS_ANG", "EPS_LEN", "ArmKinematics", "arm_kinematics", "opw_kinematics"]
+
+#: Default singularity tolerances: mm for rho and H, unitless for |sin q5|.
+EPS_LEN: Final = 1e-9
+EPS_ANG: Final = 1e-12
+
+
+@dataclass(frozen=True, eq=False)
+class ArmKinematics:
+    """One arm's kernels with its parameters bound (see the module docstring).
+
+    Attributes
+    ----------
+    lib : the kernel library (either backend).
+    wv15 : True for the paper's WV15 (its own kernels).
+    opw : (7,) ``a1, a2, b, c1, c2, c3, c4``, mm.
+    joint_map : (12,) signs then offsets (rad): ``q = sign (q_opw + offset)``.
+    reach : the largest ``H``, ``L2 + L3``, mm.
+    reach_name : how messages name the reach (``"a2 + d4"`` for the WV15).
+    """
+
+    lib: KernelLibrary
+    wv15: bool
+    opw: FloatArray
+    joint_map: FloatArray
+    reach: float
+    reach_name: str
+
+    @property
+    def backend(self) -> str:
+        return self.lib.backend
+
+    def fk(self, q: FloatArray) -> FloatArray:
+        """``B_T_6`` (..., 4, 4) for robot joint values ``q`` (..., 6), mm."""
+        if self.wv15:
+            return self.lib.arm_fk(q).T
+        return self.lib.opw_fk(q, self.opw, self.joint_map).T
+
+    def ik(self, T: FloatArray, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG) -> Any:
+        """All eight branches of ``B_T_6`` poses (..., 4, 4): ``(q (..., 8, 6), status)``."""
+        if self.wv15:
+            return self.lib.arm_ik(T, eps_len, eps_ang)
+        return self.lib.opw_ik(T, self.opw, self.joint_map, eps_len, eps_ang)
+
+    def ik_on_track(
+        self, O_T_6: FloatArray, d: FloatArray, R_o: FloatArray, o: FloatArray, u: FloatArray
+    ) -> Any:
+        """The shoulder ``+``, elbow ``+`` branches (wrist ``+``, ``-``) of world flange poses
+        (N, 4, 4) with the base at track position ``d`` (N,): ``(q (N, 2, 6), status (N, 2),
+        H (N,), rho (N,))``."""
+        if self.wv15:
+            return self.lib.arm_ik_on_track(O_T_6, d, R_o, o, u, EPS_LEN, EPS_ANG)
+        return self.lib.opw_ik_on_track(
+            O_T_6, d, R_o, o, u, self.opw, self.joint_map, EPS_LEN, EPS_ANG
+        )
+
+    def track_solve(
+        self,
+        P_w: FloatArray,
+        a_w: FloatArray,
+        R_o: FloatArray,
+        o: FloatArray,
+        u: FloatArray,
+        C: float,
+        delta1: float,
+    ) -> Any:
+        """The closed-form track positions (eqs. 38-47) for flange origins ``P_w`` and
+        approaches ``a_w`` (N, 3) in O: fields ``d_tb`` ((N,) or (N, 2)), ``Delta``,
+        ``d_ta`` (N, 2), ``H_min``, ``d_t1`` (N, 2), ``status`` (bits named by the kernel)."""
+        if self.wv15:
+            return self.lib.track_solve(P_w, a_w, R_o, o, u, C, delta1)
+        return self.lib.opw_track_solve(P_w, a_w, R_o, o, u, self.opw, C, delta1)
+
+    def track_eval(
+        self,
+        P_w: FloatArray,
+        a_w: FloatArray,
+        d: FloatArray,
+        R_o: FloatArray,
+        o: FloatArray,
+        u: FloatArray,
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(H, rho, cos_q5 (..., 4))`` at track positions ``d`` (eqs. 18, 23, 48)."""
+        if self.wv15:
+            m = self.lib.track_eval(P_w, a_w, d, R_o, o, u, EPS_LEN)
+        else:
+            m = self.lib.opw_track_eval(P_w, a_w, d, R_o, o, u, self.opw, EPS_LEN)
+        return m.H, m.rho, m.cos_q5
+
+    def track_slope(
+        self,
+        P_w: FloatArray,
+        a_w: FloatArray,
+        d: FloatArray,
+        R_o: FloatArray,
+        o: FloatArray,
+        u: FloatArray,
+    ) -> FloatArray:
+        """``d(H^2)/dd`` at track positions ``d``, mm (OPW arms; the WV15's ``H^2`` is the
+        quadratic of eq. 38 and needs no slope)."""
+        if self.wv15:
+            raise ValueError("track_slope is for the OPW kernels; the WV15 has closed forms")
+        return self.lib.opw_track_eval(P_w, a_w, d, R_o, o, u, self.opw, EPS_LEN).dH2
+
+    def cos_q5(self, q: FloatArray) -> FloatArray:
+        """Cos of the wrist bend (1 at the wrist singularity) for robot joint values
+        ``q`` (..., 6): ``cos q5`` of the OPW chain, ``sign_5 q_5 - offset_5``."""
+        if self.wv15:
+            return np.cos(q[..., 4])
+        return np.cos(self.joint_map[4] * q[..., 4] - self.joint_map[10])
+
+
+def opw_kinematics(params: OPWParameters, lib: KernelLibrary, *, wv15: bool) -> ArmKinematics:
+    """The :class:`ArmKinematics` of an arm of the class given by its OPW parameters and
+    joint map (:func:`~weldgen.geometry.opw_class.opw_from_dh`); ``wv15`` selects the
+    WV15's own kernels (the caller has checked that the arm is the WV15)."""
+    opw = np.array(params.lengths, dtype=float)
+    joint_map = np.array([*params.signs, *params.offsets], dtype=float)
+    L3 = float(np.hypot(params.a2, params.c3))
+    return ArmKinematics(
+        lib=lib,
+        wv15=wv15,
+        opw=opw,
+        joint_map=joint_map,
+        reach=float(params.c2) + L3,
+        reach_name="a2 + d4" if wv15 else "L2 + L3",
+    )
+
+
+def arm_kinematics(robot: Robot, lib: KernelLibrary) -> ArmKinematics:
+    """The :class:`ArmKinematics` of a validated ``robot`` on the kernels of ``lib``."""
+    return opw_kinematics(robot.opw, lib, wv15=bool(robot.is_wv15))
