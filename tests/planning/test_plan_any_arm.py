@@ -186,3 +186,49 @@ def test_the_numpy_backend_gives_the_c_plan(tmp_path: Path) -> None:
     assert n.arm.backend == "numpy" and c.arm.backend == "c"
     assert np.abs(c.track_d - n.track_d).max() <= 1e-7
     assert np.abs(c.q - n.q).max() <= 1e-7
+
+
+def test_the_wv15_on_the_opw_kernels_plans_what_its_own_kernels_plan(monkeypatch) -> None:
+    """The WV15 as the special case at run time: the skewed-pipe example planned on the
+    OPW kernels (its parameters and joint map as inputs) has the track, H, rho and cases
+    of its plan on the WV15's own kernels. The arm takes the other elbow: the WV15's
+    elbow ``+`` (Table 1, cos theta3 >= 0) is the OPW elbow ``-`` (docs/opw.md), so the
+    joints differ but every flange pose is the same."""
+    from tests.support.dh_reference import WV15_DH, chain
+    from weldgen.cell import load_cell
+    from weldgen.planning import coordinator
+    from weldgen.planning.kinematics import opw_kinematics
+
+    cell = load_cell(Path(__file__).resolve().parents[2] / "examples" / "skewed_pipe.toml")
+    own = coordinator.plan(cell)
+    monkeypatch.setattr(
+        coordinator, "arm_kinematics", lambda robot, lib: opw_kinematics(robot.opw, lib, wv15=False)
+    )
+    opw = coordinator.plan(cell)
+    assert own.arm.wv15 and not opw.arm.wv15
+    assert np.abs(own.track_d - opw.track_d).max() <= 1e-6
+    assert np.abs(own.H - opw.H).max() <= 1e-6
+    assert np.abs(own.rho - opw.rho).max() <= 1e-6
+    assert list(own.track.case) == list(opw.track.case)
+    assert np.abs(own.q[:, 0] - opw.q[:, 0]).max() <= 1e-9
+    assert (np.cos(own.q[:, 2]) >= 0).all() and (np.cos(opw.q[:, 2]) <= 0).all()
+    pose = np.abs(chain(own.q, WV15_DH) - chain(opw.q, WV15_DH)).max()
+    assert pose <= 1e-9, pose
+
+
+def test_an_arm_given_by_its_urdf_plans_as_its_catalogue_model(tmp_path: Path) -> None:
+    """``[robot] urdf`` (a plain URDF of the KUKA KR 16-2, tests/support/urdf) and
+    ``[robot] model = "kuka_kr16_2"`` describe one arm: one plan."""
+    urdf = Path(__file__).resolve().parents[1] / "support" / "urdf" / "kuka_kr16_2.urdf"
+    rows, signs, p, *_ = ARMS["KUKA KR 16-2"]
+    text = cell_text(rows, np.array(signs), p)
+    rest = "tool = " + text.split("tool = ", 1)[1]
+    by_model = plan(tmp_path, '[robot]\nmodel = "kuka_kr16_2"\n' + rest, "model")
+    source = f'file = "{urdf}", base = "base_link", tip = "tool0"'
+    by_urdf = plan(tmp_path, f"[robot]\nurdf = {{ {source} }}\n" + rest, "urdf")
+    check_plan(by_urdf)
+    a, ca, _ = load(by_model)
+    b, cb, _ = load(by_urdf)
+    assert cb["robot"]["joint_names"] == ca["robot"]["joint_names"]
+    for key in ("track_d", "H", "rho", "q1", "q2", "q3", "q4", "q5", "q6"):
+        assert np.abs(np.asarray(a[key]) - np.asarray(b[key])).max() <= 1e-6, key
