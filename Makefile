@@ -47,11 +47,14 @@ $(BENCH_STAMP): $(STAMP) pyproject.toml
 ## kernels, the coordinator per sample (benchmarks/report_timing.json, quoted in
 ## docs/benchmarks.md), weldgen against the pseudoinverse method
 ## (RMRC), the Robotics Toolbox and Pinocchio with the scaling sweep
-## (benchmarks/results.json), and the layout search (benchmarks/results_layout.json)
+## (benchmarks/results.json), the same seven-axis problem on a catalogue arm, the KUKA
+## KR 16-2 (benchmarks/results_kr16.json), and the layout search (benchmarks/results_layout.json)
 bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_arm.py
 	$(BIN)/python benchmarks/bench_report.py
 	$(BIN)/python benchmarks/bench_compare.py
+	$(BIN)/python benchmarks/bench_compare.py --cell examples/skewed_pipe_kr16.toml \
+	    --no-scaling --out benchmarks/results_kr16.json
 	$(BIN)/python benchmarks/bench_layout.py
 
 ## bench-quick: a fast smoke run of the comparison (ours and RMRC, no peers, no scaling)

@@ -53,7 +53,8 @@ def opw_arms() -> dict[str, tuple[np.ndarray, np.ndarray]]:
 
 def c_loop_ns_per_pose(arms: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, float] | None:
     """``ik_loop.c``'s best ns per pose: ``arm_ik`` and ``opw_ik`` of each of ``arms``
-    (keyed ``opw_ik <name>``), or None without a C compiler."""
+    (keyed ``opw_ik <name>``), and the on-track IK the planner runs per sample
+    (``arm_ik_on_track``, ``opw_ik_on_track <name>``), or None without a C compiler."""
     cc = shutil.which("cc")
     if cc is None:
         return None
@@ -62,10 +63,15 @@ def c_loop_ns_per_pose(arms: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[s
         exe = Path(tmp) / "ik_loop"
         sources = [str(HERE / "ik_loop.c"), *(str(GENERATED / f) for f in ("wg_arm.c", "wg_opw.c"))]
         subprocess.run([cc, *CFLAGS, f"-I{GENERATED}", *sources, "-o", str(exe), "-lm"], check=True)
-        runs = {"arm_ik": []} | {
-            f"opw_ik {name}": [repr(float(v)) for v in (*prm, *jmap)]
-            for name, (prm, jmap) in arms.items()
+        params = {
+            name: [repr(float(v)) for v in (*prm, *jmap)] for name, (prm, jmap) in arms.items()
         }
+        runs = (
+            {"arm_ik": []}
+            | {f"opw_ik {name}": extra for name, extra in params.items()}
+            | {"arm_ik_on_track": ["track"]}
+            | {f"opw_ik_on_track {name}": ["track", *extra] for name, extra in params.items()}
+        )
         for key, extra in runs.items():
             cmd = [str(exe), str(N), str(REPEATS), *extra]
             out[key] = float(subprocess.run(cmd, check=True, capture_output=True).stdout)
@@ -113,14 +119,24 @@ def main() -> None:
             f"{name:<44}{r['c_us_per_pose']:>12.3f}{r['numpy_us_per_pose']:>15.3f}"
             f"{r['numpy_over_c']:>10.1f}{ratio}"
         )
-    opw_loop = None
+    opw_loop = track_loop = None
     if loops is not None:
         print(f"from C alone (benchmarks/ik_loop.c, best of {REPEATS}), ns/pose:")
-        opw_loop = {}
+        opw_loop, track_loop = {}, {}
         for key, ns in loops.items():
-            ratio = ns / loops["arm_ik"]
-            print(f"  {key:<44}{ns:>8.1f}  ({ratio:.2f} x arm_ik)")
-            if key != "arm_ik":
+            base = (
+                "arm_ik_on_track"
+                if key.startswith(("arm_ik_on_track", "opw_ik_on_track"))
+                else "arm_ik"
+            )
+            ratio = ns / loops[base]
+            print(f"  {key:<44}{ns:>8.1f}  ({ratio:.2f} x {base})")
+            if key.startswith("opw_ik_on_track "):
+                track_loop[key.removeprefix("opw_ik_on_track ")] = {
+                    "ns_per_pose": ns,
+                    "over_arm_ik_on_track": ratio,
+                }
+            elif key.startswith("opw_ik "):
                 opw_loop[key.removeprefix("opw_ik ")] = {"ns_per_pose": ns, "over_arm_ik": ratio}
     result = {
         "n": N,
@@ -128,6 +144,8 @@ def main() -> None:
         "kernels": rows,
         "arm_ik_c_loop_ns_per_pose": loop,
         "opw_ik_c_loop": opw_loop,
+        "arm_ik_on_track_c_loop_ns_per_pose": None if loops is None else loops["arm_ik_on_track"],
+        "opw_ik_on_track_c_loop": track_loop,
     }
     OUT.write_text(json.dumps(result, indent=1) + "\n")
     print(f"wrote {OUT}")

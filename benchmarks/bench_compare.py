@@ -64,6 +64,7 @@ from weldgen.geometry.angles import wrap_angle  # noqa: E402
 from weldgen.geometry.rigid import rigid_inverse  # noqa: E402
 from weldgen.kernels import library  # noqa: E402
 from weldgen.planning.coordinator import Plan, plan  # noqa: E402
+from weldgen.planning.kinematics import ArmKinematics, arm_kinematics  # noqa: E402
 from weldgen.planning.weld_trajectory import WeldTrajectory  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -156,8 +157,10 @@ class Problem:
     seed6: FloatArray
 
 
-def make_problem(settings: Settings) -> Problem:
-    cell = load_cell(CELL)
+def make_problem(settings: Settings, cell_path: Path = CELL) -> Problem:
+    cell = load_cell(cell_path)
+    if cell.robot.model is None and not cell.robot.is_wv15:
+        raise SystemExit(f"{cell_path}: the benchmark needs [robot] model (weldgen models)")
     chain = Chain.from_cell(cell)
     p = plan(cell, backend="c")
     n = settings.seam_samples or len(p.track_d)
@@ -174,13 +177,18 @@ def make_problem(settings: Settings) -> Problem:
     )  # fmt: skip
 
 
-def ours_fk7(chain: Chain) -> Callable[[FloatArray], FloatArray]:
-    """Our FK of the 7-axis chain: ``O_T_B(d)`` (CONTRACT) and weldgen's ``arm.fk``, tool."""
-    return lambda q: chain.base(q[:, 0]) @ arm.fk(q[:, 1:]) @ chain.tool
+def ours_fk7(chain: Chain, kin: ArmKinematics) -> Callable[[FloatArray], FloatArray]:
+    """Our FK of the 7-axis chain: ``O_T_B(d)`` (CONTRACT), the arm's kernel FK, tool."""
+    return lambda q: chain.base(q[:, 0]) @ kin.fk(q[:, 1:]) @ chain.tool
 
 
-def ours_fk6(chain: Chain) -> Callable[[FloatArray], FloatArray]:
-    return lambda q: arm.fk(q) @ chain.tool
+def ours_fk6(chain: Chain, kin: ArmKinematics) -> Callable[[FloatArray], FloatArray]:
+    return lambda q: kin.fk(q) @ chain.tool
+
+
+def kinematics(pb: Problem, backend: str | None = None) -> ArmKinematics:
+    """The cell's arm on its kernels (the WV15's own, or the OPW kernels)."""
+    return arm_kinematics(pb.cell.robot, library(backend))
 
 
 # --------------------------------------------------------------------------- ours
@@ -210,9 +218,10 @@ def bench_ours_ik(pb: Problem, st: Settings) -> list[dict]:
     rows = []
     for backend in ("c", "numpy"):
         lib = library(backend)
+        kin = kinematics(pb, backend)
 
-        def ik(T, lib=lib):
-            return lib.arm_ik(T, arm.EPS_LEN, arm.EPS_ANG)
+        def ik(T, kin=kin):
+            return kin.ik(T, arm.EPS_LEN, arm.EPS_ANG)
 
         ns = time_each(ik, list(seam6))
         q, status = ik(seam6)
@@ -233,21 +242,24 @@ def bench_ours_ik(pb: Problem, st: Settings) -> list[dict]:
         # The same batches into reused output arrays (out=): the kernel's own cost, without
         # the page faults of fresh output memory (41.6 MB per call at 100 000 poses).
         out = (np.empty_like(q), np.empty_like(status))
-        ns = time_repeated(
-            lambda lib=lib, out=out: lib.arm_ik(rand6, arm.EPS_LEN, arm.EPS_ANG, out=out),
-            st.batch_repeats,
-        )
+        def ik_out(lib=lib, kin=kin, out=out):
+            if kin.wv15:
+                return lib.arm_ik(rand6, arm.EPS_LEN, arm.EPS_ANG, out=out)
+            return lib.opw_ik(rand6, kin.opw, kin.joint_map, arm.EPS_LEN, arm.EPS_ANG, out=out)
+
+        ns = time_repeated(ik_out, st.batch_repeats)
         rows.append({
             "who": "weldgen", "method": f"arm_ik {backend}", "axes": 6,
             "mode": "batch cold, outputs reused", "n": len(rand6), **stats_us(ns, len(rand6)),
         })  # fmt: skip
-    ns = time_each(lambda T: arm.ik(T), list(seam6))
+    model = pb.cell.robot.model
+    ns = time_each(lambda T: arm.ik(T, model), list(seam6))
     rows.append({
         "who": "weldgen", "method": "arm.ik (public)", "axes": 6, "mode": "scalar seam",
         "n": len(seam6), **stats_us(ns), "backend": weldgen.kernels.backend,
     })  # fmt: skip
     for backend in ("c", "numpy"):
-        solver = arm.PoseIK(backend=backend)
+        solver = arm.PoseIK(backend=backend, model=model)
         targets = [np.ascontiguousarray(T) for T in seam6]
         ns = time_each(solver, targets)
         q = np.array([solver(T)[0].copy() for T in targets])
@@ -360,7 +372,8 @@ def bench_coordinator(pb: Problem, st: Settings) -> list[dict]:
             "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch seam",
             "what": "track + arm (Steps 2-7, Step 1 given)", "n": n, **stats_us(ns, n),
         })  # fmt: skip
-        rows.extend(fine_seam_rows(backend, st.fine_spacing, st.fine_repeats))
+        if pb.cell.robot.is_wv15:  # the fine seam is the skewed pipe's with the WV15
+            rows.extend(fine_seam_rows(backend, st.fine_spacing, st.fine_repeats))
         singles = [_weld_slice(weld, slice(i, i + 1)) for i in range(st.scalar_plans)]
         ns = time_each(lambda w, b=backend: plan(pb.cell, backend=b, weld=w), singles)
         rows.append({
@@ -409,7 +422,8 @@ def bench_peers(pb: Problem, installed: dict) -> tuple[list[dict], list[dict]]:
         axes = 7 if track else 6
         q_check = pb.chain.random_q7(rng, 50)
         q_check = q_check if track else q_check[:, 1:]
-        ours = ours_fk7(pb.chain) if track else ours_fk6(pb.chain)
+        kin = kinematics(pb)
+        ours = ours_fk7(pb.chain, kin) if track else ours_fk6(pb.chain, kin)
         fk = bench_fk7 if track else bench_fk6
         checked: dict[str, dict] = {}
         for s in peers.solvers(pb.chain, track, installed):
@@ -489,6 +503,11 @@ def _find(rows: list[dict], **match) -> dict:
     return next(r for r in rows if all(r.get(k) == v for k, v in match.items()))
 
 
+def _maybe(rows: list[dict], **match) -> dict | None:
+    """:func:`_find`, or None where no row matches (the fine seam of a catalogue cell)."""
+    return next((r for r in rows if all(r.get(k) == v for k, v in match.items())), None)
+
+
 def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> tuple[dict, list]:
     """Ratios (peer median / ours) and the issue's goals."""
     ratios: dict[str, dict] = {}
@@ -496,10 +515,14 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
     plan_np = _find(coord, method="plan numpy", mode="batch seam",
                     what="seam + table + track + arm")  # fmt: skip
     whole = "seam + table + track + arm"
-    fine_c = _find(coord, method="plan c", mode="batch fine seam", what=whole)
-    fine_np = _find(coord, method="plan numpy", mode="batch fine seam", what=whole)
-    fine_c27 = _find(coord, method="plan c", mode="batch fine seam",
+    fine_c = _maybe(coord, method="plan c", mode="batch fine seam", what=whole)
+    fine_np = _maybe(coord, method="plan numpy", mode="batch fine seam", what=whole)
+    fine_c27 = _maybe(coord, method="plan c", mode="batch fine seam",
+                      what="track + arm (Steps 2-7, Step 1 given)")  # fmt: skip
+    plan_c27 = _find(coord, method="plan c", mode="batch seam",
                      what="track + arm (Steps 2-7, Step 1 given)")  # fmt: skip
+    if fine_c is None or fine_c27 is None:  # a catalogue cell: the seam at its own spacing
+        fine_c, fine_c27 = plan_c, plan_c27
     ik_c_batch = _find(ours_ik, method="arm_ik c", mode="batch cold")
     ik_c_reused = _find(ours_ik, method="arm_ik c", mode="batch cold, outputs reused")
     comparisons = {
@@ -544,7 +567,8 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
     r7 = ratios["7-axis tracking"].get(
         f"plan c batch Steps 2-7 (the peers' problem), {n_fine} samples"
     )
-    goals = [
+    # the issue's goals are stated for the WV15's skewed pipe (its fine seam)
+    goals = [] if fine_np is None else [
         {"goal": "batch IK (all eight branches) <= 0.3 us per pose in C (outputs reused)",
          "measured": ik_c_reused["median_us"], "unit": "us/pose",
          "met": ik_c_reused["median_us"] <= 0.3,
@@ -682,6 +706,8 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--no-peers", action="store_true", help="skip RTB and Pinocchio")
     ap.add_argument("--no-scaling", action="store_true", help="skip the scaling runs")
     ap.add_argument("--out", type=Path, default=OUT, help="results JSON (default: %(default)s)")
+    ap.add_argument("--cell", type=Path, default=CELL,
+                    help="the cell benchmarked (default: %(default)s)")  # fmt: skip
     ap.add_argument("--cpu", type=int, default=None, help="core to pin to (default: last)")
     ap.add_argument("--fine-child", nargs=3, metavar=("BACKEND", "SPACING", "REPEATS"),
                     help=argparse.SUPPRESS)  # fmt: skip
@@ -694,7 +720,7 @@ def main(argv: list[str] | None = None) -> dict:
     cpu = pin_cpu(args.cpu)
     installed = peers.versions() if not args.no_peers else {k: None for k in peers.PEERS}
     print("setting up (plan of the seam, targets) ...", file=sys.stderr)
-    pb = make_problem(st)
+    pb = make_problem(st, args.cell.resolve())
     print("ours: IK and coordinator ...", file=sys.stderr)
     ours_ik = bench_ours_ik(pb, st)
     coord = bench_coordinator(pb, st)
@@ -708,7 +734,8 @@ def main(argv: list[str] | None = None) -> dict:
         "quick": args.quick,
         "machine": machine(cpu, installed),
         "problem": {
-            "cell": str(CELL.relative_to(ROOT)), "seam_samples": len(pb.seam),
+            "cell": str(args.cell.resolve().relative_to(ROOT)), "seam_samples": len(pb.seam),
+            "arm": pb.cell.robot.model or "dh",
             "cold_poses": len(pb.cold7), "reach_mm": REACH_MM, "reach_rad": REACH_RAD,
             "qualify_rate": QUALIFY, "peers_skipped": args.no_peers,
             "missing_peers": [k for k, v in installed.items() if v is None],

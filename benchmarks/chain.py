@@ -14,6 +14,7 @@ tool (``[robot] tool``, flange to torch tip). Lengths in mm, angles in rad.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,6 +81,8 @@ class Chain:
     dh : (6, 4) rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad).
     tool : (4, 4) flange (frame 6) to torch tip.
     limits : (2,) track limits, mm.
+    signs : (6,) joint signs: DH joint ``i`` turns by ``signs[i] * q_i`` (the robot's own
+        joint values; all +1 for the WV15).
     """
 
     origin: FloatArray
@@ -87,13 +90,17 @@ class Chain:
     dh: FloatArray
     tool: FloatArray
     limits: FloatArray
+    signs: FloatArray = dataclasses.field(default_factory=lambda: np.ones(6))
 
     @classmethod
     def from_cell(cls, cell: Cell) -> Chain:
         """The chain of a :class:`weldgen.cell.Cell` (already in mm and rad), read through
         :func:`weldgen.export.cell_geometry.from_cell`."""
         g = geometry_of(cell)
-        return cls(g.track_origin, g.track_axis, g.arm_dh, g.tool, g.track_limits)
+        return cls(
+            g.track_origin, g.track_axis, g.arm_dh, g.tool, g.track_limits,
+            np.asarray(g.arm_sign, dtype=float),
+        )  # fmt: skip
 
     @property
     def constants(self) -> FloatArray:
@@ -105,8 +112,9 @@ class Chain:
         return Track(self.origin, self.axis, self.limits).base_pose(d)
 
     def arm_frames(self, theta: FloatArray) -> FloatArray:
-        """``B_T_i`` for i = 0..6 at arm joints ``theta`` (..., 6): shape (..., 7, 4, 4)."""
-        theta = np.asarray(theta, dtype=float)
+        """``B_T_i`` for i = 0..6 at the robot's arm joints ``theta`` (..., 6) (DH angle
+        ``signs * theta``): shape (..., 7, 4, 4)."""
+        theta = np.asarray(theta, dtype=float) * self.signs
         C = self.constants
         T = np.broadcast_to(np.eye(4), (*theta.shape[:-1], 4, 4))
         frames = [T]
@@ -139,6 +147,7 @@ class Chain:
         o = frames[..., :6, :3, 3]
         J = np.zeros((*q7.shape[:-1], 6, 7))
         J[..., :3, 0] = self.axis
+        z = z * self.signs[:, None]  # joint i turns about signs[i] z_{i-1}
         J[..., :3, 1:] = np.swapaxes(np.cross(z, tip[..., None, :] - o), -1, -2)
         J[..., 3:, 1:] = np.swapaxes(z, -1, -2)
         return J

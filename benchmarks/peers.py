@@ -81,7 +81,20 @@ def _segments(chain: Chain, track: bool) -> tuple[FloatArray, FloatArray, list[F
     C[-1] = C[-1] @ _metres(chain.tool)
     if not track:
         before = after = np.eye(4)
-    return _metres(before), after, C
+    before = _metres(before)
+    # A joint that turns the other way (sign -1): Rz(-q) = F Rz(q) F with F = Rx(pi), so
+    # the constant before it takes F on the right and its own constant F on the left.
+    F = np.diag([1.0, -1.0, -1.0, 1.0])
+    for i, sign in enumerate(chain.signs):
+        if sign < 0:
+            if i > 0:
+                C[i - 1] = C[i - 1] @ F
+            elif track:
+                after = after @ F
+            else:
+                before = before @ F
+            C[i] = F @ C[i]
+    return before, after, C
 
 
 @dataclass

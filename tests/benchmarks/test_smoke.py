@@ -109,3 +109,23 @@ def test_peer_forward_kinematics_agrees_with_ours(track):
         check = peers.fk_check(s, ours, q)
         assert check["pos_mm"] <= 1e-9 and check["rot"] <= 1e-12, (s.peer, check)
     assert seen == {"rtb", "pinocchio"}
+
+
+def test_a_catalogue_arm_benchmark_hits_every_target(tmp_path):
+    """``--cell`` with a catalogue arm (the KUKA KR 16-2, joint signs -1 on joints 1, 4
+    and 6): the benchmark's own chain (benchmarks/chain.py, the signs applied) agrees with
+    our IK and plan on every target, and no goal of the WV15's issue is claimed for it."""
+    out = tmp_path / "results_kr16.json"
+    cell = BENCH.parent / "examples" / "skewed_pipe_kr16.toml"
+    run = subprocess.run(
+        [sys.executable, str(BENCH / "bench_compare.py"), "--quick", "--no-peers",
+         "--no-scaling", "--cell", str(cell), "--out", str(out)],
+        capture_output=True, text=True, timeout=300, check=False,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr[-2000:]
+    res = json.loads(out.read_text())
+    assert res["problem"]["arm"] == "kuka_kr16_2" and res["goals"] == []
+    judged = [r for r in res["ik"]["ours"] + res["ik"]["coordinator"] if "err_mm_max" in r]
+    assert {r["method"] for r in judged} >= {"arm_ik c", "PoseIK c", "plan c", "plan numpy"}
+    for r in judged:
+        assert r["err_mm_max"] <= 1e-9 and r["reach_1e9_rate"] == 1.0, r
