@@ -35,6 +35,16 @@ def _shade_cases(ax, p: Plan) -> None:
         seen.add(name)
 
 
+def _joint_axis(ax, *series: np.ndarray) -> None:
+    """Hold a joint plot's y range to at least 1 deg around its values: a joint that does
+    not move (joint 1 where the track keeps d_tb) would show its rounding at 1e-15 deg."""
+    values = np.concatenate([np.ravel(v) for v in series])
+    lo, hi = float(values.min()), float(values.max())
+    if hi - lo < 1e-6:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - 0.5, mid + 0.5)
+
+
 def write_figures(p: Plan, out: Path, *, unconstrained: Plan | None = None) -> list[str]:
     """Write the figures into ``out``; returns the file names."""
     import matplotlib
@@ -71,6 +81,7 @@ def write_figures(p: Plan, out: Path, *, unconstrained: Plan | None = None) -> l
     a.legend(loc="best", fontsize=8)
     _shade_cases(b, p)
     b.plot(s, np.degrees(p.q[:, 0]), "k")
+    _joint_axis(b, np.degrees(p.q[:, 0]))
     b.set(xlabel="s (m)", ylabel="q1 (deg)")
     names.append(_save(fig, out, "fig09_track.png"))
 
@@ -79,6 +90,10 @@ def write_figures(p: Plan, out: Path, *, unconstrained: Plan | None = None) -> l
         if unconstrained is not None:
             ax.plot(s, np.degrees(unconstrained.q[:, k]), "r--", label="without wrist constraint")
         ax.plot(s, np.degrees(p.q[:, k]), "k", label="as planned")
+        shown = [np.degrees(p.q[:, k])]
+        if unconstrained is not None:
+            shown.append(np.degrees(unconstrained.q[:, k]))
+        _joint_axis(ax, *shown)
         ax.set(ylabel=f"q{k + 1} (deg)")
     axes[0].legend(fontsize=8)
     axes[0].set_title("wrist joints")
