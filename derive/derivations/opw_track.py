@@ -30,7 +30,8 @@ What stays, what changes (each derived and asserted below):
   ``dH^2/dd = 0`` are, after squaring away the root, quartics in ``d``
   (:func:`general_track_quartics`, degree asserted) whose real roots include the other
   shoulder's; **only here does a bracketed root remain** (Brent on ``H(d) - C`` and on
-  ``dH^2/dd``, bracketed by the quartic's real roots or by the track limits), as the
+  ``dH^2/dd``, bracketed on a grid of ``H`` over the track limits widened by their span
+  and twice the reach: ``weldgen.planning.track``), as the
   paper already does for the wrist constraint ``cos q5(d)`` (:func:`cos_q5_along_track`,
   numeric for every arm).
 """

@@ -119,8 +119,9 @@ def opw_track_rows() -> list[Row]:
             "H = C and dH^2/dd = 0 are quartics in d once the root is squared away, holding "
             "both shoulders' roots (the identity below). opw_track_solve flags the case "
             "NO_CLOSED_FORM (bit 16; d_tb, d_ta are -B/A placeholders) and the runtime "
-            "solves by Brent's method on opw_track_eval (H - C, dH2), bracketed by the "
-            "quartic's real roots or the track limits: the only bracketed root of the "
+            "solves by Brent's method on opw_track_eval (H - C, dH2), bracketed on a grid "
+            "of H over the track limits widened by their span and twice the reach: the "
+            "only bracketed root of the "
             "track besides cos q5 (as in the paper). Bit 16 was flagged exactly on these "
             f"tracks (mismatches: {int(_worst(res, 'NO_CLOSED_FORM_mismatch'))}).",
             Evidence.identity(product, "H = C quartic = product over the shoulders"),
