@@ -232,3 +232,39 @@ def test_an_arm_given_by_its_urdf_plans_as_its_catalogue_model(tmp_path: Path) -
     assert cb["robot"]["joint_names"] == ca["robot"]["joint_names"]
     for key in ("track_d", "H", "rho", "q1", "q2", "q3", "q4", "q5", "q6"):
         assert np.abs(np.asarray(a[key]) - np.asarray(b[key])).max() <= 1e-6, key
+
+
+WRIST_EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "wrist_singularity.toml"
+
+
+@pytest.mark.parametrize(
+    ("model", "table", "pitch", "delta1", "delta5", "active"),
+    [
+        ("kuka_kr16_2", "[500, 0, 1050]", 30, 100, 0.583, "q5"),
+        ("abb_irb2600_12_165", "[500, 0, 1050]", 30, 100, 0.572, "q5"),
+        ("kuka_kr16_2", "[900, 0, 1000]", 45, 1200, 0.99, "t1"),
+    ],
+)
+def test_both_constraints_hold_on_catalogue_arms(
+    tmp_path: Path, model, table, pitch, delta1, delta5, active
+) -> None:
+    """The plate arc of examples/wrist_singularity.toml with a catalogue arm: the wrist
+    constraint (|cos q5| <= delta5, feasible everywhere here) and the shoulder constraint
+    (rho >= delta1) become active and hold on every row (the judge recomputes rho and the
+    wrist bend from the arm's DH axes)."""
+    text = (
+        WRIST_EXAMPLE.read_text()
+        .replace('model = "wv15"', f'model = "{model}"')
+        .replace("xyz = [850, 0, 710]", f"xyz = {table}")
+        .replace("[0, 0, 300], rpy_deg = [0, 45, 0]", f"[0, 0, 200], rpy_deg = [0, {pitch}, 0]")
+        .replace("delta5 = 0.99", f"delta5 = {delta5}")
+        .replace("delta1 = 100", f"delta1 = {delta1}")
+    )
+    out = plan(tmp_path, text)
+    check_plan(out)
+    cols, _, report = load(out)
+    assert report["cases"][active] >= 10
+    assert report["constraints"]["wrist_infeasible_samples"] == 0
+    assert report["constraints"]["shoulder_infeasible_samples"] == 0
+    assert min(cols["rho"]) >= delta1 - 1e-9
+    assert np.abs(cols["cos_q5"]).max() <= delta5 + 1e-9
