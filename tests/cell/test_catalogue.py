@@ -30,6 +30,7 @@ REFERENCE = {
     "fanuc_m10ia": "FANUC M-10iA (ARC Mate 100iC)",
     "fanuc_m20ia": "FANUC M-20iA (ARC Mate 120iC)",
     "yaskawa_ma1440": "Yaskawa MH12 / MA1440",
+    "staubli_tx2_90": "Staubli TX2-90",
 }
 #: catalogue model -> its OPW-only variant entry in the same file
 VARIANT = {"abb_irb1600_8_145": "ABB IRB 1600-8/1.45", "kuka_kr16_r1610_2": "KUKA KR 16 R1610-2"}
@@ -41,6 +42,7 @@ URDFS = {
     "kuka_kr16_r1610_2": ("kuka_kr16_r1610_2", 1e-12),
     "fanuc_m10ia": ("fanuc_m10ia", 1e-12),
     "motoman_mh12": ("yaskawa_ma1440", 1e-6),
+    "staubli_tx2_90": ("staubli_tx2_90", 1e-12),
 }
 
 CELL = """

@@ -322,6 +322,36 @@ _MODELS: Final = (
         "axes as the URDF's). Its U range -85/+150 agrees with the MH12/GP12 URDFs; another "
         "HHL file and RKC give -175/+240 (unresolved, possibly another convention).",
     ),
+    ArmModel(
+        name="staubli_tx2_90",
+        maker="Staubli",
+        title="TX2-90",
+        dh_deg=(
+            (-90, 50, 478, 0),
+            (0, 425, 50, -90),
+            (-90, 0, 0, -90),
+            (90, 0, 425, 0),
+            (-90, 0, 0, 0),
+            (0, 0, 100, 180),
+        ),
+        joint_sign=(1, 1, 1, 1, 1, 1),
+        joint_limits_deg=(
+            (-180, 180),
+            (-130, 147.5),
+            (-145, 145),
+            (-270, 270),
+            (-115, 140),
+            (-270, 270),
+        ),
+        joint_speed_deg_s=(265, 210, 315, 450, 370, 630),
+        joint_names=_ROS_NAMES,
+        source="ros-industrial/staubli_experimental@256a71acea2161b64e12af1a6b925a7f26695007 "
+        "staubli_tx2_90_support/config/opw_parameters_tx2_90.yaml, "
+        "staubli_tx2_90_support/urdf/tx2_90_macro.xacro",
+        note="Not in ../shared/arms/catalogue.md, which names the package only (the one arm "
+        "of its list with a lateral offset, b = 50 mm): geometry, limits and the nominal "
+        "speeds from the URDF macro, which agrees with the package's OPW parameters.",
+    ),
 )
 
 CATALOGUE: Final[Mapping[str, ArmModel]] = MappingProxyType({m.name: m for m in _MODELS})
