@@ -9,10 +9,13 @@ front of the shoulder at a distance set by the arm's reach, below its shoulder h
 from __future__ import annotations
 
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from tests.support.arm_catalogue import ARMS
 from tests.support.cells import SPIRAL, seam_sections
@@ -268,3 +271,41 @@ def test_both_constraints_hold_on_catalogue_arms(
     assert report["constraints"]["shoulder_infeasible_samples"] == 0
     assert min(cols["rho"]) >= delta1 - 1e-9
     assert np.abs(cols["cos_q5"]).max() <= delta5 + 1e-9
+
+
+@settings(max_examples=12, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])  # fmt: skip
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    climb=st.sampled_from([0.0, 0.0, 0.15, -0.3]),
+    depth=st.floats(0.3, 0.6),
+    height=st.floats(-300, 200),
+)
+def test_random_arms_and_layouts_plan_or_fail_cleanly(
+    tmp_path: Path, seed: int, climb: float, depth: float, height: float
+) -> None:
+    """Random arms of the class in random spellings, tracks level or climbing, tables at
+    random depths and heights: every plan passes the judge, every failure is a documented
+    one (exit 2, nothing written)."""
+    rng = np.random.default_rng(seed)
+    p = (
+        rng.uniform(0, 300) * (rng.random() < 0.8), rng.uniform(-200, 200),
+        rng.uniform(-150, 150) * (rng.random() < 0.5), rng.uniform(350, 800),
+        rng.uniform(450, 1000), rng.uniform(450, 1000), rng.uniform(0, 200),
+    )  # fmt: skip
+    rows, signs = respell(opw_rows(p), np.ones(6), rng)
+    reach = p[4] + math.hypot(p[1], p[5])
+    text = cell_text(rows, signs, p, axis=(0.0, 1.0, climb)).replace(
+        f"xyz = [{p[0] + 0.45 * reach + 100:.3f}, 0, {p[3] - 100:.3f}]",
+        f"xyz = [{p[0] + depth * reach + 100:.3f}, 0, {p[3] + height:.3f}]",
+    )
+    cell = tmp_path / "cell.toml"
+    cell.write_text(text)
+    out = tmp_path / "out"
+    if out.exists():
+        shutil.rmtree(out)
+    code = main(["plan", str(cell), "-o", str(out), "-q", "--no-figures"])
+    if code == 0:
+        check_plan(out)
+    else:
+        assert code == 2 and not out.exists()
