@@ -217,7 +217,6 @@ def bench_ours_ik(pb: Problem, st: Settings) -> list[dict]:
     rand6 = pb.chain.flange_in_base(q_rand)
     rows = []
     for backend in ("c", "numpy"):
-        lib = library(backend)
         kin = kinematics(pb, backend)
 
         def ik(T, kin=kin):
@@ -242,12 +241,10 @@ def bench_ours_ik(pb: Problem, st: Settings) -> list[dict]:
         # The same batches into reused output arrays (out=): the kernel's own cost, without
         # the page faults of fresh output memory (41.6 MB per call at 100 000 poses).
         out = (np.empty_like(q), np.empty_like(status))
-        def ik_out(lib=lib, kin=kin, out=out):
-            if kin.wv15:
-                return lib.arm_ik(rand6, arm.EPS_LEN, arm.EPS_ANG, out=out)
-            return lib.opw_ik(rand6, kin.opw, kin.joint_map, arm.EPS_LEN, arm.EPS_ANG, out=out)
-
-        ns = time_repeated(ik_out, st.batch_repeats)
+        ns = time_repeated(
+            lambda kin=kin, out=out: kin.ik(rand6, arm.EPS_LEN, arm.EPS_ANG, out=out),
+            st.batch_repeats,
+        )
         rows.append({
             "who": "weldgen", "method": f"arm_ik {backend}", "axes": 6,
             "mode": "batch cold, outputs reused", "n": len(rand6), **stats_us(ns, len(rand6)),

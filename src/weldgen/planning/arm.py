@@ -17,7 +17,7 @@ from typing import Final
 
 import numpy as np
 
-from ..kernels import library, status_bits
+from ..kernels import KernelLibrary, library, status_bits
 from .kinematics import EPS_ANG, EPS_LEN, ArmKinematics, opw_kinematics
 
 __all__ = [
@@ -68,16 +68,19 @@ def _check_model(model: str | None) -> str:
     return model.lower()
 
 
+def _kinematics(model: str | None, backend: str | None = None) -> ArmKinematics:
+    """The kernels of built-in arm ``model`` (:func:`_check_model`) on ``backend``'s
+    library: the WV15's own, the OPW kernels for every other model."""
+    return _bound(_check_model(model), library(backend))
+
+
 @cache
-def _model_kinematics(name: str, backend: str | None) -> ArmKinematics | None:
-    """The OPW kernels bound to catalogue model ``name``; None for the WV15 (its own)."""
-    if name == "wv15":
-        return None
+def _bound(name: str, lib: KernelLibrary) -> ArmKinematics:
     from ..cell import CATALOGUE, arm_model_dh
     from ..geometry.opw_class import opw_from_dh
 
     params = opw_from_dh(arm_model_dh(name), CATALOGUE[name].joint_sign)
-    return opw_kinematics(params, library(backend), wv15=False)
+    return opw_kinematics(params, lib, wv15=name == "wv15")
 
 
 def _check_tolerances(eps_len: float, eps_ang: float) -> None:
@@ -105,10 +108,7 @@ def fk(q: np.ndarray, model: str | None = None) -> np.ndarray:
     ValueError
         Unknown ``model``.
     """
-    kin = _model_kinematics(_check_model(model), None)
-    if kin is not None:
-        return kin.fk(q)
-    return library().arm_fk(q).T
+    return _kinematics(model).fk(q)
 
 
 def ik_status(
@@ -142,15 +142,13 @@ def ik_status(
     ValueError
         Unknown ``model``, a tolerance not positive, or a pose with NaN or infinity.
     """
-    kin = _model_kinematics(_check_model(model), None)
+    kin = _kinematics(model)
     _check_tolerances(eps_len, eps_ang)
     T = np.asarray(T)
     shaped = T.ndim >= 2 and T.shape[-2:] == (4, 4) and T.dtype.kind in "biuf"
     if shaped and not np.isfinite(T).all():
         raise ValueError("ik: the pose contains NaN or infinity")
-    if kin is not None:
-        return kin.ik(T, float(eps_len), float(eps_ang))
-    return library().arm_ik(T, float(eps_len), float(eps_ang))
+    return kin.ik(T, float(eps_len), float(eps_ang))
 
 
 def ik(
@@ -198,11 +196,7 @@ def measures(
     ValueError
         Unknown ``model``.
     """
-    kin = _model_kinematics(_check_model(model), None)
-    if kin is not None:
-        m = kin.lib.opw_measures(p, a, kin.opw, float(eps_len))
-        return m.H, m.rho, m.cos_q5
-    return library().arm_measures(p, a, float(eps_len))
+    return _kinematics(model).measures(p, a, float(eps_len))
 
 
 class PoseIK:
@@ -234,13 +228,10 @@ class PoseIK:
         model: str | None = None,
     ) -> None:
         _check_tolerances(eps_len, eps_ang)
-        kin = _model_kinematics(_check_model(model), backend)
-        if kin is None:
-            self._kernel = library(backend).one("arm_ik")
-            self._eps: tuple = (float(eps_len), float(eps_ang))
-        else:
-            self._kernel = kin.lib.one("opw_ik")
-            self._eps = (kin.opw, kin.joint_map, float(eps_len), float(eps_ang))
+        kin = _kinematics(model, backend)
+        name, params = kin.ik_kernel
+        self._kernel = kin.lib.one(name)
+        self._eps = (*params, float(eps_len), float(eps_ang))
         self._mask = np.zeros(8, dtype=np.int32)
         self._valid = np.zeros(8, dtype=bool)
 

@@ -33,6 +33,11 @@ EPS_ANG: Final = 1e-12
 class ArmKinematics:
     """One arm's kernels with its parameters bound (see the module docstring).
 
+    Every method calls the WV15's kernel or the OPW kernel by name (not built from a
+    prefix, so that generated/EQUATIONS.md finds every call); the OPW kernels take the
+    arm's parameters (and the joint-space ones its joint map) before their scalar
+    tolerances.
+
     Attributes
     ----------
     lib : the kernel library (either backend).
@@ -40,7 +45,6 @@ class ArmKinematics:
     opw : (7,) ``a1, a2, b, c1, c2, c3, c4``, mm.
     joint_map : (12,) signs then offsets (rad): ``q = sign (q_opw + offset)``.
     reach : the largest ``H``, ``L2 + L3``, mm.
-    reach_name : how messages name the reach (``"a2 + d4"`` for the WV15).
     """
 
     lib: KernelLibrary
@@ -48,11 +52,21 @@ class ArmKinematics:
     opw: FloatArray
     joint_map: FloatArray
     reach: float
-    reach_name: str
 
     @property
     def backend(self) -> str:
         return self.lib.backend
+
+    @property
+    def reach_name(self) -> str:
+        """How messages name the reach (``"a2 + d4"`` for the WV15, eq. 18)."""
+        return "a2 + d4" if self.wv15 else "L2 + L3"
+
+    @property
+    def ik_kernel(self) -> tuple[str, tuple[FloatArray, ...]]:
+        """The all-branch IK kernel's name and the parameters it takes before ``eps_len,
+        eps_ang`` (for :meth:`KernelLibrary.one`)."""
+        return ("arm_ik", ()) if self.wv15 else ("opw_ik", (self.opw, self.joint_map))
 
     def fk(self, q: FloatArray) -> FloatArray:
         """``B_T_6`` (..., 4, 4) for robot joint values ``q`` (..., 6), mm."""
@@ -60,11 +74,18 @@ class ArmKinematics:
             return self.lib.arm_fk(q).T
         return self.lib.opw_fk(q, self.opw, self.joint_map).T
 
-    def ik(self, T: FloatArray, eps_len: float = EPS_LEN, eps_ang: float = EPS_ANG) -> Any:
-        """All eight branches of ``B_T_6`` poses (..., 4, 4): ``(q (..., 8, 6), status)``."""
+    def ik(
+        self,
+        T: FloatArray,
+        eps_len: float = EPS_LEN,
+        eps_ang: float = EPS_ANG,
+        out: tuple[np.ndarray, ...] | None = None,
+    ) -> Any:
+        """All eight branches of ``B_T_6`` poses (..., 4, 4): ``(q (..., 8, 6), status)``;
+        ``out``: the kernel's output arrays to fill."""
         if self.wv15:
-            return self.lib.arm_ik(T, eps_len, eps_ang)
-        return self.lib.opw_ik(T, self.opw, self.joint_map, eps_len, eps_ang)
+            return self.lib.arm_ik(T, eps_len, eps_ang, out=out)
+        return self.lib.opw_ik(T, self.opw, self.joint_map, eps_len, eps_ang, out=out)
 
     def ik_on_track(
         self, O_T_6: FloatArray, d: FloatArray, R_o: FloatArray, o: FloatArray, u: FloatArray
@@ -77,6 +98,13 @@ class ArmKinematics:
         return self.lib.opw_ik_on_track(
             O_T_6, d, R_o, o, u, self.opw, self.joint_map, EPS_LEN, EPS_ANG
         )
+
+    def measures(self, p: FloatArray, a: FloatArray, eps_len: float = EPS_LEN) -> Any:
+        """``(H, rho, cos_q5)`` from flange origins ``p`` and approaches ``a`` (..., 3) in B:
+        ``H`` (...,) for the WV15, (..., 2) per shoulder otherwise."""
+        if self.wv15:
+            return self.lib.arm_measures(p, a, eps_len)
+        return self.lib.opw_measures(p, a, self.opw, eps_len)
 
     def track_solve(
         self,
@@ -128,9 +156,8 @@ class ArmKinematics:
 
     def cos_q5(self, q: FloatArray) -> FloatArray:
         """Cos of the wrist bend (1 at the wrist singularity) for robot joint values
-        ``q`` (..., 6): ``cos q5`` of the OPW chain, ``sign_5 q_5 - offset_5``."""
-        if self.wv15:
-            return np.cos(q[..., 4])
+        ``q`` (..., 6): ``cos q5`` of the OPW chain, ``sign_5 q_5 - offset_5`` (``q5``
+        itself for the WV15, whose joint 5 has sign 1 and offset 0)."""
         return np.cos(self.joint_map[4] * q[..., 4] - self.joint_map[10])
 
 
@@ -138,16 +165,12 @@ def opw_kinematics(params: OPWParameters, lib: KernelLibrary, *, wv15: bool) -> 
     """The :class:`ArmKinematics` of an arm of the class given by its OPW parameters and
     joint map (:func:`~weldgen.geometry.opw_class.opw_from_dh`); ``wv15`` selects the
     WV15's own kernels (the caller has checked that the arm is the WV15)."""
-    opw = np.array(params.lengths, dtype=float)
-    joint_map = np.array([*params.signs, *params.offsets], dtype=float)
-    L3 = float(np.hypot(params.a2, params.c3))
     return ArmKinematics(
         lib=lib,
         wv15=wv15,
-        opw=opw,
-        joint_map=joint_map,
-        reach=float(params.c2) + L3,
-        reach_name="a2 + d4" if wv15 else "L2 + L3",
+        opw=np.array(params.lengths, dtype=float),
+        joint_map=np.array([*params.signs, *params.offsets], dtype=float),
+        reach=float(params.L2 + params.L3),
     )
 
 

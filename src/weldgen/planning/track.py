@@ -36,6 +36,9 @@ _FALLBACK_GRID = 1025  # grid points of the numeric Stage 1 (no closed form)
 #: ``AXIS_DEGENERATE`` (a track axis of zero length).
 _SOLVE_BITS: Final = status_bits("track_solve")
 STATUS_NO_TA: Final = _SOLVE_BITS["H_OUT_OF_REACH"]
+#: ``opw_track_solve`` alone: a shoulder offset on an oblique track, no closed form (the
+#: numeric Stage 1, :func:`_numeric_stage1`).
+STATUS_NO_CLOSED_FORM: Final = status_bits("opw_track_solve")["NO_CLOSED_FORM"]
 _ZOOMS = 5  # refinements of the best wrist margin, each 128 times finer
 _REFINED_MINIMA = 3  # local minima of the wrist margin on the grid refined per sample
 _REACH_MARGIN = 1e-6  # mm: a refined best-margin position keeps H <= reach - this
@@ -190,7 +193,7 @@ def _closed_forms(arm: ArmKinematics, P_w, a_w, prm: _Params):
     d_ta, H_min, Delta = sol.d_ta, sol.H_min, sol.Delta
     ta_ok = (sol.status & STATUS_NO_TA) == 0
     if not arm.wv15:
-        numeric = np.flatnonzero(sol.status & status_bits("opw_track_solve")["NO_CLOSED_FORM"])
+        numeric = np.flatnonzero(sol.status & STATUS_NO_CLOSED_FORM)
         if numeric.size:
             d_tb, d_ta, H_min, Delta = (
                 np.array(v, dtype=float) for v in (d_tb, d_ta, H_min, Delta)
@@ -415,9 +418,11 @@ def resolve_track(
     cell
         The cell (track, arm lengths, constraints).
     P_w, a_w : (N, 3)
-        Wrist centre (flange origin) and approach vector of every sample, world O.
+        Flange origin (the wrist centre for the WV15) and approach vector of every sample,
+        world O.
     arm
-        The built-in kernel library (``track_solve``, ``track_eval``).
+        The cell's arm on its kernels (:func:`~weldgen.planning.kinematics.arm_kinematics`:
+        ``track_solve``, ``track_eval``, the WV15's or the OPW class's).
     pair
         The arm's (shoulder, elbow) branch pair (0 = ``++``), which ``cos q5`` depends on.
     measures_at
