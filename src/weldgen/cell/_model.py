@@ -9,8 +9,9 @@ docs/cell-file.md.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -57,6 +58,20 @@ def frozen_array(values: Any, shape: tuple[int | None, ...]) -> np.ndarray:
     return frozen(array)
 
 
+def dh_radians(rows_deg: Sequence[Sequence[float]]) -> np.ndarray:
+    """DH rows ``[alpha_deg, a, d, offset_deg]`` -> read-only ``[alpha, a, d, offset]`` (rad)."""
+    rows = np.array(rows_deg, dtype=float).reshape(-1, 4)
+    rows[:, [0, 3]] = np.radians(rows[:, [0, 3]])
+    return frozen_array(rows, (None, 4))
+
+
+@cache
+def arm_model_dh(name: str) -> np.ndarray:
+    """The DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad) of built-in arm ``name``
+    (:data:`~weldgen.cell.catalogue.CATALOGUE`), read-only (6, 4), built once per model."""
+    return dh_radians(CATALOGUE[name].dh_deg)
+
+
 def _plain(values: np.ndarray) -> list[Any]:
     """Nested lists of plain Python floats (``-0.0`` written as ``0.0``)."""
     return (np.asarray(values, dtype=float) + 0.0).tolist()
@@ -87,7 +102,7 @@ class Robot:
     opw : OPWParameters
         The class check's parameters (``a1 .. c4`` mm, offsets rad, signs).
     joint_names : tuple of 6 str
-        The joints' names (the URDF's or the model's; default ``joint_1 .. joint_6``).
+        The joints' names (the URDF's or the model's; ``q1 .. q6`` for DH rows).
     source : str
         Where the arm comes from: the model's sources, the URDF file and chain, or
         ``"[robot] dh"``.
@@ -112,12 +127,10 @@ class Robot:
     @property
     def is_wv15(self) -> bool:
         """Whether the DH rows and joint signs are the built-in WV15's (within 1e-9)."""
-        wv15 = CATALOGUE["wv15"]
-        rows = np.array(wv15.dh_deg, dtype=float)
-        rows[:, [0, 3]] = np.radians(rows[:, [0, 3]])
+        gap = np.abs(np.asarray(self.dh, dtype=float) - arm_model_dh("wv15"))
         return bool(
-            np.all(np.abs(np.asarray(self.dh, dtype=float) - rows) <= WV15_TOLERANCE)
-            and np.array_equal(np.asarray(self.joint_sign), np.asarray(wv15.joint_sign))
+            np.all(gap <= WV15_TOLERANCE)
+            and np.array_equal(np.asarray(self.joint_sign), CATALOGUE["wv15"].joint_sign)
         )
 
     def to_json_dict(self) -> dict[str, Any]:

@@ -10,9 +10,9 @@ from __future__ import annotations
 import math
 import os
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Final
@@ -42,6 +42,8 @@ from ._model import (
     Torch,
     Track,
     Weave,
+    arm_model_dh,
+    dh_radians,
     frozen_array,
 )
 from ._pose import pose_matrix
@@ -334,7 +336,7 @@ def _dh_defaults() -> tuple[np.ndarray, np.ndarray]:
 
 def _dh_arm(section: Mapping[str, Any]) -> _Arm:
     rows_deg = values.rows(section["dh"], "robot.dh", columns=4)
-    dh = _dh_radians(rows_deg) if rows_deg else np.zeros((0, 4))
+    dh = dh_radians(rows_deg) if rows_deg else np.zeros((0, 4))
     if len(rows_deg) != 6:
         _class_check(dh, (1,) * 6, "robot.dh")
     signs = _joint_signs(_get(section, "robot", "joint_sign"), "robot.joint_sign")
@@ -452,7 +454,7 @@ def _parse_table(section: Mapping[str, Any]) -> Table:
     fixed = values.fixed_joints(section.get("fixed", default_fixed), "table.fixed", len(dh_deg))
     return Table(
         base=_pose(_get(section, "table", "base"), "table.base"),
-        dh=_dh_radians(dh_deg),
+        dh=dh_radians(dh_deg),
         fixed=fixed,
         part=_pose(_get(section, "table", "part"), "table.part"),
     )
@@ -539,20 +541,6 @@ def _pose(value: object, key: str) -> np.ndarray:
     xyz = values.numbers(pose.get("xyz", (0, 0, 0)), f"{key}.xyz", count=3)
     rpy = values.numbers(pose.get("rpy_deg", (0, 0, 0)), f"{key}.rpy_deg", count=3)
     return frozen_array(pose_matrix(xyz, rpy), (4, 4))
-
-
-@cache
-def arm_model_dh(name: str) -> np.ndarray:
-    """The DH rows ``[alpha, a, d, offset]`` (rad, mm, mm, rad) of built-in arm ``name``
-    (:data:`~weldgen.cell.catalogue.CATALOGUE`), read-only (6, 4), built once per model."""
-    return _dh_radians(CATALOGUE[name].dh_deg)
-
-
-def _dh_radians(rows_deg: Sequence[Sequence[float]]) -> np.ndarray:
-    """DH rows ``[alpha_deg, a, d, offset_deg]`` -> read-only ``[alpha, a, d, offset]`` (rad)."""
-    rows = np.array(rows_deg, dtype=float).reshape(-1, 4)
-    rows[:, [0, 3]] = np.radians(rows[:, [0, 3]])
-    return frozen_array(rows, (None, 4))
 
 
 def _model_name(value: object, key: str) -> str:
