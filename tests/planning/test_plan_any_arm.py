@@ -285,8 +285,8 @@ def test_random_arms_and_layouts_plan_or_fail_cleanly(
     tmp_path: Path, seed: int, climb: float, depth: float, height: float
 ) -> None:
     """Random arms of the class in random spellings, tracks level or climbing, tables at
-    random depths and heights: every plan passes the judge, every failure is a documented
-    one (exit 2, nothing written)."""
+    random depths and heights within the arm's reach: every one plans (the examples are
+    fixed by ``derandomize``) and every row passes the judge."""
     rng = np.random.default_rng(seed)
     p = (
         rng.uniform(0, 300) * (rng.random() < 0.8), rng.uniform(-200, 200),
@@ -304,8 +304,5 @@ def test_random_arms_and_layouts_plan_or_fail_cleanly(
     out = tmp_path / "out"
     if out.exists():
         shutil.rmtree(out)
-    code = main(["plan", str(cell), "-o", str(out), "-q", "--no-figures"])
-    if code == 0:
-        check_plan(out)
-    else:
-        assert code == 2 and not out.exists()
+    assert main(["plan", str(cell), "-o", str(out), "-q", "--no-figures"]) == 0, text
+    check_plan(out)
