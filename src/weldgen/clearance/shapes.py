@@ -10,6 +10,7 @@ their defaults and the pairs that are checked.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -93,37 +94,38 @@ class Body:
     source: str = ""
 
 
-@dataclass(frozen=True, eq=False)
-class PartSolid:
-    """The part as a solid for distance queries: a signed distance grid in the Part frame
-    and the closed mesh of its boundary.
+class PartSolid(Protocol):
+    """The part as a solid for distance queries (Part frame, mm).
+
+    Two implementations (:mod:`weldgen.clearance.part_solid`): the implicit surface of
+    ``[part] surface`` cut by ``[part] extent`` (the solid is the side ``surf < 0``, away
+    from the torch, inside the extent box), and a closed mesh file (``[part] mesh``).
 
     Attributes
     ----------
     mesh : Mesh
-        The boundary of the solid, Part frame, mm (for the exports, the view and the
-        library's narrow phase).
-    origin : (3,)
-        Part-frame position of grid node ``[0, 0, 0]``, mm.
-    spacing : float
-        Grid step, mm (the same along x, y, z).
-    sdf : (nx, ny, nz)
-        Signed distance to the solid's boundary at the grid nodes, mm: negative inside
-        the solid, positive outside; beyond the grid a query is bounded below by the
-        distance to the grid's box.
+        The boundary of the solid, Part frame, mm (for the exports and the view).
     extent : (3, 2)
-        ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]``: the region (Part frame, mm) the
-        solid was built in.
+        ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]``: a box (Part frame, mm) that holds
+        the whole solid.
     source : str
-        ``"[part] surface"`` (meshed within ``extent``) or the mesh file's path.
+        ``"[part] surface"`` or the mesh file's path.
+    accuracy : float
+        mm: within ``band`` of the boundary, :meth:`signed_distance` is within this of
+        the true signed distance.
     """
 
     mesh: Mesh
-    origin: np.ndarray
-    spacing: float
-    sdf: np.ndarray
     extent: np.ndarray
     source: str
+    accuracy: float
+
+    def signed_distance(self, points: np.ndarray, band: float) -> np.ndarray:
+        """Signed distance (M,) of ``points`` (M, 3), Part frame mm, to the solid's boundary:
+        negative inside the solid. Within ``band`` mm of the boundary it is the distance to
+        :attr:`accuracy`; farther it is any value ``>= band`` (outside) or ``<= -band``
+        (inside), so that far points cost little."""
+        ...
 
 
 @dataclass(frozen=True, eq=False)
