@@ -128,6 +128,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         force=args.force,
         allow_unreachable=args.allow_unreachable,
         allow_outside_limits=args.allow_outside_limits,
+        allow_collisions=args.allow_collisions,
         figures=not args.no_figures,
         strict=args.strict,
         progress=say,
@@ -151,6 +152,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--allow-outside-limits", action="store_true",
         help="plan even where a joint fits its position limits at no whole turn (report.json)",
+    )  # fmt: skip
+    p.add_argument(
+        "--allow-collisions", action="store_true",
+        help="plan even where bodies come closer than [constraints] clearance (report.json, "
+        "clearance.csv)",
     )  # fmt: skip
     p.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
     p.add_argument(

@@ -16,6 +16,7 @@ from functools import partial
 __all__ = [
     "CellError",
     "CellWarning",
+    "CollisionError",
     "ConfigurationError",
     "ExportError",
     "ExpressionError",
@@ -397,6 +398,47 @@ class JointLimitError(WeldgenError):
     """A joint's path along the seam fits its position limits at no whole number of turns,
     on the chosen branch (or on every branch, with ``branch = "auto"``): the message names
     the joint, the samples and ``s``, the range needed and the limits (docs/errors.md)."""
+
+
+class CollisionError(WeldgenError):
+    """Two bodies that must not touch come closer than ``[constraints] clearance`` along
+    the plan, and moving the track within its corridor does not clear them
+    (docs/clearance.md; ``--allow-collisions`` plans anyway).
+
+    Attributes
+    ----------
+    pair : tuple of 2 str
+        The two bodies (docs/clearance.md, "The bodies"), e.g. ``("torch", "part")``.
+    samples : tuple of int
+        The first and last sample of the stretch.
+    s_range : tuple of float
+        Their arc lengths, mm.
+    distance : float
+        The smallest signed distance there, mm: negative, it is the penetration depth.
+    sample : int
+        The sample of that distance.
+    margin : float
+        ``[constraints] clearance``, mm.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        pair: tuple[str, str] = ("", ""),
+        samples: tuple[int, int] = (0, 0),
+        s_range: tuple[float, float] = (0.0, 0.0),
+        distance: float = 0.0,
+        sample: int = 0,
+        margin: float = 0.0,
+    ) -> None:
+        super().__init__(message)
+        self.pair = pair
+        self.samples = samples
+        self.s_range = s_range
+        self.distance = distance
+        self.sample = sample
+        self.margin = margin
 
 
 class OutputError(WeldgenError):

@@ -160,9 +160,7 @@ def _beyond(plan: PlanData, kept: Sequence[int]) -> list[str]:
     units = ["mm/s"] + ["deg/s"] * (axes.shape[1] - 1)
     return [
         f"{name} {rate:.4g} > {lim:.4g} {unit}"
-        for name, rate, lim, unit in zip(
-            moving_joint_names(g), rates, limit, units, strict=True
-        )
+        for name, rate, lim, unit in zip(moving_joint_names(g), rates, limit, units, strict=True)
         if rate > lim
     ]
 
@@ -256,7 +254,8 @@ def rapid_program(
         "targets (\\T, s).",
         "  ! vWeldgen: the weld speed (mm/s), 1.2 x the torch's largest turning rate (deg/s),",
         "  ! and 1.2 x the track's and the table's largest rates, at most their limits.",
-        "  ! " + (
+        "  ! "
+        + (
             "Every axis's moves are within its speed limit (cell.json)."
             if not beyond
             else "BEYOND the speed limits of cell.json (the controller will slow these moves "

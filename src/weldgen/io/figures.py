@@ -7,7 +7,9 @@
   constraint (Figs. 10-11);
 * ``fig12_limits.png`` (with the cell's limits): every moving axis's position within its
   range, and its speed and acceleration as fractions of its limits, against ``s`` (the
-  ``v_*``/``a_*`` columns of trajectory.csv; not a figure of the paper).
+  ``v_*``/``a_*`` columns of trajectory.csv; not a figure of the paper);
+* ``fig13_clearance.png`` (with the clearance check): the distance of the closest pairs of
+  bodies along the seam against ``[constraints] clearance``.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cell import Cell
+from ..geometry.masks import runs
 from ..planning.coordinator import Plan
 from ..planning.motion import cell_axes, derivatives
 from ..planning.track import CASES
@@ -146,7 +149,43 @@ def write_figures(
     names.append(_save(fig, out, "fig10_11_wrist.png"))
     if cell is not None:
         names.append(_limits_figure(p, cell, out))
+    if p.clearance is not None:
+        names.append(_clearance_figure(p, out))
     return names
+
+
+_SHOWN_PAIRS = 6  # the closest pairs drawn in fig13_clearance.png
+
+
+def _clearance_figure(p: Plan, out: Path) -> str:
+    """``fig13_clearance.png``: the distance along the seam of the closest pairs (each
+    within the check's band), the margin, and the stretches too close shaded."""
+    import matplotlib.pyplot as plt
+
+    c = p.clearance
+    assert c is not None
+    s = p.weld.s / 1000
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    order = np.argsort(np.asarray(c.pair_min, dtype=float))[:_SHOWN_PAIRS]
+    top = float(c.margin)
+    for j in order.tolist():
+        d = np.asarray(c.distance[:, j], dtype=float)
+        near = d < c.band
+        if not near.any():
+            continue
+        top = max(top, float(d[near].max()))
+        ax.plot(s, np.where(near, d, np.nan), label=" / ".join(c.pairs[j]), lw=1)
+    ax.axhline(c.margin, color="r", ls="--", lw=1, label=f"clearance {c.margin:g} mm")
+    ax.axhline(0.0, color="k", lw=0.6)
+    for a, b in runs(c.too_close):
+        ax.axvspan(s[a], s[b - 1], color="r", alpha=0.15, lw=0)
+    ax.set(
+        xlabel="s (m)", ylabel="distance (mm)", ylim=(min(float(c.minimum.min()), 0.0) - 2,
+        top * 1.1 + 2), title=f"clearance of the {len(order)} closest pairs (within "
+        f"{c.band:g} mm)",
+    )  # fmt: skip
+    ax.legend(fontsize=7, loc="best")
+    return _save(fig, out, "fig13_clearance.png")
 
 
 def _save(fig, out: Path, name: str) -> str:

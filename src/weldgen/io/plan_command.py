@@ -26,6 +26,7 @@ def plan_cell_to_dir(
     force: bool = False,
     allow_unreachable: bool = False,
     allow_outside_limits: bool = False,
+    allow_collisions: bool = False,
     figures: bool = True,
     strict: bool = False,
     progress: Callable[[str], None] | None = None,
@@ -45,6 +46,9 @@ def plan_cell_to_dir(
     allow_outside_limits
         Plan even where a joint fits its position limits at no whole number of turns
         (``report.json``: ``choices``, ``limits``).
+    allow_collisions
+        Plan even where bodies stay closer than ``[constraints] clearance``
+        (``report.json``: ``clearance.too_close``; ``clearance.csv``).
     figures
         Write the PNG figures (with the wrist constraint on, also plan the cell with it
         off for the comparison figure).
@@ -63,7 +67,7 @@ def plan_cell_to_dir(
 
     Raises
     ------
-    CellError, GeometryError, UnreachableError, JointLimitError, OutputError
+    CellError, GeometryError, UnreachableError, JointLimitError, CollisionError, OutputError
         As :func:`weldgen.cell.load_cell`, :func:`weldgen.planning.coordinator.plan` and
         :func:`weldgen.io.atomic.write_plan_dir` raise them; with ``strict``, the
         :class:`CellError` of the first warning.
@@ -74,7 +78,7 @@ def plan_cell_to_dir(
     from ..planning.plan_warnings import plan_warnings
     from .atomic import csv_text, write_plan_dir
     from .figures import write_figures
-    from .plan_files import report, trajectory_columns
+    from .plan_files import clearance_columns, report, trajectory_columns
 
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
@@ -83,7 +87,7 @@ def plan_cell_to_dir(
     _issue(cell.warnings, strict)
     result = plan(
         cell, allow_unreachable=allow_unreachable, allow_outside_limits=allow_outside_limits,
-        progress=say,
+        allow_collisions=allow_collisions, progress=say,
     )  # fmt: skip
     timings.update(result.timings)
     side, found = plan_warnings(cell, result)
@@ -98,12 +102,15 @@ def plan_cell_to_dir(
         other = plan(
             free, allow_unreachable=True, allow_outside_limits=True, weld=result.weld,
             arm_branch=result.choices["chosen"]["arm_branch"], allow_over_limits=True,
+            clearance=False,
         )  # fmt: skip
     t = time.perf_counter()
     files = {
         "trajectory.csv": csv_text(trajectory_columns(result)),
         "cell.json": cell.to_json_dict(version=__version__, backend=kernels.backend),
     }
+    if result.clearance is not None:
+        files["clearance.csv"] = csv_text(clearance_columns(result))
     timings["write_trajectory"] = time.perf_counter() - t
     files["report.json"] = report(
         cell, result, timings, warnings=(*cell.warnings, *found), side=side

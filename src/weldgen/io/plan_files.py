@@ -15,7 +15,9 @@ turns"); lengths in mm.
 found by re-running forward kinematics, each axis's position, peak speed and peak
 acceleration against its limits (``limits``), the weld speed (``speed``: held constant, or
 slowed where an axis cannot follow; :mod:`weldgen.planning.weld_speed`), the discrete
-choices with every alternative (``choices``), and the time per stage. ``t`` is the plan's
+choices with every alternative (``choices``), the clearance between the bodies
+(``clearance``, docs/clearance.md), and the time per stage. ``clearance.csv`` gives the
+smallest distance between the bodies per sample. ``t`` is the plan's
 (:attr:`Plan.t`): ``s / speed`` unless the speed was reduced.
 """
 
@@ -31,13 +33,21 @@ from .. import __version__
 from ..cell import Cell
 from ..errors import CellWarning
 from ..geometry.masks import runs
+from ..planning.clearance_track import too_close_runs
 from ..planning.coordinator import Plan
 from ..planning.motion import cell_axes, derivatives, limits_report
 from ..planning.plan_warnings import WeldedSide, welded_side
 from ..planning.smooth import report_section
 from ..planning.track import CASES
 
-__all__ = ["axis_positions", "closure_errors", "report", "trajectory_columns"]
+__all__ = [
+    "axis_positions",
+    "clearance_columns",
+    "clearance_report",
+    "closure_errors",
+    "report",
+    "trajectory_columns",
+]
 
 
 def axis_positions(p: Plan) -> dict[str, np.ndarray]:
@@ -119,6 +129,51 @@ def _limits(cell: Cell, p: Plan) -> dict[str, Any]:
     return limits_report(axes, positions, p.t, p.weld.s)
 
 
+def clearance_report(p: Plan) -> dict[str, Any] | None:
+    """``report.json``'s ``clearance`` (docs/clearance.md): the margin, the smallest
+    distance and its pair and sample, every pair's minimum and where, every stretch closer
+    than the margin, and where the track was moved for clearance; None without the check."""
+    c = p.clearance
+    if c is None:
+        return None
+    s = p.weld.s
+    k = int(np.argmin(c.minimum)) if len(c.minimum) else 0
+    pairs = [
+        {
+            "pair": list(pair), "min_distance": float(c.pair_min[j]),
+            "sample": int(c.pair_argmin[j]), "s": float(s[int(c.pair_argmin[j])]),
+        }
+        for j, pair in sorted(enumerate(c.pairs), key=lambda e: float(c.pair_min[e[0]]))
+    ]  # fmt: skip
+    moves = p.track_moves
+    return {
+        "margin": float(c.margin),
+        "minimum": {
+            "distance": float(c.minimum[k]), "pair": list(c.pairs[int(c.closest[k])]),
+            "sample": k, "s": float(s[k]),
+        } if len(c.minimum) else None,
+        "pairs": pairs,
+        "too_close": too_close_runs(c, s),
+        "moved_track": moves.to_json_dict(s) if moves is not None else [],
+        "unfixable_samples": int(moves.unfixable.size) if moves is not None else 0,
+    }  # fmt: skip
+
+
+def clearance_columns(p: Plan) -> dict[str, Any]:
+    """``clearance.csv``'s columns: ``s`` (mm), ``clearance`` (mm, the smallest distance
+    between any checked pair, within the check's band; beyond it the band's lower bound)
+    and ``pair`` (its two bodies, ``a|b``); empty without the check."""
+    c = p.clearance
+    if c is None:
+        return {}
+    labels = np.array(["|".join(pair) for pair in c.pairs])
+    return {
+        "s": p.weld.s,
+        "clearance": np.round(c.minimum, 6),
+        "pair": labels[np.asarray(c.closest, dtype=np.int64)].tolist(),
+    }
+
+
 def report(
     cell: Cell,
     p: Plan,
@@ -180,5 +235,6 @@ def report(
         "choices": p.choices,
         "limits": _limits(cell, p),
         "speed": p.weld_speed.to_json_dict() if p.weld_speed is not None else None,
+        "clearance": clearance_report(p),
         "time_s": {k: round(v, 6) for k, v in timings.items()},
     }

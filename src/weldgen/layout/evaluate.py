@@ -137,13 +137,13 @@ class LayoutProblem:
             )
             p = plan(
                 free, allow_unreachable=True, allow_outside_limits=True, weld=weld,
-                backend=self.backend, allow_over_limits=True,
+                backend=self.backend, allow_over_limits=True, clearance=False,
             )  # fmt: skip
             # Where the constraint would not act, the constrained plan is this one.
             return cell, p, bool((np.abs(p.cos_q5) > cell.constraints.delta5).any())
         p = plan(
             cell, allow_unreachable=True, allow_outside_limits=True, weld=weld,
-            backend=self.backend, allow_over_limits=True,
+            backend=self.backend, allow_over_limits=True, clearance=False,
         )  # fmt: skip
         return cell, p, False
 

@@ -18,6 +18,9 @@ from typing import Final
 import numpy as np
 
 from ..cell import Cell
+from ..clearance.bodies import cell_bodies
+from ..clearance.check import check_clearance
+from ..clearance.frames import body_frames
 from ..errors import LayoutError, did_you_mean
 from ..planning.coordinator import Plan
 from ..planning.track import LIMIT, Q5, T1
@@ -30,6 +33,11 @@ TRACK_SPEED_REF: Final = 10.0
 """Track speed scale of the speed term, in multiples of the weld speed."""
 SHOULDER_SCALE_MM: Final = 100.0
 """Shoulder margin scale when ``delta1 = 0`` (otherwise ``delta1``), mm."""
+CLEARANCE_SCALE_MM: Final = 50.0
+"""Clearance scale of the clearance term, mm beyond ``[constraints] clearance``."""
+CLEARANCE_SAMPLES: Final = 128
+"""Samples, evenly along the seam, at which a candidate's clearance is checked (the best
+layout's plan is checked at every sample)."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +45,7 @@ class Weights:
     """Weights of the objective's terms (all >= 0); ``docs/layout.md`` explains each."""
 
     unreachable: float = 100.0
+    collision: float = 100.0
     activations: float = 4.0
     shoulder: float = 1.0
     wrist: float = 1.0
@@ -46,6 +55,7 @@ class Weights:
     track_range: float = 0.5
     joint_speed: float = 0.5
     track_speed: float = 0.5
+    clearance: float = 0.5
 
 
 def parse_weights(specs: list[str] | None, base: Weights | None = None) -> Weights:
@@ -88,6 +98,9 @@ class Metrics:
     ``*_active_samples`` count the samples where an inequality constraint decides the
     track; ``track_limit_samples`` those where the unconstrained choice (Stage 1) lies
     beyond ``[track] limits``. Margins are minima over the seam, excursions ranges.
+    ``too_close_share`` is the share of the checked samples (:data:`CLEARANCE_SAMPLES`)
+    where two bodies are closer than ``[constraints] clearance``, ``min_clearance_mm`` the
+    smallest distance there (at most the check's band).
     """
 
     samples: int
@@ -108,6 +121,8 @@ class Metrics:
     margin_wrist: float
     margin_reach: float
     margin_track: float
+    too_close_share: float = 0.0
+    min_clearance_mm: float = 0.0
 
     def as_dict(self) -> dict[str, float | int]:
         return dataclasses.asdict(self)
@@ -156,6 +171,7 @@ def measure(cell: Cell, p: Plan, *, wrist_screened: bool = False) -> Metrics:
     max_cos = float(np.abs(p.cos_q5).max())
     max_H = float(p.H.max())
     scale1 = c.delta1 if c.delta1 > 0 else SHOULDER_SCALE_MM
+    too_close, min_clearance = clearance_screen(cell, p)
     return Metrics(
         samples=n,
         unreachable_samples=int((~p.reachable).sum()),
@@ -175,7 +191,24 @@ def measure(cell: Cell, p: Plan, *, wrist_screened: bool = False) -> Metrics:
         margin_wrist=max(0.0, (1 - max_cos) / (1 - c.delta5)),
         margin_reach=max(0.0, (reach - max_H) / (reach / 2)),
         margin_track=max(0.0, float(slack.min()) / half) if half > 0 else 0.0,
+        too_close_share=too_close,
+        min_clearance_mm=min_clearance,
     )
+
+
+def clearance_screen(cell: Cell, p: Plan) -> tuple[float, float]:
+    """``(share of the checked samples too close, smallest distance)`` (mm) of plan ``p``
+    at :data:`CLEARANCE_SAMPLES` samples evenly along the seam (docs/layout.md, "The
+    clearance")."""
+    n = len(p.track_d)
+    if n == 0:
+        return 0.0, 0.0
+    idx = np.unique(np.linspace(0, n - 1, min(n, CLEARANCE_SAMPLES)).round().astype(np.int64))
+    bodies = cell_bodies(cell)
+    band = float(bodies.margin) + CLEARANCE_SCALE_MM * 4
+    frames = body_frames(cell, p.weld.table_q[idx], p.track_d[idx], p.q[idx])
+    c = check_clearance(bodies, frames, band=band)
+    return float(c.too_close.mean()), float(min(float(c.minimum.min()), band))
 
 
 def _saturate(x: float) -> float:
@@ -204,6 +237,11 @@ def objective(m: Metrics, w: Weights, cell: Cell) -> tuple[float, dict[str, floa
             if m.unreachable_samples
             else 0.0
         ),
+        "collision": (
+            w.collision * (1 + m.too_close_share + _saturate(max(-m.min_clearance_mm, 0.0) / 10))
+            if m.too_close_share
+            else 0.0
+        ),
         "activations": w.activations
         / 3
         * (
@@ -220,6 +258,8 @@ def objective(m: Metrics, w: Weights, cell: Cell) -> tuple[float, dict[str, floa
         "joint_speed": w.joint_speed * _saturate(m.peak_joint_speed_rad_s / SPEED_REF_RAD_S),
         "track_speed": w.track_speed
         * _saturate(m.peak_track_speed_mm_s / (TRACK_SPEED_REF * speed)),
+        "clearance": w.clearance
+        / (1 + max(m.min_clearance_mm - cell.constraints.clearance, 0.0) / CLEARANCE_SCALE_MM),
     }
     return float(sum(terms.values())), terms
 

@@ -21,7 +21,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..cell import Cell, Track
-from ..errors import GeometryError, JointLimitError, UnreachableError, WeldSpeedError
+from ..clearance.bodies import cell_bodies
+from ..clearance.check import Clearance, check_clearance
+from ..clearance.frames import body_frames
+from ..errors import (
+    CollisionError,
+    GeometryError,
+    JointLimitError,
+    UnreachableError,
+    WeldSpeedError,
+)
 from ..geometry.angles import TURN, place_turns, unwrap, wrapped_step
 from ..geometry.arrays import FloatArray
 from ..geometry.masks import runs
@@ -29,6 +38,7 @@ from ..geometry.rigid import rigid_inverse
 from ..kernels import library
 from .arm import BRANCH_LABELS, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
 from .choices import Candidate, choices_report, evaluate, select
+from .clearance_track import TrackMoves, clear_bounds, too_close_runs
 from .kinematics import ArmKinematics, arm_kinematics
 from .smooth import Smoothing, smooth_track
 from .table import TableStart
@@ -43,6 +53,7 @@ PAIR_LABELS = ("++", "+-", "-+", "--")  # the (shoulder, elbow) pairs, kernel or
 _REACH_TOL = 1e-9  # mm
 _SPEED_ROUNDS = 6  # plans that verify the weld speed a WeldSpeedError proposes (smooth)
 _SPEED_STEP = 0.999  # each further round lowers it by at least this factor
+_CLEAR_ROUNDS = 3  # re-plans of the track that try to clear the bodies (smooth)
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +81,10 @@ class Plan:
         unless the weld speed was reduced.
     pair : the (shoulder, elbow) pair followed, 0..3 for ``++ +- -+ --``.
     choices : report.json's ``choices`` (what was chosen, why, and the alternatives).
+    clearance : the distance between every pair of bodies per sample
+        (:class:`~weldgen.clearance.check.Clearance`); None for a plan made without it.
+    track_moves : where the track was moved for clearance
+        (:class:`~weldgen.planning.clearance_track.TrackMoves`), or None.
 
     ``branch`` (labels) and ``O_T_B`` are computed on first use.
     """
@@ -91,6 +106,8 @@ class Plan:
     pair: int = PAIR
     choices: dict[str, Any] = field(default_factory=dict)
     weld_speed: WeldSpeed | None = None
+    clearance: Clearance | None = None
+    track_moves: TrackMoves | None = None
 
     @property
     def t(self) -> FloatArray:
@@ -209,14 +226,21 @@ def _ik_pair(
 
 
 def _pair_solutions(
-    cell: Cell, weld: WeldTrajectory, arm: ArmKinematics, pairs: tuple[int, ...], *, screen: bool
+    cell: Cell,
+    weld: WeldTrajectory,
+    arm: ArmKinematics,
+    pairs: tuple[int, ...],
+    *,
+    screen: bool,
+    bounds: tuple[FloatArray, FloatArray] | None = None,
 ) -> tuple[dict[int, _PairSolution | str], float, float]:
     """Steps 2-7 of every pair in ``pairs`` on ``weld`` (docs/conventions.md, "Branches and
     turns", the cost): ``++`` by the paper's steps as before; another pair reuses the track
     of Steps 2-5 where its wrist constraint does not act anywhere, and otherwise runs Steps
     2-6 with its own ``cos q5``. With ``screen``, a pair with an unreachable sample where its
     wrist constraint does not move the track is not solved further (a reason string).
-    Returns the solutions and the seconds spent in the IK and in the redundancy method
+    ``bounds``: further track bounds for the smooth method (the clearance's). Returns the
+    solutions and the seconds spent in the IK and in the redundancy method
     (:func:`~weldgen.planning.smooth.smooth_track`)."""
     O_T_6 = weld.O_T_flange
     P_w = np.ascontiguousarray(O_T_6[:, :3, 3])
@@ -239,7 +263,9 @@ def _pair_solutions(
         if pair == PAIR:
             paper = resolve_track(cell, P_w, a_w, arm, pair=PAIR, measures_at=measures_at)
             t = time.perf_counter()
-            res, redundancy = smooth_track(cell, P_w, a_w, arm, paper, weld.t, pair=PAIR)
+            res, redundancy = smooth_track(
+                cell, P_w, a_w, arm, paper, weld.t, pair=PAIR, bounds=bounds
+            )
             smoothing += time.perf_counter() - t
             t = time.perf_counter()
             sol = ik["out"]
@@ -274,7 +300,7 @@ def _pair_solutions(
                 continue
         paper = resolve_track(cell, P_w, a_w, arm, pair=pair) if acts else pre
         t = time.perf_counter()
-        res, redundancy = smooth_track(cell, P_w, a_w, arm, paper, weld.t, pair=pair)
+        res, redundancy = smooth_track(cell, P_w, a_w, arm, paper, weld.t, pair=pair, bounds=bounds)
         smoothing += time.perf_counter() - t
         t = time.perf_counter()
         q2, status, H, rho = _ik_pair(arm, cell.track, O_T_6, res.d, pair)
@@ -442,6 +468,8 @@ def plan(
     weld: WeldTrajectory | None = None,
     arm_branch: str | None = None,
     allow_over_limits: bool = False,
+    clearance: bool = True,
+    allow_collisions: bool = False,
 ) -> Plan:
     """Run Steps 1-8 for every sample of ``cell``'s seam, on the branches the cell asks for
     or, with ``"auto"``, on the best feasible ones (docs/conventions.md, "Branches and
@@ -467,6 +495,13 @@ def plan(
     allow_over_limits
         Do not stop where an axis cannot follow the weld speed within its speed and
         acceleration limits (``Plan.weld_speed.over_limits`` names it).
+    clearance
+        Check the clearance between the cell's bodies along the plan
+        (:mod:`weldgen.clearance`) and, with the smooth method, move the track within its
+        corridor where they come too close.
+    allow_collisions
+        Do not stop where bodies stay closer than ``[constraints] clearance``
+        (``Plan.clearance`` shows where).
 
     Returns
     -------
@@ -487,6 +522,9 @@ def plan(
         An axis cannot follow the weld speed within its limits (without ``[process]
         speed_min``, or even at it), unless ``allow_over_limits``: the message names the axis,
         the samples, what is needed and allowed, and the speed that would work.
+    CollisionError
+        Two bodies stay closer than ``[constraints] clearance`` (unless
+        ``allow_collisions``): the message names them, the samples and the depth.
     """
     say = progress or (lambda _msg: None)
     timings: dict[str, float] = {}
@@ -570,15 +608,22 @@ def plan(
         pair=PAIR_LABELS.index(chosen.arm[:2]),
         choices=choices,
     )
+    if clearance:
+        result = _with_clearance(cell, result, chosen, allow_collisions, say)
     try:
         return _with_weld_speed(cell, result, allow_over_limits)
     except WeldSpeedError as err:
         if cell.redundancy.method != "smooth" or cell.process.speed_min is not None:
             raise
         raise _verified_speed(
-            cell, err, backend=backend, allow_unreachable=allow_unreachable,
+            cell,
+            err,
+            backend=backend,
+            allow_unreachable=allow_unreachable,
             allow_outside_limits=allow_outside_limits,
             arm_branch=result.choices["chosen"]["arm_branch"],
+            clearance=clearance,
+            allow_collisions=True,
         ) from None
 
 
@@ -606,3 +651,101 @@ def _with_weld_speed(cell: Cell, p: Plan, allow_over_limits: bool) -> Plan:
     speed = weld_speed(cell, p.weld.s, p.weld.t, columns, allow_over_limits=allow_over_limits)
     p.timings["weld_speed"] = time.perf_counter() - t
     return dataclasses.replace(p, weld_speed=speed)
+
+
+def _with_clearance(
+    cell: Cell, p: Plan, chosen: Candidate, allow_collisions: bool, say: Callable[[str], None]
+) -> Plan:
+    """The clearance stage (docs/clearance.md): every pair's distance along ``p``; with the
+    smooth method, where a pair on the track is too close, the track re-planned within
+    the positions that clear it (:func:`~weldgen.planning.clearance_track.clear_bounds`,
+    at most ``_CLEAR_ROUNDS`` times, each kept only if it leaves fewer samples too close
+    and the plan feasible). Raises :class:`CollisionError` unless ``allow_collisions``."""
+    t = time.perf_counter()
+    bodies = cell_bodies(cell)
+    clr = check_clearance(bodies, body_frames(cell, p.weld.table_q, p.track_d, p.q))
+    moves = TrackMoves()
+    smooth = cell.redundancy.method == "smooth" and p.redundancy is not None
+    lower, upper = np.full(len(p.track_d), -np.inf), np.full(len(p.track_d), np.inf)
+    for _ in range(_CLEAR_ROUNDS if smooth and clr.too_close.any() else 0):
+        say(f"clearance: moving the track at {int(clr.too_close.sum())} samples")
+        assert p.redundancy is not None
+        lo, hi, unfixable = clear_bounds(
+            cell, bodies, clr, arm=p.arm, O_T_6=p.weld.O_T_flange, table_q=p.weld.table_q,
+            track=p.track, d_paper=p.redundancy.d_paper, d=p.track_d, pair=p.pair,
+            wrist=p.wrist,
+        )  # fmt: skip
+        moves.unfixable = unfixable
+        new = np.isfinite(lo)
+        if not new.any():
+            break
+        lower, upper = np.where(new, lo, lower), np.where(new, hi, upper)
+        trial = _replanned_track(cell, p, chosen, (lower, upper))
+        if trial is None:
+            break
+        trial_clr = check_clearance(
+            bodies, body_frames(cell, trial.weld.table_q, trial.track_d, trial.q)
+        )
+        if trial_clr.too_close.sum() >= clr.too_close.sum():
+            break
+        p, clr = trial, trial_clr
+        moves.rounds += 1
+        bounded = np.flatnonzero(np.isfinite(lower))
+        moves.samples, moves.lower, moves.upper = bounded, lower[bounded], upper[bounded]
+        if not clr.too_close.any():
+            break
+    p.timings["clearance"] = time.perf_counter() - t
+    if clr.too_close.any() and not allow_collisions:
+        raise _collision_error(clr, p.weld.s, smooth)
+    return dataclasses.replace(p, clearance=clr, track_moves=moves)
+
+
+def _replanned_track(
+    cell: Cell, p: Plan, chosen: Candidate, bounds: tuple[FloatArray, FloatArray]
+) -> Plan | None:
+    """``p`` with Steps 2-7 again on its branches, the track held within ``bounds``; None
+    where that plan is not feasible (out of reach or of the position limits)."""
+    sols, _, _ = _pair_solutions(cell, p.weld, p.arm, (p.pair,), screen=False, bounds=bounds)
+    sol = sols[p.pair]
+    if isinstance(sol, str):
+        return None
+    c = _arm_candidate(
+        Candidate(chosen.table, chosen.arm, chosen.order), cell, p.weld, sol, p.arm,
+        "+-".index(chosen.arm[2]),
+    )  # fmt: skip
+    if not c.feasible:
+        return None
+    _w, sol, q, wrist, reachable = c.data
+    return dataclasses.replace(
+        p, track=sol.track, track_d=sol.track.d, q=q, wrist=wrist, H=sol.H, rho=sol.rho,
+        cos_q5=p.arm.cos_q5(q), reachable=reachable, redundancy=sol.redundancy,
+    )  # fmt: skip
+
+
+def _collision_error(clr: Clearance, s: FloatArray, smooth: bool) -> CollisionError:
+    """The error of the deepest stretch too close, naming the others' count."""
+    found = too_close_runs(clr, s)
+    worst = found[0]
+    a, b = worst["pair"]
+    dist = worst["min_distance"]
+    what = (
+        f"{a} and {b} collide: penetration {-dist:.1f} mm" if dist < 0 else
+        f"{a} and {b} come within {dist:.1f} mm, less than [constraints] clearance = "
+        f"{clr.margin:g} mm"
+    )  # fmt: skip
+    where = (
+        f" at samples {worst['first']}-{worst['last']} (s = {worst['s'][0]:.1f}.."
+        f"{worst['s'][1]:.1f} mm), deepest at sample {worst['sample']}"
+    )
+    more = ""
+    if len(found) > 1:
+        others = sorted({" and ".join(r["pair"]) for r in found[1:]})
+        more = f"; and {len(found) - 1} more stretches ({', '.join(others[:4])})"
+    tried = "; moving the track within its corridor does not clear it" if smooth else ""
+    return CollisionError(
+        f"clearance: {what}{where}{more}{tried}; move the part or the table, change the "
+        "torch angles or [torch] radius, or plan anyway with --allow-collisions",
+        pair=(a, b), samples=(worst["first"], worst["last"]),
+        s_range=(worst["s"][0], worst["s"][1]), distance=dist, sample=worst["sample"],
+        margin=clr.margin,
+    )  # fmt: skip

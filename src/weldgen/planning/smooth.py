@@ -31,7 +31,7 @@ from ..geometry.masks import runs
 from .kinematics import ArmKinematics
 from .track import CASES, Q5, T1, TrackResolution
 
-__all__ = ["SMOOTH", "Smoothing", "smooth_track"]
+__all__ = ["SMOOTH", "Smoothing", "corridor", "smooth_track"]
 
 SMOOTH: Final = CASES.index("smooth")
 
@@ -170,6 +170,30 @@ def _corridor(cell: Cell, arm, P_w, a_w, res: TrackResolution, d_p, idx, fr: _Fr
     lower = _exclude(cell, arm, P, a, d0, lower, fr)
     upper = _exclude(cell, arm, P, a, d0, upper, fr)
     return lower, upper
+
+
+def corridor(
+    cell: Cell, P_w: FloatArray, a_w: FloatArray, arm: ArmKinematics, res: TrackResolution,
+    d_paper: FloatArray, idx: NDArray[np.int64], *, pair: int = 0,
+) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+    """The smooth method's corridor ``(lower, upper)`` (mm, each (len(idx),)) at the samples
+    ``idx``, around the paper's positions ``d_paper`` (N,) of the resolution ``res``
+    (docs/redundancy.md, "The corridor")."""
+    origin = np.asarray(cell.track.origin, dtype=float)
+    fr = _Frame(origin[:3, :3].copy(), origin[:3, 3].copy(), np.asarray(cell.track.axis), pair)
+    return _corridor(cell, arm, P_w, a_w, res, np.asarray(d_paper, dtype=float), idx, fr)
+
+
+def _cut(
+    lower: FloatArray, upper: FloatArray, lo: FloatArray, hi: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The corridor ``[lower, upper]`` cut by ``[lo, hi]``; where they do not meet, ``[lo,
+    hi]`` itself (a finite bound wins: it is where the bodies clear)."""
+    new_lo, new_hi = np.maximum(lower, lo), np.minimum(upper, hi)
+    empty = new_lo > new_hi
+    new_lo = np.where(empty, np.where(np.isfinite(lo), lo, new_lo), new_lo)
+    new_hi = np.where(empty, np.where(np.isfinite(hi), hi, new_hi), new_hi)
+    return new_lo, np.maximum(new_hi, new_lo)
 
 
 def _violates(cell: Cell, rho, c5) -> NDArray[np.bool_]:
@@ -360,6 +384,7 @@ def smooth_track(
     t: FloatArray,
     *,
     pair: int = 0,
+    bounds: tuple[FloatArray, FloatArray] | None = None,
 ) -> tuple[TrackResolution, Smoothing]:
     """The redundancy method of ``cell`` (``[redundancy] method``) applied to the paper's
     resolution ``res``.
@@ -379,6 +404,11 @@ def smooth_track(
         The samples' times, s (uniform).
     pair
         The arm's (shoulder, elbow) branch pair, which ``cos q5`` depends on.
+    bounds : ((N,), (N,)) or None
+        Further bounds on the corridor, mm (``-inf``/``inf`` where none): each sample with
+        a finite bound is smoothed (in a window) within the corridor cut by it, or within
+        the bound alone where the two do not meet (the clearance's track positions,
+        :mod:`weldgen.planning.clearance_track`). Not used by the paper's method.
 
     Returns
     -------
@@ -397,7 +427,11 @@ def smooth_track(
     track_limits = (float(cell.track.limits[0]), float(cell.track.limits[1]))
     d_p = np.asarray(res.d, dtype=float)
     reach = int(np.ceil(WINDOW_SETTLE * SETTLE_S / h))
-    windows = _windows(_events(d_p, res.case, h, v_max, a_max), n, reach)
+    events = _events(d_p, res.case, h, v_max, a_max)
+    if bounds is not None:
+        bounded = np.isfinite(bounds[0]) | np.isfinite(bounds[1])
+        events = np.union1d(events, np.flatnonzero(bounded))
+    windows = _windows(events, n, reach)
     d = d_p.copy()
     lower, upper = d_p.copy(), d_p.copy()
     case = res.case.copy()
@@ -405,6 +439,8 @@ def smooth_track(
     if windows:
         idx = np.concatenate([np.arange(a, b) for a, b in windows])
         lower[idx], upper[idx] = _corridor(cell, arm, P_w, a_w, res, d_p, idx, fr)
+        if bounds is not None:
+            lower, upper = _cut(lower, upper, *bounds)
     slope = np.gradient(d_p, t)
     for a, b in windows:
         ends = (

@@ -161,9 +161,7 @@ class WeldSpeed:
         }
 
 
-def axis_columns(
-    table_q: np.ndarray, track_d: np.ndarray, q: np.ndarray
-) -> dict[str, np.ndarray]:
+def axis_columns(table_q: np.ndarray, track_d: np.ndarray, q: np.ndarray) -> dict[str, np.ndarray]:
     """The position of every axis by its trajectory.csv column: ``tbl_q1..tbl_qK`` (the
     table's joints, unwrapped, rad), ``track_d`` (mm), ``q1..q6`` (rad); each (N,)."""
     columns = {f"tbl_q{k + 1}": table_q[:, k] for k in range(table_q.shape[1])}
@@ -248,9 +246,7 @@ def weld_speed(
         speed = np.maximum(speed, speed_min)
         t_slow = _times(s, speed, t, top)
     ratio = _ratios(x, t_slow, v_lim, a_lim)
-    stretches = tuple(
-        _stretch(axes, s, speed, ratio, a, b) for a, b in runs(speed < top)
-    )
+    stretches = tuple(_stretch(axes, s, speed, ratio, a, b) for a, b in runs(speed < top))
     return WeldSpeed(
         t=t_slow,
         speed=speed,
