@@ -1,7 +1,9 @@
 """The ``weldgen export`` and ``weldgen view`` subcommands.
 
 - ``weldgen export urdf CELL -o cell.urdf``: the cell as URDF; ``CELL`` is a cell file
-  (TOML), a resolved ``cell.json`` or a plan folder (then the seam drawn is the plan's).
+  (TOML), a resolved ``cell.json`` or a plan folder (then the seam drawn is the plan's);
+  with the cell's bodies (a plan folder's ``bodies.json``, or built from the cell file)
+  their collision geometry, the meshes as ``cell.*.stl`` beside the URDF.
 - ``weldgen export DIR --format ros2 -o traj.yaml``: the plan as a ROS 2 JointTrajectory.
 - ``weldgen export DIR --format rapid [--tolerance MM] -o seam.mod``: an ABB RAPID module.
 - ``weldgen view DIR -o view.html``: a self-contained page animating the plan.
@@ -21,10 +23,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ExportError
-from ..io.atomic import write_text_file
+from ..io.atomic import check_output_file, write_binary_file, write_text_file
 
 if TYPE_CHECKING:
     from ..cell import Cell
+    from ..clearance.shapes import Bodies
     from .cell_geometry import CellGeometry
 
 __all__ = ["register"]
@@ -65,23 +68,62 @@ def _seam_of_cell(cell: Cell) -> np.ndarray | None:
     return np.array(points) if len(points) > 1 else None
 
 
-def _urdf_source(source: Path) -> tuple[CellGeometry, np.ndarray | None]:
-    """The cell of ``weldgen export urdf SOURCE``, each file read once, and the seam drawn.
+def _bodies_of_cell(cell: Cell) -> Bodies | None:
+    """The bodies of a loaded cell file (``weldgen.clearance.bodies.cell_bodies``); None
+    while this weldgen has no body builder."""
+    try:
+        from ..clearance.bodies import cell_bodies  # type: ignore[import-not-found]
+    except ModuleNotFoundError as exc:
+        if exc.name != "weldgen.clearance.bodies":
+            raise
+        return None
+    return cell_bodies(cell)
 
-    A plan folder gives its ``cell.json`` and its samples' weld points; a ``cell.json``
-    no seam; a cell file (TOML) its seam sampled by :func:`_seam_of_cell`. Part frame, mm.
+
+def _urdf_source(source: Path) -> tuple[CellGeometry, np.ndarray | None, Bodies | None]:
+    """The cell of ``weldgen export urdf SOURCE``, each file read once, the seam drawn and
+    the bodies.
+
+    A plan folder gives its ``cell.json``, its samples' weld points and its bodies
+    (``bodies.json``, none for a plan written before the clearance check); a ``cell.json``
+    no seam, and the bodies of the folder it is in; a cell file (TOML) its seam sampled by
+    :func:`_seam_of_cell` and its bodies built anew. Part frame, mm.
     """
     from ..cell import load_cell
+    from ..io.bodies_file import read_bodies
     from .cell_geometry import from_cell, read_cell_json
     from .plan_data import read_plan
 
     if source.is_dir():
         plan = read_plan(source)
-        return plan.geometry, plan.part_point
+        return plan.geometry, plan.part_point, read_bodies(source)
     if source.suffix.lower() == ".json":
-        return read_cell_json(source), None
+        return read_cell_json(source), None, read_bodies(source.parent)
     cell = load_cell(source)
-    return from_cell(cell), _seam_of_cell(cell)
+    return from_cell(cell), _seam_of_cell(cell), _bodies_of_cell(cell)
+
+
+def _write_urdf(args: argparse.Namespace, source: Path, output: Path) -> int:
+    """The URDF and its mesh files beside it, each written atomically (meshes first)."""
+    from .urdf import urdf_files
+
+    check_output_file(output, force=args.force)
+    geometry, seam, bodies = _urdf_source(source)
+    files = urdf_files(geometry, seam=seam, bodies=bodies, stem=output.stem)
+    for name in files.meshes:
+        check_output_file(output.parent / name, force=args.force)
+    for name, data in files.meshes.items():
+        write_binary_file(output.parent / name, data, force=args.force)
+    write_text_file(output, files.text, force=args.force)
+    if bodies is None:
+        what = "no collision geometry: the source has no bodies"
+    else:
+        n = len(bodies.bodies) + (bodies.part is not None)
+        what = f"collision geometry of {n} bodies"
+        if files.meshes:
+            what += f", meshes {', '.join(files.meshes)} beside it"
+    _say(args, f"URDF (metres, radians) written to {output}; {what}")
+    return 0
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -102,13 +144,7 @@ def _export(args: argparse.Namespace) -> int:
     if not math.isfinite(args.tolerance) or args.tolerance < 0:
         raise ExportError(f"--tolerance must be a finite number of mm >= 0, got {args.tolerance}")
     if fmt == "urdf":
-        from .urdf import urdf_text
-
-        geometry, seam = _urdf_source(source)
-        text = urdf_text(geometry, seam=seam)
-        write_text_file(output, text, force=args.force)
-        _say(args, f"URDF (metres, radians) written to {output}")
-        return 0
+        return _write_urdf(args, source, output)
     if not source.is_dir():
         raise ExportError(f"{source}: --format {fmt} needs a plan folder (weldgen plan -o DIR)")
     plan = read_plan(source)

@@ -1,9 +1,12 @@
-"""The whole cell as URDF: track + arm + torch, and table + part + seam.
+"""The whole cell as URDF: track + arm + torch, and table + part + seam; with the cell's
+bodies (:class:`weldgen.clearance.shapes.Bodies`), their collision geometry.
 
-Public names: :func:`urdf_text`, ``MM_TO_M``, ``SEAM_SEGMENTS_MAX``. URDF is in metres
-and radians; numbers are written with ``repr``, so forward kinematics of the URDF equals
-weldgen's to rounding. The kinematic tree, the link and joint names and how a standard DH
-row becomes a URDF joint are in docs/export-urdf.md.
+Public names: :func:`urdf_text`, :func:`urdf_files`, :func:`frame_link`,
+:class:`UrdfFiles`, ``MM_TO_M``, ``SEAM_SEGMENTS_MAX``. URDF is in metres and radians;
+numbers are written with ``repr``, so forward kinematics of the URDF equals weldgen's to
+rounding. The kinematic tree, the link and joint names, how a standard DH row becomes a
+URDF joint and how each body becomes ``<collision>`` elements (a capsule as a cylinder and
+two spheres, a mesh as a binary STL in metres beside the URDF) are in docs/export-urdf.md.
 """
 
 from __future__ import annotations
@@ -11,19 +14,23 @@ from __future__ import annotations
 import itertools
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from .. import __version__
+from ..clearance.shapes import Bodies, Body, Box, Capsule, Cylinder, Mesh
+from ..errors import ExportError
 from ..geometry.dh import dh_fixed
 from ..geometry.rigid import homogeneous, rot_z, translation
+from ..io.bodies_file import stl_bytes
 from .cell_geometry import CellGeometry
 from .names import TRACK_JOINT, table_joint_name
 from .sampling import frame_indices
 from .text import comment_text
 from .transforms import frame_with_z, rpy
 
-__all__ = ["MM_TO_M", "SEAM_SEGMENTS_MAX", "urdf_text"]
+__all__ = ["MM_TO_M", "SEAM_SEGMENTS_MAX", "UrdfFiles", "frame_link", "urdf_files", "urdf_text"]
 
 MM_TO_M = 1e-3
 """URDF lengths are metres: every cell length (mm) is multiplied by this."""
@@ -128,6 +135,12 @@ class _Builder:
         T = translation((p + q) / 2)
         T[:3, :3] = frame_with_z(q - p)
         self.cylinder(link, T, radius_mm, length, material)
+
+    def collision(self, link: str, name: str, T: np.ndarray, tag: str, **attributes: str) -> None:
+        """``<collision name>`` in ``link`` at ``T`` (mm) holding ``<tag attributes/>``."""
+        collision = ET.SubElement(self.links[link], "collision", name=name)
+        _origin(collision, T)
+        ET.SubElement(ET.SubElement(collision, "geometry"), tag, **attributes)
 
     def text(self) -> str:
         ET.indent(self.robot, space="  ")
@@ -241,10 +254,121 @@ def _add_table_and_part(b: _Builder, g: CellGeometry, seam: np.ndarray | None) -
             b.segment("part", seam[k0], seam[k1], 0.08 * r, "seam")
 
 
-def urdf_text(
-    geometry: CellGeometry, *, seam: np.ndarray | None = None, name: str = "weldgen_cell"
-) -> str:
-    """The URDF document of a cell.
+def frame_link(g: CellGeometry, frame: str) -> tuple[str, np.ndarray]:
+    """The URDF link that a body's ``frame`` (:data:`weldgen.clearance.shapes.FRAMES`) is
+    fixed to, and the frame's pose in that link, ``link_T_frame`` (4, 4), mm.
+
+    DH frame ``i`` of the arm is ``link_i`` times the constant part of row ``i``
+    (``dh_fixed``), frame 6 is ``flange``; the table's likewise, its last frame is
+    ``table_top``.
+
+    Raises
+    ------
+    ExportError
+        ``frame`` names no frame of this cell.
+    """
+    fixed = {"world": "world", "track": "arm_base", "table0": "table_origin", "part": "part"}
+    if frame in fixed:
+        return fixed[frame], np.eye(4)
+    for prefix, link, last, dh in (
+        ("arm", "link_", "flange", g.arm_dh),
+        ("table", "table_link_", "table_top", g.table_dh),
+    ):
+        number = frame.removeprefix(prefix)
+        if frame.startswith(prefix) and number.isdigit() and 1 <= int(number) <= len(dh):
+            i = int(number)
+            if i == len(dh):
+                return last, np.eye(4)
+            alpha, a, d, _offset = dh[i - 1]
+            return f"{link}{i}", dh_fixed(alpha, a, d)
+    raise ExportError(f"a body is fixed to frame {frame!r}, which this cell does not have")
+
+
+def _mesh_name(stem: str, body: str, k: int, n_meshes: int) -> str:
+    return f"{stem}.{body}.stl" if n_meshes == 1 else f"{stem}.{body}_{k}.stl"
+
+
+def _add_body(
+    b: _Builder, g: CellGeometry, body: Body, stem: str, meshes: dict[str, bytes]
+) -> None:
+    """The ``<collision>`` elements of ``body`` in its frame's link; a mesh's STL (metres)
+    is added to ``meshes``."""
+    link, T_frame = frame_link(g, body.frame)
+    if link not in b.links:
+        raise ExportError(f"body {body.name}: its frame {body.frame!r} has no link")
+    n_meshes = sum(isinstance(s, Mesh) for s in body.shapes)
+    k_mesh = 0
+    for k, shape in enumerate(body.shapes):
+        name = body.name if len(body.shapes) == 1 else f"{body.name}_{k}"
+        if isinstance(shape, Capsule):
+            a, c = np.asarray(shape.a, dtype=float), np.asarray(shape.b, dtype=float)
+            radius = {"radius": _num(shape.radius * MM_TO_M)}
+            length = float(np.linalg.norm(c - a))
+            if length > 1e-9:
+                T = translation((a + c) / 2)
+                T[:3, :3] = frame_with_z(c - a)
+                b.collision(
+                    link, name, T_frame @ T, "cylinder", **radius, length=_num(length * MM_TO_M)
+                )
+            b.collision(link, f"{name}_a", T_frame @ translation(a), "sphere", **radius)
+            b.collision(link, f"{name}_b", T_frame @ translation(c), "sphere", **radius)
+        elif isinstance(shape, Box):
+            size = " ".join(_num(2 * h * MM_TO_M) for h in shape.half)
+            b.collision(link, name, T_frame @ shape.pose, "box", size=size)
+        elif isinstance(shape, Cylinder):
+            b.collision(
+                link,
+                name,
+                T_frame @ shape.pose,
+                "cylinder",
+                radius=_num(shape.radius * MM_TO_M),
+                length=_num(2 * shape.half_length * MM_TO_M),
+            )
+        else:
+            file = _mesh_name(stem, body.name, k_mesh, n_meshes)
+            k_mesh += 1
+            header = f"weldgen body {body.name}, frame {body.frame}, metres"
+            meshes[file] = stl_bytes(shape.vertices * MM_TO_M, shape.faces, header)
+            b.collision(link, name, T_frame, "mesh", filename=file)
+
+
+def _add_bodies(b: _Builder, g: CellGeometry, bodies: Bodies, stem: str) -> dict[str, bytes]:
+    """Every body's collision geometry, the part's as a mesh (also its visual)."""
+    meshes: dict[str, bytes] = {}
+    b.comment(
+        f"collision geometry: the bodies of the clearance check (margin {_num(bodies.margin)} "
+        "mm); a capsule is a cylinder and two spheres"
+    )
+    for body in bodies.bodies:
+        _add_body(b, g, body, stem, meshes)
+    if bodies.part is not None:
+        file = f"{stem}.part.stl"
+        mesh = bodies.part.mesh
+        meshes[file] = stl_bytes(mesh.vertices * MM_TO_M, mesh.faces, "weldgen part, metres")
+        visual = ET.SubElement(b.links["part"], "visual", name="part")
+        _origin(visual, np.eye(4))
+        ET.SubElement(ET.SubElement(visual, "geometry"), "mesh", filename=file)
+        ET.SubElement(visual, "material", name="part")
+        b.collision("part", "part", np.eye(4), "mesh", filename=file)
+    return meshes
+
+
+class UrdfFiles(NamedTuple):
+    """The URDF and the mesh files it names (beside it): ``{file name: binary STL}``."""
+
+    text: str
+    meshes: dict[str, bytes]
+
+
+def urdf_files(
+    geometry: CellGeometry,
+    *,
+    seam: np.ndarray | None = None,
+    bodies: Bodies | None = None,
+    stem: str = "cell",
+    name: str = "weldgen_cell",
+) -> UrdfFiles:
+    """The URDF document of a cell and its mesh files.
 
     Parameters
     ----------
@@ -253,13 +377,20 @@ def urdf_text(
     seam : (M, 3) array, optional
         Seam points in the part frame, mm, drawn as a line strip of thin cylinders
         (at most :data:`SEAM_SEGMENTS_MAX`).
+    bodies : Bodies, optional
+        The cell's bodies: each gets ``<collision>`` elements in the link of its frame
+        (:func:`frame_link`); the part mesh is also the part's ``<visual>``.
+    stem : str
+        Mesh files are named ``{stem}.part.stl`` and ``{stem}.{body}.stl``, and referred
+        to by that relative name: write them beside the URDF (``weldgen export urdf``
+        takes the URDF file's stem).
     name : str
         The ``<robot name>``.
 
     Returns
     -------
-    str
-        URDF XML, metres and radians.
+    UrdfFiles
+        URDF XML (metres and radians) and the binary STL files (metres) it names.
     """
     b = _Builder(name)
     b.comment(
@@ -269,4 +400,17 @@ def urdf_text(
     b.link("world")
     _add_track_and_arm(b, geometry)
     _add_table_and_part(b, geometry, seam)
-    return b.text()
+    meshes = _add_bodies(b, geometry, bodies, stem) if bodies is not None else {}
+    return UrdfFiles(b.text(), meshes)
+
+
+def urdf_text(
+    geometry: CellGeometry,
+    *,
+    seam: np.ndarray | None = None,
+    bodies: Bodies | None = None,
+    stem: str = "cell",
+    name: str = "weldgen_cell",
+) -> str:
+    """The URDF document of a cell (:func:`urdf_files` without the mesh files)."""
+    return urdf_files(geometry, seam=seam, bodies=bodies, stem=stem, name=name).text

@@ -1,6 +1,7 @@
 """Writing a plan folder and the one-file outputs of ``weldgen export`` and ``weldgen view``.
 
-Public names: :func:`write_plan_dir`, :func:`write_text_file`, :func:`check_output_dir`,
+Public names: :func:`write_plan_dir`, :func:`write_text_file`, :func:`write_binary_file`,
+:func:`check_output_dir`, :func:`check_output_file`,
 :func:`csv_text`, :func:`interrupts_as_errors`. Everything goes into a temporary folder (or
 file) beside the target and is renamed into place only when complete; an error or an
 interrupt leaves no partial result, and ``force`` is needed to replace an existing output.
@@ -26,8 +27,10 @@ from ..errors import Interrupted, OutputError
 
 __all__ = [
     "check_output_dir",
+    "check_output_file",
     "csv_text",
     "interrupts_as_errors",
+    "write_binary_file",
     "write_plan_dir",
     "write_text_file",
 ]
@@ -236,18 +239,44 @@ def write_text_file(path: Path, text: str, *, force: bool = False) -> Path:
         ``path`` is a folder, or exists and ``force`` is false, or the system refuses
         to write there (permissions, a missing parent folder, disk full).
     """
+    return _write_one_file(Path(path), text, force)
+
+
+def write_binary_file(path: Path, data: bytes, *, force: bool = False) -> Path:
+    """Write ``data`` (mode 0644) as the one file ``path``, as :func:`write_text_file`.
+
+    Raises
+    ------
+    OutputError
+        As :func:`write_text_file`.
+    """
+    return _write_one_file(Path(path), data, force)
+
+
+def check_output_file(path: Path, *, force: bool = False) -> None:
+    """Refuse, before any work, an output file :func:`write_text_file` would refuse.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder, or exists and ``force`` is false.
+    """
     path = Path(path)
     if path.is_dir():
         raise OutputError(f"output {path} is a folder; give a file name")
     if path.exists() and not force:
         raise OutputError(f"output file {path} exists; use --force to replace it")
+
+
+def _write_one_file(path: Path, content: str | bytes, force: bool) -> Path:
+    check_output_file(path, force=force)
     try:
-        return _write_file_atomically(path, text)
+        return _write_file_atomically(path, content)
     except OSError as exc:
         raise _cannot_write("output file", path, exc) from None
 
 
-def _write_file_atomically(path: Path, text: str) -> Path:
+def _write_file_atomically(path: Path, content: str | bytes) -> Path:
     """The body of :func:`write_text_file`: temporary file, then rename.
 
     As in :func:`_write_atomically`, creating, renaming and removing the temporary file
@@ -259,9 +288,12 @@ def _write_file_atomically(path: Path, text: str) -> Path:
         try:
             with _signals_deferred():
                 fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
-                fh = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+                if isinstance(content, bytes):
+                    fh = os.fdopen(fd, "wb")
+                else:
+                    fh = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
             with fh:
-                fh.write(text)
+                fh.write(content)
             os.chmod(tmp, 0o644)
             _raise_if_interrupted()
             with _signals_deferred():
