@@ -166,3 +166,165 @@ def test_the_slider_position_and_play_move_the_scene(page, tmp_path):
         shots.append(_scene(shot))
     changed = (np.abs(shots[0] - shots[1]).sum(axis=-1) > 30).mean()
     assert changed > 0.005, changed
+
+
+# ---- the bodies, the part surface and the clearance (issue 18) -------------------------
+
+
+def _with_clearance(plan_dir: Path, folder: Path) -> dict:
+    """A copy of the plan with hand-made bodies (bodies.json, part.stl), a ``clearance``
+    column and a ``clearance`` section in report.json with one stretch too close, as
+    ``weldgen plan`` writes them; returns that section."""
+    import shutil
+
+    from tests.support.bodies import hand_bodies, skewed_pipe_mesh
+    from weldgen.export.cell_geometry import read_cell_json
+    from weldgen.io.bodies_file import write_bodies
+
+    shutil.copytree(plan_dir, folder)
+    write_bodies(folder, hand_bodies(read_cell_json(folder / "cell.json"), skewed_pipe_mesh(8)))
+    lines = (folder / "trajectory.csv").read_text().splitlines()
+    s = np.array([float(line.split(",")[2]) for line in lines[1:]])
+    clearance = 30 + 25 * np.cos(s / 300)  # below the margin of 10 mm around s = 940
+    rows = [f"{line},{c!r}" for line, c in zip(lines[1:], clearance.tolist(), strict=True)]
+    (folder / "trajectory.csv").write_text("\n".join([lines[0] + ",clearance", *rows]) + "\n")
+    bad = np.flatnonzero(clearance < 10)
+    first, last = int(bad[0]), int(bad[-1])
+    k = int(np.argmin(clearance))
+    pair, worst = ["torch", "part"], clearance[k]
+    section = {
+        "margin": 10.0,
+        "minimum": {"distance": worst, "pair": pair, "sample": k, "s": s[k]},
+        "pairs": [{"pair": pair, "min_distance": worst, "sample": k, "s": s[k]}],
+        "too_close": [
+            {"pair": pair, "first": first, "last": last, "s": [s[first], s[last]],
+             "min_distance": worst, "sample": k}
+        ],
+        "moved_track": [],
+    }  # fmt: skip
+    report = json.loads((folder / "report.json").read_text())
+    report["clearance"] = json.loads(json.dumps(section, default=float))
+    (folder / "report.json").write_text(json.dumps(report, indent=1))
+    return report["clearance"]
+
+
+@pytest.fixture(scope="module")
+def clearance_page(plan_dir, tmp_path_factory) -> tuple[Path, dict]:
+    d = tmp_path_factory.mktemp("view_clearance")
+    section = _with_clearance(plan_dir, d / "plan")
+    out = d / "view.html"
+    assert main(["view", str(d / "plan"), "-o", str(out), "-q"]) == 0
+    return out, section
+
+
+def _data(page: Path) -> dict:
+    html = page.read_text(encoding="utf-8")
+    return json.loads(re.search(r'id="weldgen-data">(.*?)</script>', html, re.S)[1])
+
+
+def test_the_bodies_the_part_mesh_and_the_clearance_are_embedded(clearance_page, plan_dir):
+    from weldgen.export.view import MAX_PART_FACES, MESH_STEP
+
+    page, section = clearance_page
+    html = page.read_text(encoding="utf-8")
+    assert "http://" not in html and "https://" not in html
+    data = _data(page)
+    bodies = data["bodies"]
+    names = [b["name"] for b in bodies["bodies"]]
+    assert names[:2] == ["arm_base", "arm_link1"] and "torch" in names and "table_top" in names
+    assert {b["frame"] for b in bodies["bodies"]} >= {"track", "arm3", "arm6", "world", "table0"}
+    shapes = {s["type"] for b in bodies["bodies"] for s in b["shapes"]}
+    assert shapes == {"capsule", "box", "cylinder", "mesh"}
+    part = bodies["part"]
+    assert bodies["mesh_step"] == MESH_STEP and all(isinstance(v, int) for v in part["v"])
+    n_faces = len(part["f"]) // 3
+    assert 1000 < n_faces <= MAX_PART_FACES and max(part["f"]) == len(part["v"]) // 3 - 1
+    # Part frame, mm: the pipe's radius (100 at z = 1000, 200 at the ends) and its ends
+    # (z = 0 and 2000, to the 8 mm grid of the test's mesher) bound it.
+    v = np.array(part["v"]).reshape(-1, 3) * MESH_STEP
+    assert np.hypot(v[:, 0], v[:, 1]).max() <= 201
+    assert -8 <= v[:, 2].min() < 10 and 1990 < v[:, 2].max() <= 2008
+    assert len(data["frames"]["clearance"]) == len(data["frames"]["s"]) == data["samples"]
+    (run,) = data["clearance"]["too_close"]
+    want = section["too_close"][0]
+    assert run["pair"] == ["torch", "part"] and run["s"] == pytest.approx(want["s"], abs=1e-6)
+    assert data["clearance"]["margin"] == 10.0
+    assert len(page.read_bytes()) < 500_000
+    # A plan folder without bodies or clearance (before issue 18) gives neither.
+    old = _data_of(plan_dir, page.parent / "old.html")
+    assert old["bodies"] is None and old["clearance"] is None
+    assert old["frames"]["clearance"] is None
+
+
+def _data_of(plan: Path, out: Path) -> dict:
+    assert main(["view", str(plan), "-o", str(out), "-q"]) == 0
+    return _data(out)
+
+
+def test_chromium_draws_the_bodies_and_marks_the_too_close_stretch(clearance_page, tmp_path):
+    page, section = clearance_page
+    s0, s1 = section["too_close"][0]["s"]
+    inside, outside = (s0 + s1) / 2, 100.0
+    assert not s0 <= outside <= s1
+    counts = {}
+    for name, s in (("inside", inside), ("outside", outside)):
+        dom = _run_browser(
+            page, tmp_path / f"d{name}", "--virtual-time-budget=5000", "--dump-dom",
+            fragment=f"#s={s}",
+        )  # fmt: skip
+        body = re.search(r"<body[^>]*>", dom)[0]
+        assert 'data-errors="0"' in body, re.search(r'<pre id="errors">(.*?)</pre>', dom, re.S)[1]
+        assert 'data-rendered="1"' in body and 'data-bodies="14"' in body
+        close = re.search(r'data-too-close="([^"]*)"', body)[1]
+        assert close == ("torch-part" if name == "inside" else ""), close
+        shot = tmp_path / f"{name}.png"
+        _run_browser(
+            page, tmp_path / f"p{name}", "--virtual-time-budget=5000",
+            f"--screenshot={shot}", "--hide-scrollbars", fragment=f"#s={s}",
+        )  # fmt: skip
+        scene = _scene(shot)
+        magenta = (scene[..., 0] > 150) & (scene[..., 1] < 120) & (scene[..., 2] > 90)
+        grey = (np.abs(scene - scene.mean(axis=-1, keepdims=True)).max(axis=-1) < 12) & (
+            scene.mean(axis=-1) < 235
+        )
+        counts[name] = (int(magenta.sum()), int(grey.sum()))
+    print("magenta, grey pixels", counts)
+    # Inside the stretch the part and the torch turn magenta; outside only the marked
+    # stretch of the torch path is; the part mesh is drawn (grey) either way.
+    assert counts["inside"][0] > 3000 and counts["inside"][0] > 5 * counts["outside"][0], counts
+    assert counts["outside"][1] > 3000, counts
+
+
+def test_decimate_mesh_keeps_the_surface():
+    from tests.support.bodies import skewed_pipe_mesh
+    from weldgen.export.view import decimate_mesh
+
+    mesh = skewed_pipe_mesh(8)
+    small = decimate_mesh(mesh, 2000)
+    assert len(mesh.faces) > 20_000 and 1000 < len(small.faces) <= 2000
+    assert decimate_mesh(small, 2000) is small
+
+    def area(m) -> float:
+        t = m.vertices[m.faces]
+        return float(np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum())
+
+    assert area(small) == pytest.approx(area(mesh), rel=0.05)
+    # Every vertex kept lies near the surface r = 100 + (z - 1000)^2 / 100^2 or the end caps.
+    v = small.vertices
+    r, z = np.hypot(v[:, 0], v[:, 1]), v[:, 2]
+    off = np.minimum(np.abs(r - 100 - (z - 1000) ** 2 / 1e4), np.minimum(abs(z), abs(z - 2000)))
+    assert off.max() < 25, off.max()
+
+
+def test_a_malformed_clearance_section_is_an_error(clearance_page, tmp_path, capsys):
+    import shutil
+
+    page, _section = clearance_page
+    folder = tmp_path / "plan"
+    shutil.copytree(page.parent / "plan", folder)
+    report = json.loads((folder / "report.json").read_text())
+    del report["clearance"]["too_close"][0]["first"]
+    (folder / "report.json").write_text(json.dumps(report))
+    assert main(["view", str(folder), "-o", str(tmp_path / "v.html")]) == 2
+    err = capsys.readouterr().err
+    assert "clearance.too_close[0]" in err and "'first'" in err and "Traceback" not in err

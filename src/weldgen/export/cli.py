@@ -179,11 +179,13 @@ def _export(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from .plan_data import read_plan
+    from ..io.bodies_file import read_bodies
+    from .plan_data import read_clearance, read_plan
     from .view import view_html
 
-    plan = read_plan(Path(args.plan))
-    text = view_html(plan)
+    folder = Path(args.plan)
+    plan = read_plan(folder)
+    text = view_html(plan, read_bodies(folder), read_clearance(folder))
     write_text_file(Path(args.output), text, force=args.force)
     _say(args, f"view ({len(text.encode()) // 1024} KiB) written to {args.output}")
     return 0

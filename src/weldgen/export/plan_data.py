@@ -1,23 +1,26 @@
 """A plan folder read back for export: ``cell.json`` + ``trajectory.csv`` (CONTRACT.md).
 
-Only these two files are used (``report.json`` is not needed). Columns are checked by
-name, so extra columns (``reachable`` and any later extension) are harmless. Units as in
-the files: mm, rad, s.
+Only these two files are needed. Columns are checked by name, so extra columns
+(``reachable`` and any later extension) are harmless; the optional ``clearance`` column
+(mm) is read when present. :func:`read_clearance` reads ``report.json``'s optional
+``clearance`` section for the view. Units as in the files: mm, rad, s.
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import ExportError
 from .cell_geometry import CellGeometry, read_cell_json
 
-__all__ = ["PlanData", "read_plan"]
+__all__ = ["PlanData", "read_clearance", "read_plan"]
 
 _NEEDED = (
     "i",
@@ -67,6 +70,9 @@ class PlanData:
         False for rows planned with ``--allow-unreachable`` out of reach.
     source : str
         The plan folder.
+    clearance : (N,) or None
+        The smallest distance between the bodies that must not touch, per sample, mm
+        (``trajectory.csv``'s ``clearance`` column); None for a plan without it.
     """
 
     geometry: CellGeometry
@@ -81,6 +87,7 @@ class PlanData:
     world_point: np.ndarray
     reachable: np.ndarray
     source: str
+    clearance: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -160,6 +167,9 @@ def read_plan(folder: Path) -> PlanData:
     reachable = np.ones(len(cols["t"]), dtype=bool)
     if "reachable" in header:
         reachable = _columns(csv_path, header, body, ("reachable",))["reachable"] != 0
+    clearance = None
+    if "clearance" in header:
+        clearance = _columns(csv_path, header, body, ("clearance",))["clearance"]
     t = cols["t"]
     if len(t) > 1 and not (np.diff(t) > 0).all():
         raise ExportError(f"{csv_path}: column t must increase from row to row")
@@ -180,4 +190,76 @@ def read_plan(folder: Path) -> PlanData:
         world_point=stack("world_x", "world_y", "world_z"),
         reachable=reachable,
         source=str(folder),
+        clearance=clearance,
     )
+
+
+def _pair(value: Any, where: str) -> list[str]:
+    ok = isinstance(value, list) and len(value) == 2
+    if not (ok and all(isinstance(v, str) for v in value)):
+        raise ExportError(f"{where}: expected two body names, got {str(value)[:60]}")
+    return list(value)
+
+
+def _finite(value: Any, where: str) -> float:
+    number = isinstance(value, int | float) and not isinstance(value, bool)
+    if not (number and math.isfinite(value)):
+        raise ExportError(f"{where}: expected a finite number, got {str(value)[:60]}")
+    return float(value)
+
+
+def _too_close(run: Any, where: str) -> dict[str, Any]:
+    """One stretch of ``too_close``, checked."""
+    try:
+        s0, s1 = (_finite(v, f"{where}.s") for v in run["s"])
+        return {
+            "pair": _pair(run["pair"], f"{where}.pair"),
+            "first": int(run["first"]),
+            "last": int(run["last"]),
+            "s": [s0, s1],
+            "min_distance": _finite(run["min_distance"], f"{where}.min_distance"),
+            "sample": int(run["sample"]),
+        }
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ExportError(f"{where}: malformed ({type(exc).__name__}: {exc})") from None
+
+
+def read_clearance(folder: Path) -> dict[str, Any] | None:
+    """The ``clearance`` section of a plan folder's ``report.json``, checked, as the view
+    uses it: ``margin`` (mm), ``minimum`` (``distance``, ``pair``, ``sample``, ``s``, or
+    None) and ``too_close``, a list of ``{pair, first, last, s: [s0, s1], min_distance,
+    sample}``. None when ``report.json`` or its section is missing (an older plan).
+
+    Raises
+    ------
+    ExportError
+        ``report.json`` is not JSON, or the section lacks a key or has a wrong value.
+    """
+    path = Path(folder) / "report.json"
+    if not path.is_file():
+        return None
+    try:
+        report = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ExportError(f"cannot read {path} ({exc})") from None
+    section = report.get("clearance") if isinstance(report, dict) else None
+    if section is None:
+        return None
+    where = f"{path}: clearance"
+    try:
+        margin = _finite(section["margin"], f"{where}.margin")
+        minimum = section.get("minimum")
+        if minimum is not None:
+            minimum = {
+                "distance": _finite(minimum["distance"], f"{where}.minimum.distance"),
+                "pair": _pair(minimum["pair"], f"{where}.minimum.pair"),
+                "sample": int(minimum["sample"]),
+                "s": _finite(minimum["s"], f"{where}.minimum.s"),
+            }
+        runs = section.get("too_close", [])
+        if not isinstance(runs, list):
+            raise ExportError(f"{where}.too_close: expected a list")
+        too_close = [_too_close(run, f"{where}.too_close[{k}]") for k, run in enumerate(runs)]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ExportError(f"{where}: malformed ({type(exc).__name__}: {exc})") from None
+    return {"margin": margin, "minimum": minimum, "too_close": too_close}

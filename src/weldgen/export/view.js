@@ -6,7 +6,10 @@
 // prod(table DH) Tbl_T_Part, DH rows [alpha, a, d, offset] with
 // A = Rz(theta + offset) Tz(d) Tx(a) Rx(alpha), theta = sign q for the arm (joint_sign).
 // Drawing: faces and lines projected with a perspective camera, sorted far to near
-// (painter's order), shaded by a light fixed to the camera.
+// (painter's order), shaded by a light fixed to the camera. With the cell's bodies
+// (D.bodies, the clearance check's: capsules, boxes, cylinders, meshes in named frames)
+// they are drawn translucent in their frames, the part as its mesh; the stretches of
+// D.clearance.too_close mark the bodies, the torch path and the plots.
 "use strict";
 (function () {
   const D = JSON.parse(document.getElementById("weldgen-data").textContent);
@@ -93,14 +96,35 @@
     const table = [tableBase];
     for (let j = 0; j < tableDH.length; j++) { table.push(mul(table[j], dhLink(tq[j], tableDH[j]))); }
     const part = mul(table[table.length - 1], tablePart);
-    return { k: k, f: f, d: d, q: q, tq: tq, arm: arm, tip: mul(arm[6], tool), table: table,
-             part: part, reachable: F.reachable[k] };
+    return { k: k, f: f, s: s, d: d, q: q, tq: tq, arm: arm, tip: mul(arm[6], tool),
+             table: table, part: part, reachable: F.reachable[k] };
   }
+  const IDENTITY = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+  // The pose in O of a body's frame (weldgen.clearance.shapes.FRAMES): world, track (B),
+  // arm1..arm6 (DH frames of the arm), table0 (Torg), table1..tableK, part.
+  function frameOf(P, name) {
+    if (name === "world") { return IDENTITY; }
+    if (name === "track") { return P.arm[0]; }
+    if (name === "part") { return P.part; }
+    let m = /^arm([1-6])$/.exec(name);
+    if (m) { return P.arm[parseInt(m[1], 10)]; }
+    m = /^table([0-9]+)$/.exec(name);
+    if (m && parseInt(m[1], 10) <= tableDH.length) { return P.table[parseInt(m[1], 10)]; }
+    throw new Error("a body is fixed to frame " + name + ", which this cell does not have");
+  }
+  // The clearance: the stretches that are too close at arc length s, and the clearance.
+  const CL = D.clearance, tooClose = CL ? CL.too_close : [];
+  function closeAt(s) { return tooClose.filter((r) => r.s[0] <= s && s <= r.s[1]); }
+
+  const showBodies = document.getElementById("bodies");
+  if (!D.bodies) { document.getElementById("bodies-control").hidden = true; }
+  document.body.dataset.bodies = String(D.bodies ? D.bodies.bodies.length : 0);
 
   // ---- scene primitives: world-frame polygons and lines -----------------------------
   const COLOURS = { arm: [242, 140, 26], joint: [70, 70, 70], track: [150, 150, 160],
                     table: [77, 115, 178], part: [200, 200, 190], torch: [50, 150, 80],
-                    seam: [210, 30, 30], done: [120, 0, 0], path: [30, 120, 210] };
+                    seam: [210, 30, 30], done: [120, 0, 0], path: [30, 120, 210],
+                    close: [230, 0, 140], body: [120, 60, 170], mesh: [165, 165, 155] };
   function box(list, T, size, colour) {  // T: 4x4 of the box centre, size along its axes
     const h = size.map((v) => v / 2), c = [];
     for (const sx of [-1, 1]) { for (const sy of [-1, 1]) { for (const sz of [-1, 1]) {
@@ -129,6 +153,60 @@
     list.push({ pts: ring1, colour: colour, centre: centre });
   }
   function line(list, a, b, colour, width) { list.push({ line: [a, b], colour: colour, width: width }); }
+  function sphere(list, c, r, colour) {  // a low polygon sphere about c
+    const rings = 4, seg = 8, ring = (i) => Math.PI * i / rings;
+    for (let i = 0; i < rings; i++) {
+      for (let j = 0; j < seg; j++) {
+        const corner = (a, b) => add(c, scale([Math.sin(ring(a)) * Math.cos(2 * Math.PI * b / seg),
+                                                Math.sin(ring(a)) * Math.sin(2 * Math.PI * b / seg),
+                                                Math.cos(ring(a))], r));
+        list.push({ pts: [corner(i, j), corner(i + 1, j), corner(i + 1, j + 1), corner(i, j + 1)],
+                    colour: colour, centre: c });
+      }
+    }
+  }
+  // Meshes: vertices as integers of mesh_step mm, faces flat (weldgen.export.view).
+  const meshStep = D.bodies ? D.bodies.mesh_step : 1;
+  function meshPoints(m) {
+    const v = [];
+    for (let i = 0; i + 2 < m.v.length; i += 3) {
+      v.push([m.v[i] * meshStep, m.v[i + 1] * meshStep, m.v[i + 2] * meshStep]);
+    }
+    return v;
+  }
+  function mesh(list, T, v, f, colour, alpha) {
+    const w = v.map((p) => apply(T, p));
+    for (let i = 0; i + 2 < f.length; i += 3) {
+      list.push({ pts: [w[f[i]], w[f[i + 1]], w[f[i + 2]]], colour: colour, twoSided: true,
+                  alpha: alpha, thin: true });
+    }
+  }
+  // Every body's shapes in its frame, translucent; magenta where it is too close.
+  const bodyList = D.bodies ? D.bodies.bodies : [];
+  for (const b of bodyList) {
+    for (const sh of b.shapes) { if (sh.type === "mesh") { sh.points = meshPoints(sh); } }
+  }
+  const partMesh = D.bodies && D.bodies.part ? meshPoints(D.bodies.part) : null;
+  function drawBody(list, T, body, hot) {
+    const colour = hot ? COLOURS.close : COLOURS.body, alpha = hot ? 0.6 : 0.25, from = list.length;
+    for (const sh of body.shapes) {
+      if (sh.type === "capsule") {
+        const a = apply(T, sh.a), b = apply(T, sh.b);
+        cylinder(list, a, b, sh.radius, colour, 12);
+        sphere(list, a, sh.radius, colour);
+        sphere(list, b, sh.radius, colour);
+      } else if (sh.type === "box") {
+        box(list, mul(T, mat(sh.pose)), sh.half.map((h) => 2 * h), colour);
+      } else if (sh.type === "cylinder") {
+        const Tc = mul(T, mat(sh.pose));
+        cylinder(list, apply(Tc, [0, 0, -sh.half_length]), apply(Tc, [0, 0, sh.half_length]),
+                 sh.radius, colour, 16);
+      } else if (sh.type === "mesh") {
+        mesh(list, T, sh.points, sh.f, colour, alpha);
+      }
+    }
+    for (let i = from; i < list.length; i++) { list[i].alpha = alpha; list[i].thin = true; }
+  }
 
   // Seam ribbon (a strip of the part surface along the seam, in the part frame).
   const seamP = D.seam.point, seamN = D.seam.normal, ribbon = [];
@@ -179,19 +257,35 @@
     }
     const top = P.table[tableDH.length], to = origin(top), topz = zAxis(top);
     cylinder(list, add(to, scale(topz, -0.5 * R)), to, 3 * R, COLOURS.table, 20);
-    // Part: the surface strip along the seam, the seam (welded part darker).
+    // The bodies of the clearance check, those of a pair too close here in magenta.
+    const hot = new Set();
+    for (const r of closeAt(P.s)) { hot.add(r.pair[0]); hot.add(r.pair[1]); }
+    if (showBodies.checked) {
+      for (const body of bodyList) { drawBody(list, frameOf(P, body.frame), body, hot.has(body.name)); }
+    }
+    // Part: its mesh (translucent), or without one the surface strip along the seam; the
+    // seam (welded part darker).
     const Tp = P.part, cur = P.k + P.f;
+    if (partMesh) {
+      mesh(list, Tp, partMesh, D.bodies.part.f, hot.has("part") ? COLOURS.close : COLOURS.mesh,
+           hot.has("part") ? 0.6 : 0.45);
+    }
     for (let k = 0; k + 1 < ribbon.length; k++) {
       const a = ribbon[k], b = ribbon[k + 1];
-      list.push({ pts: [apply(Tp, a[0]), apply(Tp, a[1]), apply(Tp, b[1]), apply(Tp, b[0])],
-                  colour: COLOURS.part, twoSided: true });
+      if (!partMesh) {
+        list.push({ pts: [apply(Tp, a[0]), apply(Tp, a[1]), apply(Tp, b[1]), apply(Tp, b[0])],
+                    colour: COLOURS.part, twoSided: true });
+      }
       const lift = (p, n) => apply(Tp, add(p, scale(n, 0.05 * R)));
       line(list, lift(seamP[k], seamN[k]), lift(seamP[k + 1], seamN[k + 1]),
            k < cur ? COLOURS.done : COLOURS.seam, 3, true);
     }
     // The torch path (world frame): where the tip travels during the whole weld.
+    // Magenta and wider where the clearance is too small.
     for (let k = 0; k + 1 < D.torch_path.length; k++) {
-      line(list, D.torch_path[k], D.torch_path[k + 1], COLOURS.path, 1.5);
+      const close = closeAt(F.s[k]).length > 0 && closeAt(F.s[k + 1]).length > 0;
+      line(list, D.torch_path[k], D.torch_path[k + 1], close ? COLOURS.close : COLOURS.path,
+           close ? 3.5 : 1.5);
     }
     return list;
   }
@@ -248,6 +342,7 @@
       let n = unit(cross(sub(world[1], world[0]), sub(world[2], world[0])));
       const toEye = sub(c.eye, world[0]);
       if (dot(n, toEye) < 0) { if (!prim.twoSided) { continue; } n = scale(n, -1); }
+      if (!isFinite(n[0])) { continue; }  // a degenerate face
       items.push({ prim: prim, scr: scr, depth: depth, shade: 0.45 + 0.55 * Math.max(0, dot(n, light)) });
     }
     items.sort((a, b) => b.depth - a.depth);
@@ -258,23 +353,43 @@
       if (it.prim.line) {
         ctx.strokeStyle = rgb(it.prim.colour, 1); ctx.lineWidth = it.prim.width; ctx.stroke();
       } else {
+        ctx.globalAlpha = it.prim.alpha || 1;
         ctx.closePath(); ctx.fillStyle = rgb(it.prim.colour, it.shade); ctx.fill();
-        ctx.strokeStyle = rgb(it.prim.colour, it.shade * 0.97); ctx.lineWidth = 0.5; ctx.stroke();
+        if (!it.prim.thin) {
+          ctx.strokeStyle = rgb(it.prim.colour, it.shade * 0.97); ctx.lineWidth = 0.5; ctx.stroke();
+        }
+        ctx.globalAlpha = 1;
       }
     }
-    if (!P.reachable) {
-      ctx.fillStyle = "#b00"; ctx.font = "14px sans-serif";
-      ctx.fillText("out of reach at this sample", 12, 22);
+    ctx.fillStyle = "#b00"; ctx.font = "14px sans-serif";
+    let row = 22;
+    if (!P.reachable) { ctx.fillText("out of reach at this sample", 12, row); row += 18; }
+    const close = closeAt(P.s);
+    for (const r of close) {
+      ctx.fillStyle = "#c0008c";
+      ctx.fillText("too close: " + r.pair[0] + " \u2013 " + r.pair[1] + ", " +
+                   r.min_distance.toFixed(1) + " mm at s = " + r.s_min.toFixed(1) + " (margin " +
+                   CL.margin + " mm; s " + r.s[0].toFixed(1) + " to " + r.s[1].toFixed(1) + ")",
+                   12, row);
+      row += 18;
     }
+    document.body.dataset.tooClose = close.map((r) => r.pair.join("-")).join(",");
   }
 
   // ---- joint plots -----------------------------------------------------------------------
   const side = document.getElementById("side"), plots = [];
-  for (const series of D.plots) {
+  const series0 = D.plots.slice();
+  if (F.clearance) {
+    series0.unshift({ name: "clearance", unit: "mm", values: F.clearance,
+                      margin: CL ? CL.margin : null });
+  }
+  for (const series of series0) {
     const cv = document.createElement("canvas");
     cv.width = 330; cv.height = 58; cv.className = "plot";
     side.appendChild(cv);
-    const lo = Math.min.apply(null, series.values), hi = Math.max.apply(null, series.values);
+    const extra = series.margin !== undefined && series.margin !== null ? [series.margin] : [];
+    const lo = Math.min.apply(null, series.values.concat(extra));
+    const hi = Math.max.apply(null, series.values.concat(extra));
     plots.push({ cv: cv, s: series, lo: lo, hi: hi > lo ? hi : lo + 1 });
   }
   const sEnd = F.s[nFrames - 1], sStart = F.s[0];
@@ -284,6 +399,12 @@
       const X = (v) => left + (right - left) * (v - sStart) / ((sEnd - sStart) || 1);
       const Y = (v) => h - 6 - (h - 20) * (v - pl.lo) / (pl.hi - pl.lo);
       g.fillStyle = "#fff"; g.fillRect(0, 0, w, h);
+      g.fillStyle = "rgba(230, 0, 140, 0.18)";
+      for (const r of tooClose) { g.fillRect(X(r.s[0]) - 0.5, 12, Math.max(X(r.s[1]) - X(r.s[0]), 0) + 1, h - 12); }
+      if (pl.s.margin !== undefined && pl.s.margin !== null) {
+        g.strokeStyle = "#c0008c"; g.setLineDash([4, 3]); g.beginPath();
+        g.moveTo(left, Y(pl.s.margin)); g.lineTo(right, Y(pl.s.margin)); g.stroke(); g.setLineDash([]);
+      }
       g.strokeStyle = "#1f5fa8"; g.lineWidth = 1.3; g.beginPath();
       pl.s.values.forEach((v, k) => { if (k === 0) { g.moveTo(X(F.s[k]), Y(v)); } else { g.lineTo(X(F.s[k]), Y(v)); } });
       g.stroke();
@@ -297,6 +418,7 @@
 
   // ---- controls --------------------------------------------------------------------------
   const slider = document.getElementById("s"), readout = document.getElementById("readout");
+  showBodies.addEventListener("change", () => { render(); });
   const playButton = document.getElementById("play");
   slider.min = String(sStart); slider.max = String(sEnd);
   document.getElementById("title").textContent = D.title + " (" + D.samples + " samples, " + nFrames + " frames)";
@@ -307,7 +429,8 @@
     drawPlots(current, P);
     const t = lerpRow(F.t, P.k, P.f);
     readout.textContent = "s = " + current.toFixed(1) + " mm, t = " + t.toFixed(2) + " s, track = " +
-      P.d.toFixed(1) + " mm";
+      P.d.toFixed(1) + " mm" + (F.clearance ? ", clearance = " +
+      lerpRow(F.clearance, P.k, P.f).toFixed(1) + " mm" : "");
     slider.value = String(current);
     document.body.dataset.s = current.toFixed(3);
   }
