@@ -1,7 +1,8 @@
 """Interoperability: the cell and its plan in other tools' formats.
 
 - :func:`urdf_text`: the whole cell as URDF (metres, radians), joint names ``track``,
-  ``q1``..``q6``, ``table_1``..``table_K`` (:mod:`weldgen.export.names`);
+  ``q1``..``q6``, ``table_1``..``table_K`` (:mod:`weldgen.export.names`); with the cell's
+  bodies, their collision geometry (:func:`urdf_files` adds the mesh files);
 - :func:`joint_trajectory_yaml`: a plan as a ROS 2 ``trajectory_msgs/msg/JointTrajectory``;
 - :func:`rapid_module`: a plan as an ABB RAPID module (``MoveAbsJ``, external axes);
   :func:`rapid_program` gives it with the samples kept as targets;
@@ -19,7 +20,7 @@ from .names import moving_joint_names
 from .plan_data import PlanData, read_plan
 from .rapid import RapidModule, decimate, rapid_module, rapid_program
 from .ros2 import joint_trajectory_yaml
-from .urdf import urdf_text
+from .urdf import urdf_files, urdf_text
 from .view import view_html
 
 __all__ = [
@@ -34,6 +35,7 @@ __all__ = [
     "rapid_module",
     "rapid_program",
     "read_plan",
+    "urdf_files",
     "urdf_text",
     "view_html",
 ]
