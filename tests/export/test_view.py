@@ -186,8 +186,8 @@ def _with_clearance(plan_dir: Path, folder: Path) -> dict:
     lines = (folder / "trajectory.csv").read_text().splitlines()
     s = np.array([float(line.split(",")[2]) for line in lines[1:]])
     clearance = 30 + 25 * np.cos(s / 300)  # below the margin of 10 mm around s = 940
-    rows = [f"{line},{c!r}" for line, c in zip(lines[1:], clearance.tolist(), strict=True)]
-    (folder / "trajectory.csv").write_text("\n".join([lines[0] + ",clearance", *rows]) + "\n")
+    rows = [f"{v!r},{c!r},torch|part" for v, c in zip(s.tolist(), clearance.tolist(), strict=True)]
+    (folder / "clearance.csv").write_text("\n".join(["s,clearance,pair", *rows]) + "\n")
     bad = np.flatnonzero(clearance < 10)
     first, last = int(bad[0]), int(bad[-1])
     k = int(np.argmin(clearance))

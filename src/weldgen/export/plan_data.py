@@ -1,8 +1,8 @@
 """A plan folder read back for export: ``cell.json`` + ``trajectory.csv`` (CONTRACT.md).
 
 Only these two files are needed. Columns are checked by name, so extra columns
-(``reachable`` and any later extension) are harmless; the optional ``clearance`` column
-(mm) is read when present. :func:`read_clearance` reads ``report.json``'s optional
+(``reachable`` and any later extension) are harmless; the optional ``clearance.csv``
+(the smallest distance between the bodies per sample, mm) is read when present. :func:`read_clearance` reads ``report.json``'s optional
 ``clearance`` section for the view. Units as in the files: mm, rad, s.
 """
 
@@ -72,7 +72,7 @@ class PlanData:
         The plan folder.
     clearance : (N,) or None
         The smallest distance between the bodies that must not touch, per sample, mm
-        (``trajectory.csv``'s ``clearance`` column); None for a plan without it.
+        (``clearance.csv``'s ``clearance`` column); None for a plan without it.
     """
 
     geometry: CellGeometry
@@ -168,8 +168,15 @@ def read_plan(folder: Path) -> PlanData:
     if "reachable" in header:
         reachable = _columns(csv_path, header, body, ("reachable",))["reachable"] != 0
     clearance = None
-    if "clearance" in header:
-        clearance = _columns(csv_path, header, body, ("clearance",))["clearance"]
+    clearance_path = folder / "clearance.csv"
+    if clearance_path.is_file():
+        c_header, c_body = _read_csv(clearance_path)
+        clearance = _columns(clearance_path, c_header, c_body, ("clearance",))["clearance"]
+        if len(clearance) != len(cols["t"]):
+            raise ExportError(
+                f"{clearance_path}: {len(clearance)} rows but trajectory.csv has "
+                f"{len(cols['t'])}"
+            )
     t = cols["t"]
     if len(t) > 1 and not (np.diff(t) > 0).all():
         raise ExportError(f"{csv_path}: column t must increase from row to row")

@@ -77,6 +77,7 @@ def plan_cell_to_dir(
     from ..planning.coordinator import plan
     from ..planning.plan_warnings import plan_warnings
     from .atomic import csv_text, write_plan_dir
+    from .bodies_file import write_bodies
     from .figures import write_figures
     from .plan_files import clearance_columns, report, trajectory_columns
 
@@ -115,9 +116,14 @@ def plan_cell_to_dir(
     files["report.json"] = report(
         cell, result, timings, warnings=(*cell.warnings, *found), side=side
     )
-    extra = (
-        (lambda d: write_figures(result, d, unconstrained=other, cell=cell)) if figures else None
-    )
+    bodies = result.clearance_bodies
+
+    def extra(folder: Path) -> None:
+        if bodies is not None:
+            write_bodies(folder, bodies)
+        if figures:
+            write_figures(result, folder, unconstrained=other, cell=cell)
+
     say(f"writing {output}")
     write_plan_dir(Path(output), files, force=force, extra=extra)
     counts = files["report.json"]["cases"]

@@ -24,6 +24,7 @@ from ..cell import Cell, Track
 from ..clearance.bodies import cell_bodies
 from ..clearance.check import Clearance, check_clearance
 from ..clearance.frames import body_frames
+from ..clearance.shapes import Bodies
 from ..errors import (
     CollisionError,
     GeometryError,
@@ -85,6 +86,8 @@ class Plan:
         (:class:`~weldgen.clearance.check.Clearance`); None for a plan made without it.
     track_moves : where the track was moved for clearance
         (:class:`~weldgen.planning.clearance_track.TrackMoves`), or None.
+    clearance_bodies : the bodies checked (:class:`~weldgen.clearance.shapes.Bodies`), or
+        None.
 
     ``branch`` (labels) and ``O_T_B`` are computed on first use.
     """
@@ -108,6 +111,7 @@ class Plan:
     weld_speed: WeldSpeed | None = None
     clearance: Clearance | None = None
     track_moves: TrackMoves | None = None
+    clearance_bodies: Bodies | None = None
 
     @property
     def t(self) -> FloatArray:
@@ -697,7 +701,7 @@ def _with_clearance(
     p.timings["clearance"] = time.perf_counter() - t
     if clr.too_close.any() and not allow_collisions:
         raise _collision_error(clr, p.weld.s, smooth)
-    return dataclasses.replace(p, clearance=clr, track_moves=moves)
+    return dataclasses.replace(p, clearance=clr, track_moves=moves, clearance_bodies=bodies)
 
 
 def _replanned_track(
