@@ -1,15 +1,19 @@
-"""Subdivisions of a primitive into cells, for the branch and bound against the part solid.
+"""Patches of a primitive's boundary, for the branch and bound against the part solid.
 
-Each family covers one shape (in its body's frame, mm) by cells: boxes in a parameter
-space. A cell has a representative point (a point of the shape), a radius (every point of
-the cell is within it of the representative) and children (halves along the dimensions
-that are still wide). ``point_radius`` is subtracted from every value (the capsule's
-radius: the capsule is the union of balls on its axis).
+A family covers one shape's boundary (in its body's frame, mm) by patches, each the image
+of a parameter rectangle (``dim`` = 1: an interval; 2: a rectangle) with straight edges
+between its corners (a capsule's axis, a box face, a mesh triangle) or within ``sagitta``
+of the convex hull of its corners (the cylinder's side and caps, whose arcs bulge by at
+most ``radius (1 - cos(dtheta / 2))``). The search evaluates the part's signed distance at
+the corners and splits patches in two along their wide dimensions.
 
-- :class:`AxisCells`: a capsule's axis, ``t`` in [0, 1] from ``a`` to ``b``.
-- :class:`BoxCells`: a box's volume, local coordinates in ``[-half, half]``.
-- :class:`CylinderCells`: a cylinder's volume, polar ``(rho, theta, z)``.
-- :class:`TriangleCells`: a mesh's surface, triangles split in four at their midpoints.
+- :class:`AxisPatches`: a capsule's axis ``a + t (b - a)``, ``t`` in [0, 1]; the capsule's
+  radius is subtracted from every value (the capsule is the union of balls on its axis).
+- :class:`BoxPatches`: a box's six faces.
+- :class:`CylinderPatches`: a cylinder's side ``(theta, z)`` and its two caps
+  ``(rho, theta)``, each in :data:`SECTORS` sectors.
+- :class:`TrianglePatches`: a mesh's triangles, the unit square mapped onto each by
+  ``(1 - u)(1 - v) A + u (1 - v) B + v C``.
 """
 
 from __future__ import annotations
@@ -18,165 +22,239 @@ import numpy as np
 
 from .shapes import Box, Capsule, Cylinder, Mesh, Shape
 
-__all__ = ["AxisCells", "BoxCells", "CylinderCells", "TriangleCells", "cells_of"]
+__all__ = [
+    "AxisPatches",
+    "BoxPatches",
+    "CylinderPatches",
+    "Patches",
+    "TrianglePatches",
+    "patches_of",
+    "quad_cover",
+    "triangle_cover",
+]
 
 
-def _halve(lo: np.ndarray, hi: np.ndarray, dims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every cell ``[lo, hi]`` (C, k) split in two along each of ``dims``: (C 2^m, k), the
-    children of cell ``c`` at rows ``c 2^m .. (c + 1) 2^m - 1``."""
-    for j in dims:
-        mid = 0.5 * (lo[:, j] + hi[:, j])
-        lo2 = np.repeat(lo, 2, axis=0)
-        hi2 = np.repeat(hi, 2, axis=0)
-        hi2[0::2, j] = mid
-        lo2[1::2, j] = mid
-        lo, hi = lo2, hi2
-    return lo, hi
+class Patches:
+    """A family of patches (see the module docstring).
 
+    Attributes
+    ----------
+    dim : int
+        1 or 2 parameters per patch.
+    point_radius : float
+        Subtracted from every value, mm (the capsule's radius; else 0).
+    """
 
-class _BoxParam:
-    """Cells that are boxes ``[lo, hi]`` (C, k) of a parameter space; ``weights`` (k,)
-    turn a parameter width into mm (for choosing which dimensions to split)."""
-
-    weights: np.ndarray
+    dim: int = 2
     point_radius: float = 0.0
 
-    def roots(self) -> tuple[np.ndarray, np.ndarray]:
+    def roots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(pid (P,), lo (P, dim), hi (P, dim))``: the root patches."""
         raise NotImplementedError
 
-    def split(self, cells: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """The children of ``cells`` (all of one size, as the search makes them): halves
-        along every dimension at least half as wide (in mm) as the widest."""
-        lo, hi = cells
-        if lo.shape[0] == 0:
-            return lo, hi
-        width = (hi[0] - lo[0]) * self.weights
-        dims = np.flatnonzero(width >= 0.5 * width.max())
-        return _halve(lo, hi, dims)
+    def point(self, pid: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Points (A, 3) of the body frame at parameters ``u`` (A, dim) of patches ``pid``."""
+        raise NotImplementedError
+
+    def sagitta(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """(A,) mm: how far the patch may lie outside the convex hull of its corners."""
+        return np.zeros(len(pid))
+
+    def cover(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """(A,) mm: every point of the corners' convex hull is within this of a corner of
+        the face of the hull it lies on (``rho`` of :mod:`weldgen.clearance._part`)."""
+        raise NotImplementedError
+
+    def widths(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """(A, dim) mm: the patches' extents along each parameter (for choosing splits)."""
+        raise NotImplementedError
 
 
-class AxisCells(_BoxParam):
-    """A capsule: its axis at ``t`` in [0, 1]; value = distance of the axis point minus the
-    radius (exact for a capsule, the union of the balls on its axis)."""
+class AxisPatches(Patches):
+    """A capsule's axis (``dim`` 1)."""
+
+    dim = 1
 
     def __init__(self, capsule: Capsule) -> None:
         self.a = np.asarray(capsule.a, dtype=float)
         self.d = np.asarray(capsule.b, dtype=float) - self.a
         self.length = float(np.linalg.norm(self.d))
         self.point_radius = float(capsule.radius)
-        self.weights = np.array([self.length])
 
-    def roots(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.zeros((1, 1)), np.ones((1, 1))
+    def roots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return np.zeros(1, dtype=np.intp), np.zeros((1, 1)), np.ones((1, 1))
 
-    def rep(self, cells: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-        lo, hi = cells
-        return self.a + 0.5 * (lo + hi) * self.d
+    def point(self, pid: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return self.a + u[:, :1] * self.d
 
-    def radius(self, cells: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-        lo, hi = cells
+    def cover(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         return 0.5 * (hi[:, 0] - lo[:, 0]) * self.length
 
+    def widths(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        return (hi - lo) * self.length
 
-class BoxCells(_BoxParam):
-    """A box's volume, cells in its local coordinates; radius: the half diagonal."""
+
+class BoxPatches(Patches):
+    """A box's six faces: face ``k`` (0..5) has centre ``O_k`` and in-plane half axes
+    ``E1_k``, ``E2_k``; parameters in [-1, 1]^2."""
 
     def __init__(self, box: Box) -> None:
-        self.pose = np.asarray(box.pose, dtype=float)
-        self.half = np.asarray(box.half, dtype=float)
-        self.weights = np.ones(3)
+        pose = np.asarray(box.pose, dtype=float)
+        half = np.asarray(box.half, dtype=float)
+        R, p = pose[:3, :3], pose[:3, 3]
+        origins, e1, e2 = [], [], []
+        for axis in range(3):
+            i, j = [k for k in range(3) if k != axis]
+            for sign in (-1.0, 1.0):
+                origins.append(p + sign * half[axis] * R[:, axis])
+                e1.append(half[i] * R[:, i])
+                e2.append(half[j] * R[:, j])
+        self.O, self.E1, self.E2 = np.array(origins), np.array(e1), np.array(e2)
+        self.L = np.column_stack([np.linalg.norm(self.E1, axis=1), np.linalg.norm(self.E2, axis=1)])
 
-    def roots(self) -> tuple[np.ndarray, np.ndarray]:
-        return -self.half[None, :].copy(), self.half[None, :].copy()
+    def roots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return np.arange(6), -np.ones((6, 2)), np.ones((6, 2))
 
-    def rep(self, cells: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-        lo, hi = cells
-        return 0.5 * (lo + hi) @ self.pose[:3, :3].T + self.pose[:3, 3]
+    def point(self, pid: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return self.O[pid] + u[:, :1] * self.E1[pid] + u[:, 1:2] * self.E2[pid]
 
-    def radius(self, cells: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-        lo, hi = cells
-        return 0.5 * np.linalg.norm(hi - lo, axis=1)
+    def widths(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        return (hi - lo) * self.L[pid]
+
+    def cover(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """A rectangle: half its diagonal."""
+        return 0.5 * np.linalg.norm(self.widths(pid, lo, hi), axis=1)
 
 
-class CylinderCells(_BoxParam):
-    """A cylinder's volume, polar cells ``(rho, theta, z)`` about its axis (local z).
+SECTORS = 4
+"""The cylinder's root sectors (quarter turns)."""
 
-    A cell's radius from its centre ``(rho_m, theta_m, z_m)``:
-    ``sqrt((drho/2)^2 + (rho_hi dtheta/2)^2 + (dz/2)^2)``, as
-    ``|p - p_m|^2 = (rho - rho_m)^2 + 2 rho rho_m (1 - cos(theta - theta_m)) + (z - z_m)^2``
-    and ``1 - cos x <= x^2 / 2``.
-    """
+
+class CylinderPatches(Patches):
+    """A cylinder's boundary in :data:`SECTORS` sectors: patches ``0 .. S-1`` the side
+    ``(theta, z)``; ``S .. 2S-1`` and ``2S .. 3S-1`` the caps at ``z = -h`` and ``+h``,
+    ``(rho, theta)``."""
 
     def __init__(self, cylinder: Cylinder) -> None:
-        self.pose = np.asarray(cylinder.pose, dtype=float)
+        pose = np.asarray(cylinder.pose, dtype=float)
+        self.R, self.p = pose[:3, :3], pose[:3, 3]
         self.r = float(cylinder.radius)
         self.h = float(cylinder.half_length)
-        self.weights = np.array([1.0, self.r, 1.0])
 
-    def roots(self) -> tuple[np.ndarray, np.ndarray]:
-        edges = np.linspace(-np.pi, np.pi, 5)
-        lo = np.column_stack([np.zeros(4), edges[:-1], np.full(4, -self.h)])
-        hi = np.column_stack([np.full(4, self.r), edges[1:], np.full(4, self.h)])
-        return lo, hi
+    def roots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k = SECTORS
+        edges = np.linspace(-np.pi, np.pi, k + 1)
+        side_lo = np.column_stack([edges[:-1], np.full(k, -self.h)])
+        side_hi = np.column_stack([edges[1:], np.full(k, self.h)])
+        cap_lo = np.column_stack([np.zeros(k), edges[:-1]])
+        cap_hi = np.column_stack([np.full(k, self.r), edges[1:]])
+        lo = np.concatenate([side_lo, cap_lo, cap_lo])
+        hi = np.concatenate([side_hi, cap_hi, cap_hi])
+        return np.arange(3 * k), lo, hi
 
-    def rep(self, cells: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-        m = 0.5 * (cells[0] + cells[1])
-        local = np.column_stack([m[:, 0] * np.cos(m[:, 1]), m[:, 0] * np.sin(m[:, 1]), m[:, 2]])
-        return local @ self.pose[:3, :3].T + self.pose[:3, 3]
+    def point(self, pid: np.ndarray, u: np.ndarray) -> np.ndarray:
+        side = pid < SECTORS
+        rho = np.where(side, self.r, u[:, 0])
+        theta = np.where(side, u[:, 0], u[:, 1])
+        z = np.where(side, u[:, 1], np.where(pid < 2 * SECTORS, -self.h, self.h))
+        local = np.column_stack([rho * np.cos(theta), rho * np.sin(theta), z])
+        return local @ self.R.T + self.p
 
-    def radius(self, cells: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-        lo, hi = cells
+    def sagitta(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        side = pid < SECTORS
+        dtheta = np.where(side, hi[:, 0] - lo[:, 0], hi[:, 1] - lo[:, 1])
+        rho = np.where(side, self.r, hi[:, 0])
+        return rho * (1.0 - np.cos(0.5 * dtheta))
+
+    def widths(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        side = pid < SECTORS
         w = hi - lo
-        return 0.5 * np.sqrt(w[:, 0] ** 2 + (hi[:, 0] * w[:, 1]) ** 2 + w[:, 2] ** 2)
+        w0 = np.where(side, self.r * w[:, 0], w[:, 0])
+        w1 = np.where(side, w[:, 1], hi[:, 0] * w[:, 1])
+        return np.column_stack([w0, w1])
+
+    def cover(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The side: a rectangle (chord by height), half its diagonal. A cap: an isosceles
+        trapezoid (chords at ``rho_lo`` and ``rho_hi``), inscribed in a circle whose radius
+        bounds every covering radius of its triangles."""
+        side = pid < SECTORS
+        w = hi - lo
+        chord = 2.0 * self.r * np.sin(0.5 * w[:, 0])
+        side_cover = 0.5 * np.hypot(chord, w[:, 1])
+        # the trapezoid's circle: half chords c_lo, c_hi at heights y_lo, y_hi along the
+        # sector's bisector; its centre on the bisector at y with equal distances
+        half = 0.5 * w[:, 1]
+        c_lo, c_hi = lo[:, 0] * np.sin(half), hi[:, 0] * np.sin(half)
+        y_lo, y_hi = lo[:, 0] * np.cos(half), hi[:, 0] * np.cos(half)
+        dy = np.where(y_hi - y_lo > 0, y_hi - y_lo, 1.0)
+        y = 0.5 * (y_lo + y_hi) + (c_hi**2 - c_lo**2) / (2.0 * dy)
+        cap_cover = np.hypot(c_hi, y_hi - y)
+        return np.where(side, side_cover, cap_cover)
 
 
-class TriangleCells:
-    """A mesh's surface (not its inside): cells are triangles (C, 3, 3), the
-    representative their centroid, the radius the centroid's largest vertex distance;
-    children: the four triangles of the midpoints."""
-
-    point_radius = 0.0
+class TrianglePatches(Patches):
+    """A mesh's triangles (its surface, not its inside), one patch each."""
 
     def __init__(self, mesh: Mesh) -> None:
         v = np.asarray(mesh.vertices, dtype=float)
-        self.tri = v[np.asarray(mesh.faces, dtype=np.intp)]
+        tri = v[np.asarray(mesh.faces, dtype=np.intp)]
+        self.A, self.B, self.C = tri[:, 0], tri[:, 1], tri[:, 2]
 
-    def roots(self) -> np.ndarray:
-        return self.tri
+    def roots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        n = len(self.A)
+        return np.arange(n), np.zeros((n, 2)), np.ones((n, 2))
 
-    def rep(self, cells: np.ndarray) -> np.ndarray:
-        return cells.mean(axis=1)
+    def point(self, pid: np.ndarray, u: np.ndarray) -> np.ndarray:
+        s, t = u[:, :1], u[:, 1:2]
+        return (1 - s) * (1 - t) * self.A[pid] + s * (1 - t) * self.B[pid] + t * self.C[pid]
 
-    def radius(self, cells: np.ndarray) -> np.ndarray:
-        c = cells.mean(axis=1, keepdims=True)
-        return np.linalg.norm(cells - c, axis=2).max(axis=1)
+    def _corners(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        uv = [lo, np.column_stack([hi[:, 0], lo[:, 1]]), hi, np.column_stack([lo[:, 0], hi[:, 1]])]
+        return np.stack([self.point(pid, x) for x in uv], axis=1)
 
-    def split(self, cells: np.ndarray) -> np.ndarray:
-        a, b, c = cells[:, 0], cells[:, 1], cells[:, 2]
-        ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
-        kids = np.stack(
-            [
-                np.stack([a, ab, ca], axis=1),
-                np.stack([ab, b, bc], axis=1),
-                np.stack([ca, bc, c], axis=1),
-                np.stack([ab, bc, ca], axis=1),
-            ],
-            axis=1,
+    def cover(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        return quad_cover(self._corners(pid, lo, hi))
+
+    def widths(self, pid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        c = self._corners(pid, lo, hi)
+        w0 = np.maximum(
+            np.linalg.norm(c[:, 1] - c[:, 0], axis=1), np.linalg.norm(c[:, 2] - c[:, 3], axis=1)
         )
-        return kids.reshape(-1, 3, 3)
+        w1 = np.maximum(
+            np.linalg.norm(c[:, 3] - c[:, 0], axis=1), np.linalg.norm(c[:, 2] - c[:, 1], axis=1)
+        )
+        return np.column_stack([w0, w1])
 
 
-Cells = AxisCells | BoxCells | CylinderCells | TriangleCells
+def triangle_cover(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """(A,) the covering radius of triangles (A, 3) each: the largest distance from a point
+    of the triangle to its nearest vertex; the circumradius of an acute triangle, else at
+    most half the longest side (the farthest point is then on a side)."""
+    ab, bc, ca = b - a, c - b, a - c
+    s2 = np.stack([np.sum(ab * ab, 1), np.sum(bc * bc, 1), np.sum(ca * ca, 1)], axis=1)
+    s2.sort(axis=1)
+    area2 = np.linalg.norm(np.cross(ab, -ca), axis=1)  # twice the area
+    acute = s2[:, 2] < s2[:, 0] + s2[:, 1]
+    circum = np.sqrt(s2[:, 0] * s2[:, 1] * s2[:, 2]) / np.where(acute, 2.0 * area2, 1.0)
+    return np.where(acute, circum, 0.5 * np.sqrt(s2[:, 2]))
 
 
-def cells_of(shape: Shape) -> Cells:
-    """The cell family of ``shape``."""
+def quad_cover(corners: np.ndarray) -> np.ndarray:
+    """(A,) the larger covering radius of the triangles ``v0 v1 v2`` and ``v0 v2 v3`` of
+    planar quadrilaterals (A, 4, 3)."""
+    t1 = triangle_cover(corners[:, 0], corners[:, 1], corners[:, 2])
+    t2 = triangle_cover(corners[:, 0], corners[:, 2], corners[:, 3])
+    return np.maximum(t1, t2)
+
+
+def patches_of(shape: Shape) -> Patches:
+    """The patch family of ``shape``."""
     if isinstance(shape, Capsule):
-        return AxisCells(shape)
+        return AxisPatches(shape)
     if isinstance(shape, Box):
-        return BoxCells(shape)
+        return BoxPatches(shape)
     if isinstance(shape, Cylinder):
-        return CylinderCells(shape)
+        return CylinderPatches(shape)
     if isinstance(shape, Mesh):
-        return TriangleCells(shape)
+        return TrianglePatches(shape)
     raise TypeError(f"not a shape: {type(shape).__name__}")

@@ -48,7 +48,8 @@ from numpy.typing import ArrayLike
 
 from ..geometry.masks import runs
 from ..geometry.rigid import rigid_inverse
-from ._cells import cells_of
+from ._cells import patches_of
+from ._part import search_patches, signed_distance, to_part
 from ._segments import segment_distance
 from .shapes import Bodies, Body, Box, Capsule, Cylinder, Mesh, PartSolid, Shape
 
@@ -275,21 +276,24 @@ class _CoalPair:
             self.result = coal.DistanceResult()
 
     def exact(self, idx: np.ndarray) -> np.ndarray:
+        """(len(idx),) the exact signed distances at configurations ``idx``, mm."""
         if self.capsules:
             a1, b1 = _world_segments(self.s1, self.T1[idx])
             a2, b2 = _world_segments(self.s2, self.T2[idx])
             return segment_distance(a1, b1, a2, b2) - self.s1.seg_r - self.s2.seg_r
         W1 = self.T1[idx] @ self.s1.pose
         W2 = self.T2[idx] @ self.s2.pose
+        R1, p1, R2, p2 = W1[:, :3, :3], W1[:, :3, 3], W2[:, :3, :3], W2[:, :3, 3]
         out = np.empty(len(idx))
         tf1, tf2 = coal.Transform3s(), coal.Transform3s()
+        fn, request, result = self.fn, self.request, self.result
         for k in range(len(idx)):
-            tf1.setRotation(W1[k, :3, :3])
-            tf1.setTranslation(W1[k, :3, 3])
-            tf2.setRotation(W2[k, :3, :3])
-            tf2.setTranslation(W2[k, :3, 3])
-            self.result.clear()
-            out[k] = self.fn(tf1, tf2, self.request, self.result)
+            tf1.setRotation(R1[k])
+            tf1.setTranslation(p1[k])
+            tf2.setRotation(R2[k])
+            tf2.setTranslation(p2[k])
+            result.clear()
+            out[k] = fn(tf1, tf2, request, result)
         return out
 
 
@@ -334,13 +338,16 @@ def _primitive_min(
     if dist[k] < band:
         return float(dist[k]), k
     best, where = np.inf, -1
-    for i in np.argsort(lower, kind="stable"):
-        if lower[i] >= best:
-            break
-        idx = np.array([i])
-        value = min(float(p.exact(idx)[0]) for p in pairs)
-        if value < best:
-            best, where = value, int(i)
+    order = np.argsort(lower, kind="stable")
+    start, chunk = 0, 8
+    while start < len(order) and lower[order[start]] < best:
+        idx = order[start : start + chunk]
+        idx = idx[lower[idx] < best]
+        values = np.min([p.exact(idx) for p in pairs], axis=0)
+        k = int(np.argmin(values))
+        if values[k] < best:
+            best, where = float(values[k]), int(idx[k])
+        start, chunk = start + chunk, 2 * chunk
     return best, where
 
 
@@ -373,68 +380,6 @@ def _bounding_sphere(shapes: Sequence[Shape]) -> tuple[np.ndarray, float]:
     return centre, radius
 
 
-def _sd(part: PartSolid, points: np.ndarray, band: float) -> np.ndarray:
-    """The part's signed distance, clipped to [-band, band]; ValueError for NaN."""
-    values = np.asarray(part.signed_distance(points, band), dtype=float)
-    if values.shape != (points.shape[0],):
-        raise ValueError(
-            f"the part solid ({part.source}) returned shape {values.shape} for "
-            f"{points.shape[0]} points"
-        )
-    if np.isnan(values).any():
-        raise ValueError(f"the part solid ({part.source}) returned NaN")
-    return np.clip(values, -band, band)
-
-
-def _to_part(M: np.ndarray, idx: np.ndarray, local: np.ndarray) -> np.ndarray:
-    """Points ``local`` (A, 3) of the body frame at configurations ``idx`` (A,), in the
-    Part frame: ``M[idx] local``, M (N, 4, 4) = ``Part_T_body``."""
-    Mi = M[idx]
-    return np.einsum("aij,aj->ai", Mi[:, :3, :3], local) + Mi[:, :3, 3]
-
-
-def _segment_min(ub: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
-    """``ub[i] = min(ub[i], values where idx == i)`` for ascending ``idx``."""
-    starts = np.flatnonzero(np.concatenate([[True], idx[1:] != idx[:-1]]))
-    np.minimum.at(ub, idx[starts], np.minimum.reduceat(values, starts))
-
-
-def _branch_and_bound(
-    shape: Shape,
-    part: PartSolid,
-    M: np.ndarray,
-    idx: np.ndarray,
-    ub: np.ndarray,
-    band: float,
-    error: float,
-) -> None:
-    """Lower ``ub`` (N,) at the configurations ``idx`` (ascending) to the sampled minimum
-    of ``shape``'s signed distance to the part (module docstring)."""
-    family = cells_of(shape)
-    r = family.point_radius
-    roots = family.roots()
-    n_roots = len(family.rep(roots))
-    act = np.repeat(idx, n_roots)
-    if isinstance(roots, tuple):
-        cells = tuple(np.tile(x, (len(idx), 1)) for x in roots)
-    else:
-        cells = np.tile(roots, (len(idx), 1, 1))
-    while act.size:
-        rad = family.radius(cells)
-        query = band + float(rad.max()) + r + error
-        values = _sd(part, _to_part(M, act, family.rep(cells)), query) - r
-        _segment_min(ub, act, values)
-        best = ub[act]
-        keep = (values - rad < np.minimum(best - error, band)) & (best > -band)
-        if not keep.any():
-            break
-        parents = tuple(x[keep] for x in cells) if isinstance(cells, tuple) else cells[keep]
-        cells = family.split(parents)
-        n_parents = len(parents[0]) if isinstance(parents, tuple) else len(parents)
-        n_children = len(cells[0]) if isinstance(cells, tuple) else len(cells)
-        act = np.repeat(act[keep], n_children // n_parents)
-
-
 def _far_band(part: PartSolid, points: np.ndarray) -> float:
     """A band within which the part's distance is exact for every one of ``points``
     (Part frame): an upper bound of their distance to the solid, which lies in the extent
@@ -451,38 +396,39 @@ class _PartPair:
     def __init__(self, body: Body, part: PartSolid, M: np.ndarray, error: float) -> None:
         self.body, self.part, self.M, self.error = body, part, M, error
         self.centre, self.radius = _bounding_sphere(body.shapes)
+        self.families = [patches_of(shape) for shape in body.shapes]
+        self.points = 0
 
-    def distance(self, idx: np.ndarray, band: float) -> np.ndarray:
-        """(len(idx),) values: exact below ``band``, else ``>= band``."""
-        centre = _to_part(self.M, idx, np.broadcast_to(self.centre, (len(idx), 3)))
-        lb = _sd(self.part, centre, band + self.radius) - self.radius
-        near = lb < band
-        ub = np.full(self.M.shape[0], np.inf)
-        sub = idx[near]
-        for shape in self.body.shapes:
-            _branch_and_bound(shape, self.part, self.M, sub, ub, band, self.error)
-        out = lb.copy()
-        out[near] = ub[sub]
-        return out
+    def _centres(self, idx: np.ndarray) -> np.ndarray:
+        return to_part(self.M, idx, np.broadcast_to(self.centre, (len(idx), 3)))
+
+    def distance(self, band: float) -> np.ndarray:
+        """(N,) values: exact below ``band`` (to ``error`` + accuracy), else ``>= band``."""
+        every = np.arange(self.M.shape[0])
+        lb = signed_distance(self.part, self._centres(every), band + self.radius) - self.radius
+        near = np.flatnonzero(lb < band)
+        ub = lb.copy()
+        ub[near] = np.inf
+        for family in self.families:
+            self.points += search_patches(
+                family, self.part, self.M, near, ub, band=band, error=self.error
+            )
+        return ub
 
     def minimum(self, dist: np.ndarray, band: float) -> tuple[float, int]:
-        """The exact minimum over every configuration (``dist``: :meth:`distance` of all)."""
+        """The exact minimum over every configuration (``dist``: :meth:`distance`)."""
         k = int(np.argmin(dist))
         if dist[k] < band:
             return float(dist[k]), k
-        n = self.M.shape[0]
-        every = np.arange(n)
-        centre = _to_part(self.M, every, np.broadcast_to(self.centre, (n, 3)))
-        big = _far_band(self.part, centre) + self.radius
-        lower = _sd(self.part, centre, big) - self.radius
-        best, where = np.inf, -1
-        for i in np.argsort(lower, kind="stable"):
-            if lower[i] >= best - self.error:
-                break
-            value = float(self.distance(np.array([i]), big)[0])
-            if value < best:
-                best, where = value, int(i)
-        return best, where
+        every = np.arange(self.M.shape[0])
+        big = _far_band(self.part, self._centres(every)) + self.radius
+        ub = np.full(len(every), np.inf)
+        for family in self.families:
+            self.points += search_patches(
+                family, self.part, self.M, every, ub, band=big, error=self.error, shared=True
+            )
+        k = int(np.argmin(ub))
+        return float(ub[k]), k
 
 
 # --------------------------------------------------------------------------- the check
@@ -563,7 +509,6 @@ def check_clearance(
     distance = np.empty((n, len(names)))
     pair_min = np.empty(len(names))
     pair_argmin = np.zeros(len(names), dtype=np.intp)
-    every = np.arange(n)
     for p, (a, b) in enumerate(names):
         if n == 0:
             pair_min[p], pair_argmin[p] = np.inf, -1
@@ -572,7 +517,7 @@ def check_clearance(
             other = b if a == PART else a
             assert bodies.part is not None and part_T_world is not None
             pp = _PartPair(bodies.body(other), bodies.part, part_T_world @ T[other], error)
-            distance[:, p] = pp.distance(every, band)
+            distance[:, p] = pp.distance(band)
             pair_min[p], pair_argmin[p] = pp.minimum(distance[:, p], band)
         else:
             dist, lower, shape_pairs = _primitive_pair(placed[a], placed[b], T[a], T[b], band)
