@@ -49,7 +49,8 @@ $(BENCH_STAMP): $(STAMP) pyproject.toml
 ## (RMRC), the Robotics Toolbox and Pinocchio with the scaling sweep
 ## (benchmarks/results.json), the same seven-axis problem on a catalogue arm, the KUKA
 ## KR 16-2 (benchmarks/results_kr16.json), the layout search (benchmarks/results_layout.json),
-## and the smooth redundancy method against the paper's rule (benchmarks/results_smooth.json)
+## the smooth redundancy method against the paper's rule (benchmarks/results_smooth.json),
+## and the clearance check per sample and its share of the plan (benchmarks/results_clearance.json)
 bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_arm.py
 	$(BIN)/python benchmarks/bench_report.py
@@ -58,6 +59,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_compare.py --cell examples/skewed_pipe_kr16.toml \
 	    --no-scaling --out benchmarks/results_kr16.json
 	$(BIN)/python benchmarks/bench_layout.py
+	$(BIN)/python benchmarks/bench_clearance.py
 
 ## bench-quick: a fast smoke run of the comparison (ours and RMRC, no peers, no scaling)
 bench-quick: $(STAMP)

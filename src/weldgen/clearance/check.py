@@ -11,25 +11,27 @@ positions): nothing here depends on their order but :meth:`Clearance.collisions`
 
 How a pair is measured (mm; negative = penetration):
 
-- **Two primitives** (capsule, box, cylinder; a mesh through a coal BVH): every shape is
+- **Two primitives** (capsule, box, cylinder; a mesh through a coal BVH, whose
+  penetration is not a volume depth): every shape is
   enclosed in a bounding capsule (itself for a capsule; the axis for a cylinder; the
   longest axis and the other two half sizes' hypotenuse for a box; a sphere for a mesh).
   The distance of the bounding capsules, all shape pairs and all samples at once in
   NumPy, is a lower bound; coal computes the exact signed distance only where that bound
-  is below ``band`` (coal's penetration depth for overlapping primitives). Two capsules
-  need no library: the segment distance minus the radii is exact, their penetration too.
+  is below ``band`` (coal's GJK to about 1e-4 mm, and its EPA penetration depth to about
+  1e-3 mm for overlapping primitives). Two capsules need no library: the segment distance
+  minus the radii is exact, their penetration depth too.
 - **A body and the part**: ``bodies.part.signed_distance`` in the Part frame, by branch
-  and bound over cells of each shape (a capsule's axis with its radius subtracted; a box's
-  and a cylinder's volume; a mesh's surface). A cell's representative point gives the
-  value, and, the signed distance being 1-Lipschitz, that value minus the cell's radius a
-  lower bound of the cell; cells that cannot come ``error`` below the best value found
-  (or below ``band``) are dropped, the others halved. First, the body's bounding sphere
-  about its centre drops the samples where the whole body is farther than ``band``.
-  Sampling error: the result is at most ``error`` (:data:`PART_ERROR`, 0.25 mm by
-  default) above the true minimum over the body, plus the part solid's ``accuracy``.
-  Negative values are the depth of the body's deepest point under the part's surface (a
-  capsule: its axis's deepest point, plus the radius); depths beyond ``band`` are
-  reported as ``<= -band`` (at least that deep) without refinement.
+  and bound over patches of each shape's boundary (a capsule's axis, its radius
+  subtracted; a box's faces; a cylinder's side and caps; a mesh's triangles), evaluated at
+  the patches' corners, all configurations at once (:mod:`weldgen.clearance._part` states
+  the bound, ``sqrt(D^2 - rho^2) - s`` from the corners' smallest distance ``D``). First,
+  the body's bounding sphere drops the configurations where the whole body is farther
+  than ``band``. Sampling error: the result is within ``[-accuracy, error + accuracy]``
+  of the true smallest distance of the body's boundary (``error``: :data:`PART_ERROR`,
+  0.25 mm by default; ``accuracy``: the part solid's). Negative values are the depth of
+  the deepest point of the body's boundary under the part's surface (a capsule: its
+  axis's deepest point plus the radius); depths beyond ``band`` read ``<= -band`` (at
+  least that deep), not refined.
 
 Wherever the true distance is below ``band`` the value is exact to those precisions;
 elsewhere it is some value ``>= band`` (within ``error`` for the part pairs: a distance
@@ -241,7 +243,8 @@ def _place(body: Body) -> list[_Placed]:
             r = float(np.linalg.norm(v - centre, axis=1).max())
             model = coal.BVHModelOBBRSS()
             model.beginModel(len(shape.faces), len(v))
-            model.addSubModel(v, np.asarray(shape.faces, dtype=np.int64))
+            model.addVertices(np.ascontiguousarray(v))
+            model.addTriangles(np.ascontiguousarray(shape.faces, dtype=np.int64))
             model.endModel()
             geometry, pose = model, np.eye(4)
         else:
