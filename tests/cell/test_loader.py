@@ -108,6 +108,8 @@ def test_defaults_in_cell_json() -> None:
         "joint_names": [f"q{i}" for i in range(1, 7)],
         "branch": "auto",
         "home": None,
+        # the catalogue's WV15 radii: 0.16 .. 0.035 of L2 + L3 = 2000 mm, to 5 mm
+        "link_radii": [320.0, 240.0, 160.0, 140.0, 120.0, 90.0, 70.0],
     }
     assert doc["track"] == {
         "origin": identity().tolist(),
@@ -115,7 +117,18 @@ def test_defaults_in_cell_json() -> None:
         "limits": [-2000.0, 2000.0],
         "speed": 1000.0,
         "accel": 2000.0,
+        "body": {"width": 2.5 * 320.0, "height": 0.6 * 320.0},
     }
+    # the spiral r = 100 .. 200 over one turn, z = 0 .. 2000, grown by 100 mm
+    extent = np.array(doc["part"].pop("extent"))
+    np.testing.assert_allclose(extent[2], [-100, 2100], atol=1e-9)
+    np.testing.assert_allclose(extent[0, 1], 300, atol=1e-9)  # r = 200 at lam = 0 and 2000
+    assert -300 < extent[0, 0] < -150 and extent[1, 0] == pytest.approx(-extent[1, 1], abs=0.1)
+    top = doc["table"].pop("top")
+    corner = math.hypot(abs(extent[0]).max(), abs(extent[1]).max())  # the farthest corner
+    assert top["radius"] == pytest.approx(corner, rel=1e-12)
+    assert top["thickness"] == pytest.approx(0.1 * top["radius"], rel=1e-12)
+    assert doc["table"].pop("link_radius") == pytest.approx(0.25 * top["radius"], rel=1e-12)
     tilt, roll = math.radians(135), math.radians(720)
     assert doc["table"] == {
         "base": translation(1500, 0, 0).tolist(),
@@ -135,14 +148,25 @@ def test_defaults_in_cell_json() -> None:
         "z": "lam",
         "lam": [0.0, 2000.0],
     }
-    assert doc["torch"] == {"beta1": math.radians(15), "beta2": 0.0, "stickout": 15.0}
+    assert doc["torch"] == {
+        "beta1": math.radians(15),
+        "beta2": 0.0,
+        "stickout": 15.0,
+        "radius": 10.0,
+    }
     assert doc["process"] == {
         "speed": 10.0,
         "spacing": 2.0,
         "weave": {"amplitude": 0.0, "wavelength": 10.0},
         "speed_min": None,
     }
-    assert doc["constraints"] == {"delta1": 100.0, "delta5": 0.98, "theta5": True, "C": 1000.0}
+    assert doc["constraints"] == {
+        "delta1": 100.0,
+        "delta5": 0.98,
+        "theta5": True,
+        "C": 1000.0,
+        "clearance": 2.0,
+    }
     assert doc["weldgen"] == {"version": "0.1.0", "backend": "numpy"}
 
 
@@ -163,13 +187,13 @@ def test_cell_json_key_order_is_the_contract_order() -> None:
     assert doc["redundancy"] == {"method": "smooth", "tolerance": 1.0}
     assert list(doc["robot"]) == [
         "model", "dh", "tool", "joint_limits", "joint_sign", "joint_speed", "joint_accel",
-        "joint_names", "branch", "home",
+        "joint_names", "branch", "home", "link_radii",
     ]  # fmt: skip
-    assert list(doc["constraints"]) == ["delta1", "delta5", "theta5", "C"]
-    assert list(doc["track"]) == ["origin", "axis", "limits", "speed", "accel"]
+    assert list(doc["constraints"]) == ["delta1", "delta5", "theta5", "C", "clearance"]
+    assert list(doc["track"]) == ["origin", "axis", "limits", "speed", "accel", "body"]
     assert list(doc["table"]) == [
         "base", "dh", "fixed", "part", "joint_limits", "joint_speed", "joint_accel",
-        "branch", "home",
+        "branch", "home", "link_radius", "top",
     ]  # fmt: skip
 
 
@@ -886,7 +910,9 @@ def test_unknown_seam_key_hints_both_forms() -> None:
 
 def test_cartesian_cell_json_round_trip(tmp_path: Path) -> None:
     doc = parse_cell(CARTESIAN).to_json_dict(version="1", backend="c")
-    assert doc["part"] == {"surface": "x + z"}
+    # the seam's bounding box x = 0, y = -200 .. 200, z = 0, grown by 100 mm
+    extent = [[-100.0, 100.0], [-300.0, 300.0], [-100.0, 100.0]]
+    assert doc["part"] == {"surface": "x + z", "extent": extent}
     assert doc["seam"] == {"x": "0", "y": "lam", "z": "0", "lam": [-200.0, 200.0]}
     again = parse_cell({"part": doc["part"], "seam": doc["seam"]})
     assert again.seam.exprs == parse_cell(CARTESIAN).seam.exprs

@@ -187,9 +187,11 @@ def _plate(x: str, lam: str) -> str:
     text = contract_cell(PIPE)
     old = 'r = "100"\nalpha = "lam/100"\nz = "lam"\n'
     assert old in text
-    return text.replace(old, f'x = "{x}"\ny = "0"\nz = "0"\n').replace(
-        'surface = "r - 100"', 'surface = "z"'
-    ).replace("lam = [0, 600]", f"lam = {lam}")
+    return (
+        text.replace(old, f'x = "{x}"\ny = "0"\nz = "0"\n')
+        .replace('surface = "r - 100"', 'surface = "z"')
+        .replace("lam = [0, 600]", f"lam = {lam}")
+    )
 
 
 def test_a_cartesian_seam_has_no_angle_to_suspect_but_its_length_is_checked() -> None:

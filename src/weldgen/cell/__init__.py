@@ -18,6 +18,7 @@ from . import _model
 from ._example import EXAMPLE_TOML
 from ._expr import CONSTANTS, FUNCTIONS, parse_expression
 from ._limits import ACCEL_PER_SPEED, default_accel, table_defaults
+from ._mesh import MESH_SUFFIXES, PartMesh, read_part_mesh
 from ._messages import MESSAGES
 from ._model import *  # noqa: F403 (the frozen records of a cell: _model.__all__)
 from ._pose import pose_matrix, rotation_rpy_deg
@@ -45,12 +46,14 @@ __all__ = [
     "DEFAULTS",
     "EXAMPLE_TOML",
     "FUNCTIONS",
+    "MESH_SUFFIXES",
     "MESSAGES",
     "SEAM_VARIABLES",
     "SECTIONS",
     "SURFACE_VARIABLES",
     "WARNINGS",
     "ArmModel",
+    "PartMesh",
     "arm_model_dh",
     "cell_warning",
     "default_accel",
@@ -59,6 +62,7 @@ __all__ = [
     "parse_cell",
     "parse_expression",
     "pose_matrix",
+    "read_part_mesh",
     "rotation_rpy_deg",
     "table_defaults",
 ]

@@ -78,6 +78,20 @@ MESSAGES: Final[Mapping[str, str]] = {
         "the seam mixes cylindrical keys ({cylindrical}) with Cartesian keys ({cartesian}); "
         "give r, alpha, z (cylindrical) or x, y, z (Cartesian)"
     ),
+    # the bodies of the clearance check
+    "mesh-unreadable": "cannot read the part mesh {path} ({reason})",
+    "mesh-empty": "the part mesh {path} holds no triangles",
+    "mesh-not-watertight": (
+        "the part mesh {path} is not closed (watertight), so it bounds no solid; close its "
+        "holes, or leave [part] mesh out to use the surface within [part] extent"
+    ),
+    "extent-and-mesh": (
+        "give [part] extent or [part] mesh, not both: the extent of a mesh is its bounding box"
+    ),
+    "extent-not-derived": (
+        "the default extent is the seam's bounding box, and no point of the seam over lam is "
+        "a finite number; give [part] extent = [[xmin, xmax], [ymin, ymax], [zmin, zmax]] (mm)"
+    ),
     # expressions
     "expr-type": "expected an expression string, got {got}",
     "expr-empty": "the expression is empty",

@@ -21,6 +21,7 @@ import sympy
 from ..errors import CellWarning
 from ..geometry.arrays import frozen
 from ..geometry.opw_class import OPWParameters
+from ._bodies import CLEARANCE, TORCH_RADIUS, estimated_link_radii
 from ._limits import TRACK_ACCEL, TRACK_SPEED, default_accel, table_defaults
 from .catalogue import CATALOGUE
 
@@ -91,6 +92,10 @@ def arm_model_dh(name: str) -> np.ndarray:
     return dh_radians(CATALOGUE[name].dh_deg)
 
 
+def _float_or_none(value: float | None) -> float | None:
+    return None if value is None else float(value) + 0.0
+
+
 def _plain(values: np.ndarray) -> list[Any]:
     """Nested lists of plain Python floats (``-0.0`` written as ``0.0``)."""
     return (np.asarray(values, dtype=float) + 0.0).tolist()
@@ -133,6 +138,10 @@ class Robot:
     home : numpy.ndarray, shape (6,), or None
         ``[robot] home_deg`` in rad: the first sample takes the branch and the turns
         nearest it.
+    link_radii : numpy.ndarray, shape (7,)
+        ``[robot] link_radii``, mm: the radii of the base column and of links 1..6 for the
+        clearance check (docs/clearance.md); None (not given): the model's, or
+        :func:`~weldgen.cell._bodies.estimated_link_radii` of :attr:`reach`.
     """
 
     model: str | None
@@ -147,6 +156,12 @@ class Robot:
     source: str
     branch: str = "auto"
     home: np.ndarray | None = None
+    link_radii: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.link_radii is None:
+            radii = estimated_link_radii(self.reach)
+            object.__setattr__(self, "link_radii", frozen(np.array(radii, dtype=float)))
 
     @property
     def reach(self) -> float:
@@ -175,6 +190,7 @@ class Robot:
             "joint_names": list(self.joint_names),
             "branch": self.branch,
             "home": None if self.home is None else _plain(self.home),
+            "link_radii": _plain(self.link_radii),
         }
 
 
@@ -194,6 +210,9 @@ class Track:
         Largest track speed, mm/s, > 0.
     accel : float
         Largest track acceleration, mm/s^2, > 0.
+    body_width, body_height : float or None
+        ``[track] body``: the rail's width and height, mm, > 0 (docs/clearance.md); None:
+        the default of the arm's base column (:func:`~weldgen.cell._bodies.default_rail`).
     """
 
     origin: np.ndarray
@@ -201,6 +220,8 @@ class Track:
     limits: np.ndarray
     speed: float = TRACK_SPEED
     accel: float = TRACK_ACCEL
+    body_width: float | None = None
+    body_height: float | None = None
 
     def base_pose(self, d: float | np.ndarray) -> np.ndarray:
         """``O_T_B(d)``: the rotation of ``origin``, its position moved by ``axis * d`` (mm);
@@ -217,7 +238,9 @@ class Track:
             "limits": _plain(self.limits),
             "speed": float(self.speed),
             "accel": float(self.accel),
-        }
+            "body": {"width": _float_or_none(self.body_width),
+                     "height": _float_or_none(self.body_height)},
+        }  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -248,6 +271,11 @@ class Table:
     home : numpy.ndarray, shape (K,), or None
         ``[table] home_deg`` in rad: the first regular sample takes the branch nearest it,
         and every joint the turns nearest it.
+    link_radius : float or None
+        ``[table] link_radius``, mm: the capsules of the table's links; None: the default
+        (docs/clearance.md).
+    top_radius, top_thickness : float or None
+        ``[table] top``: the table top, a disc under the part, mm; None: the defaults.
     """
 
     base: np.ndarray
@@ -259,6 +287,9 @@ class Table:
     joint_accel: np.ndarray | None = None
     branch: str = "auto"
     home: np.ndarray | None = None
+    link_radius: float | None = None
+    top_radius: float | None = None
+    top_thickness: float | None = None
 
     def __post_init__(self) -> None:
         limits_deg, speeds_deg = table_defaults(self.n_joints)
@@ -290,7 +321,10 @@ class Table:
             "joint_accel": _plain(self.joint_accel),
             "branch": self.branch,
             "home": None if self.home is None else _plain(self.home),
-        }
+            "link_radius": _float_or_none(self.link_radius),
+            "top": {"radius": _float_or_none(self.top_radius),
+                    "thickness": _float_or_none(self.top_thickness)},
+        }  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -308,14 +342,34 @@ class Part:
     coords : {"cylindrical", "cartesian"}
         The form (:data:`COORDINATES`): Cartesian if the surface uses ``x`` or ``y``, or
         only ``z``; cylindrical if it uses ``r`` or ``alpha``.
+    extent : numpy.ndarray, shape (3, 2), or None
+        ``[part] extent``, ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]`` in the part frame,
+        mm: the box that cuts the surface's solid side into the part's solid (or the mesh's
+        bounding box); default the seam's bounding box grown by
+        :data:`~weldgen.cell._bodies.EXTENT_MARGIN` (plus the weave's amplitude); None only
+        where the seam has no finite sample (the clearance check then refuses the cell).
+    mesh : str or None
+        ``[part] mesh``: the part's closed mesh file (resolved path), which replaces the
+        surface's solid for the clearance check; None: the surface within the extent.
+    extent_source : str
+        Where :attr:`extent` comes from: ``"[part] extent"``, ``"the seam"``, ``"[part] mesh"``.
     """
 
     surface_text: str
     surface: sympy.Expr
     coords: str
+    extent: np.ndarray | None = None
+    mesh: str | None = None
+    extent_source: str = ""
 
     def to_json_dict(self) -> dict[str, Any]:
-        return {"surface": self.surface_text}
+        out: dict[str, Any] = {
+            "surface": self.surface_text,
+            "extent": None if self.extent is None else _plain(self.extent),
+        }
+        if self.mesh is not None:  # absent, not null: cell.json's part reads back as a cell
+            out["mesh"] = self.mesh
+        return out
 
 
 @cache
@@ -402,14 +456,22 @@ class Torch:
         Rotation about the normal, rad.
     stickout : float
         Tip-to-weld-point distance along the torch axis, mm, >= 0.
+    radius : float
+        ``[torch] radius``, mm, > 0: the torch body, a cylinder from the flange to the tip.
     """
 
     beta1: float
     beta2: float
     stickout: float
+    radius: float = TORCH_RADIUS
 
     def to_json_dict(self) -> dict[str, Any]:
-        return {"beta1": self.beta1, "beta2": self.beta2, "stickout": self.stickout}
+        return {
+            "beta1": self.beta1,
+            "beta2": self.beta2,
+            "stickout": self.stickout,
+            "radius": float(self.radius),
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -459,12 +521,16 @@ class Constraints:
     C : float
         The target distance ``H`` from joint 2's axis to the wrist centre, mm, > 0;
         default ``(L2 + L3)/2`` of the arm.
+    clearance : float
+        ``[constraints] clearance``, mm, >= 0: the smallest distance allowed between bodies
+        that must not touch (docs/clearance.md).
     """
 
     delta1: float
     delta5: float
     theta5: bool
     C: float
+    clearance: float = CLEARANCE
 
     def to_json_dict(self) -> dict[str, Any]:
         return {
@@ -472,6 +538,7 @@ class Constraints:
             "delta5": self.delta5,
             "theta5": self.theta5,
             "C": float(self.C),
+            "clearance": float(self.clearance),
         }
 
 

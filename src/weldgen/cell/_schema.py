@@ -11,7 +11,7 @@ import math
 import os
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
@@ -28,9 +28,11 @@ from ..geometry.opw_class import (
     opw_from_axes,
     opw_from_dh,
 )
+from . import _bodies as bodies
 from . import _choices, _limits
 from . import _values as values
 from ._expr import parse_expression
+from ._mesh import read_part_mesh
 from ._messages import cell_error, show
 from ._model import (
     COORDINATES,
@@ -61,9 +63,11 @@ __all__ = [
     "ARM_MODELS",
     "DEFAULTS",
     "POSE_KEYS",
+    "RAIL_KEYS",
     "SEAM_VARIABLES",
     "SECTIONS",
     "SURFACE_VARIABLES",
+    "TOP_KEYS",
     "UNIT_AXIS_TOLERANCE",
     "URDF_KEYS",
     "WEAVE_KEYS",
@@ -85,8 +89,9 @@ SECTIONS: Final[Mapping[str, tuple[str, ...]]] = {
         "joint_accel_deg_s2",
         "branch",
         "home_deg",
+        "link_radii",
     ),
-    "track": ("origin", "axis", "limits", "speed", "accel"),
+    "track": ("origin", "axis", "limits", "speed", "accel", "body"),
     "table": (
         "base",
         "dh",
@@ -97,12 +102,14 @@ SECTIONS: Final[Mapping[str, tuple[str, ...]]] = {
         "joint_accel_deg_s2",
         "branch",
         "home_deg",
+        "link_radius",
+        "top",
     ),
-    "part": ("surface",),
+    "part": ("surface", "extent", "mesh"),
     "seam": ("r", "alpha", "x", "y", "z", "lam"),
-    "torch": ("beta1_deg", "beta2_deg", "stickout"),
+    "torch": ("beta1_deg", "beta2_deg", "stickout", "radius"),
     "process": ("speed", "spacing", "weave", "speed_min"),
-    "constraints": ("delta1", "delta5", "theta5", "C"),
+    "constraints": ("delta1", "delta5", "theta5", "C", "clearance"),
     "redundancy": ("method", "tolerance"),
 }
 """Every section of the cell file and its keys, in the file's order."""
@@ -110,6 +117,10 @@ SECTIONS: Final[Mapping[str, tuple[str, ...]]] = {
 POSE_KEYS: Final = ("xyz", "rpy_deg")
 URDF_KEYS: Final = ("file", "base", "tip")
 WEAVE_KEYS: Final = ("amplitude", "wavelength")
+RAIL_KEYS: Final = ("width", "height")
+"""The keys of ``[track] body``."""
+TOP_KEYS: Final = ("radius", "thickness")
+"""The keys of ``[table] top``."""
 SURFACE_VARIABLES: Final = ("r", "alpha", "x", "y", "z")
 """The names ``[part] surface`` may use: one form of :data:`COORDINATES`, not both."""
 SEAM_VARIABLES: Final = ("lam",)
@@ -157,9 +168,14 @@ DEFAULTS: Final[Mapping[str, Mapping[str, Any]]] = _freeze(
             "fixed": {"1": 0.0},
             "part": _IDENTITY_POSE,
         },
-        "torch": {"beta1_deg": 15, "beta2_deg": 0, "stickout": 15},
+        "torch": {"beta1_deg": 15, "beta2_deg": 0, "stickout": 15, "radius": bodies.TORCH_RADIUS},
         "process": {"speed": 10, "spacing": 2, "weave": {"amplitude": 0, "wavelength": 10}},
-        "constraints": {"delta1": 100, "delta5": 0.98, "theta5": True},
+        "constraints": {
+            "delta1": 100,
+            "delta5": 0.98,
+            "theta5": True,
+            "clearance": bodies.CLEARANCE,
+        },
         "redundancy": {"method": REDUNDANCY_METHODS[0], "tolerance": REDUNDANCY_TOLERANCE},
     }
 )
@@ -172,6 +188,9 @@ brings its own. ``constraints.C`` defaults to ``(L2 + L3)/2`` of the arm. The de
 depend on other keys are not listed: every ``joint_accel_deg_s2`` is
 ``ACCEL_PER_SPEED`` (2.5/s) times the joint's speed, and the table's ``joint_limits_deg`` and
 ``joint_speed_deg_s`` depend on its number of joints (:mod:`._limits`, docs/cell-file.md).
+The bodies' sizes that depend on the cell (``robot.link_radii``, ``track.body``,
+``table.link_radius``, ``table.top``, ``part.extent``) follow the rules of :mod:`._bodies`
+(docs/clearance.md, "The bodies").
 """
 
 _REQUIRED: Final[Mapping[str, str]] = {
@@ -294,14 +313,21 @@ def _parse_root(data: Mapping[str, Any], source: str, base_dir: Path) -> Cell:
             )
     sections = {name: _section(root, name) for name in SECTIONS}
     robot = _parse_robot(sections["robot"], base_dir)
+    track = _parse_track(sections["track"], robot)
+    table = _parse_table(sections["table"])
+    surface = _parse_surface(sections["part"])
+    seam = _parse_seam(sections["seam"])
+    torch = _parse_torch(sections["torch"])
+    process = _parse_process(sections["process"])
+    part = _parse_part(sections["part"], surface, seam, process, base_dir)
     return Cell(
         robot=robot,
-        track=_parse_track(sections["track"]),
-        table=_parse_table(sections["table"]),
-        part=_parse_part(sections["part"]),
-        seam=_parse_seam(sections["seam"]),
-        torch=_parse_torch(sections["torch"]),
-        process=_parse_process(sections["process"]),
+        track=track,
+        table=_table_bodies(table, part),
+        part=part,
+        seam=seam,
+        torch=torch,
+        process=process,
         constraints=_parse_constraints(sections["constraints"], robot),
         redundancy=_parse_redundancy(sections["redundancy"]),
         source=source,
@@ -357,7 +383,20 @@ def _parse_robot(section: Mapping[str, Any], base_dir: Path) -> Robot:
         source=arm.source,
         branch=_choices.arm_branch(section),
         home=_choices.home(section, "robot", limits),
+        link_radii=frozen_array(_link_radii(section, arm), (7,)),
     )
+
+
+def _link_radii(section: Mapping[str, Any], arm: _Arm) -> tuple[float, ...]:
+    """``[robot] link_radii`` (7 numbers > 0, mm), or the model's, or the estimate."""
+    if "link_radii" in section:
+        radii = values.numbers(section["link_radii"], "robot.link_radii", count=7)
+        for index, radius in enumerate(radii):
+            values.require(radius > 0, f"robot.link_radii[{index}]", "> 0 mm", radius)
+        return radii
+    if arm.model is not None and CATALOGUE[arm.model].link_radii:
+        return tuple(float(r) for r in CATALOGUE[arm.model].link_radii)
+    return bodies.estimated_link_radii(float(arm.opw.L2 + arm.opw.L3))
 
 
 @dataclass(frozen=True)
@@ -491,10 +530,30 @@ def _class_check_cached(
     return opw_from_dh(np.array(rows, dtype=float).reshape(-1, 4), signs)
 
 
-def _parse_track(section: Mapping[str, Any]) -> Track:
+def _positive_table(
+    value: object, key: str, names: tuple[str, ...], defaults: tuple[float | None, ...]
+) -> tuple[float | None, ...]:
+    """A table of optional lengths ``> 0`` mm (``[track] body``, ``[table] top``)."""
+    table = values.mapping(value, key)
+    values.check_keys(table, key, names)
+    out = []
+    for name, default in zip(names, defaults, strict=True):
+        if name in table:
+            number = values.number(table[name], f"{key}.{name}")
+            values.require(number > 0, f"{key}.{name}", "> 0 mm", number)
+            out.append(number)
+        else:
+            out.append(default)
+    return tuple(out)
+
+
+def _parse_track(section: Mapping[str, Any], robot: Robot) -> Track:
     limits = values.numbers(_get(section, "track", "limits"), "track.limits", count=2)
     if limits[0] > limits[1]:
         raise cell_error("track.limits", "bad-track-limits", value=show(limits))
+    width, height = _positive_table(
+        section.get("body", {}), "track.body", RAIL_KEYS, bodies.default_rail(robot.link_radii)
+    )
     speed, accel = _limits.track_motion(section)
     return Track(
         origin=_pose(_get(section, "track", "origin"), "track.origin"),
@@ -502,6 +561,8 @@ def _parse_track(section: Mapping[str, Any]) -> Track:
         limits=frozen_array(limits, (2,)),
         speed=speed,
         accel=accel,
+        body_width=width,
+        body_height=height,
     )
 
 
@@ -512,6 +573,11 @@ def _parse_table(section: Mapping[str, Any]) -> Table:
     default_fixed = {} if "dh" in section else DEFAULTS["table"]["fixed"]
     fixed = values.fixed_joints(section.get("fixed", default_fixed), "table.fixed", len(dh_deg))
     joint_limits, speeds, accels = _limits.table_limits(section, len(dh_deg), fixed)
+    radius, thickness = _positive_table(section.get("top", {}), "table.top", TOP_KEYS, (None, None))
+    link = None
+    if "link_radius" in section:
+        link = values.number(section["link_radius"], "table.link_radius")
+        values.require(link > 0, "table.link_radius", "> 0 mm", link)
     return Table(
         base=_pose(_get(section, "table", "base"), "table.base"),
         dh=dh_radians(dh_deg),
@@ -522,6 +588,26 @@ def _parse_table(section: Mapping[str, Any]) -> Table:
         joint_accel=frozen_array(accels, (len(dh_deg),)),
         branch=_choices.table_branch(section),
         home=_choices.home(section, "table", joint_limits),
+        link_radius=link,
+        top_radius=radius,
+        top_thickness=thickness,
+    )
+
+
+def _table_bodies(table: Table, part: Part) -> Table:
+    """``table`` with the defaults of ``top`` and ``link_radius`` filled in from the
+    part's extent (docs/clearance.md); unchanged where neither is known."""
+    radius = table.top_radius
+    if radius is None and part.extent is not None:
+        radius = bodies.default_top_radius(part.extent, table.part)
+    if radius is None:
+        return table
+    thickness, link = table.top_thickness, table.link_radius
+    return replace(
+        table,
+        top_radius=radius,
+        top_thickness=bodies.TOP_THICKNESS_FACTOR * radius if thickness is None else thickness,
+        link_radius=bodies.TABLE_LINK_FACTOR * radius if link is None else link,
     )
 
 
@@ -532,7 +618,8 @@ def _own_variables(names: set[str]) -> tuple[list[str], list[str]]:
     return [n for n in cylindrical if n in names], [n for n in cartesian if n in names]
 
 
-def _parse_part(section: Mapping[str, Any]) -> Part:
+def _parse_surface(section: Mapping[str, Any]) -> tuple[str, Any, str]:
+    """``[part] surface``: its text, the parsed expression and its form."""
     text = _required(section, "part", "surface")
     surface = parse_expression(text, SURFACE_VARIABLES, "part.surface")
     if not surface.free_symbols:
@@ -546,7 +633,43 @@ def _parse_part(section: Mapping[str, Any]) -> Part:
             cartesian=", ".join(cartesian),
         )
     coords = "cylindrical" if cylindrical else "cartesian"  # only z: the same either way
-    return Part(surface_text=text, surface=surface, coords=coords)
+    return text, surface, coords
+
+
+def _parse_part(
+    section: Mapping[str, Any],
+    surface: tuple[str, Any, str],
+    seam: Seam,
+    process: Process,
+    base_dir: Path,
+) -> Part:
+    """``[part]``: the surface and the part's solid (``extent`` or ``mesh``)."""
+    text, expr, coords = surface
+    if "extent" in section and "mesh" in section:
+        raise cell_error("part.mesh", "extent-and-mesh")
+    mesh = None
+    if "mesh" in section:
+        file = values.string(section["mesh"], "part.mesh")
+        found = read_part_mesh(base_dir / file, "part.mesh")
+        mesh = found.path
+        vertices = np.asarray(found.vertices)
+        extent = np.stack([vertices.min(0), vertices.max(0)], -1)
+        source = "[part] mesh"
+    elif "extent" in section:
+        extent = np.array(values.intervals(section["extent"], "part.extent", count=3))
+        source = "[part] extent"
+    else:
+        grow = bodies.EXTENT_MARGIN + process.weave.amplitude
+        extent = bodies.seam_extent(seam.point_exprs, seam.lam, grow)
+        source = "the seam"
+    return Part(
+        surface_text=text,
+        surface=expr,
+        coords=coords,
+        extent=None if extent is None else frozen_array(extent, (3, 2)),
+        mesh=mesh,
+        extent_source=source,
+    )
 
 
 def _parse_seam(section: Mapping[str, Any]) -> Seam:
@@ -575,7 +698,11 @@ def _parse_torch(section: Mapping[str, Any]) -> Torch:
     stickout = values.number(_get(section, "torch", "stickout"), "torch.stickout")
     values.require(stickout >= 0, "torch.stickout", ">= 0 mm", stickout)
     beta2 = values.number(_get(section, "torch", "beta2_deg"), "torch.beta2_deg")
-    return Torch(beta1=math.radians(beta1), beta2=math.radians(beta2), stickout=stickout)
+    radius = values.number(_get(section, "torch", "radius"), "torch.radius")
+    values.require(radius > 0, "torch.radius", "> 0 mm", radius)
+    return Torch(
+        beta1=math.radians(beta1), beta2=math.radians(beta2), stickout=stickout, radius=radius
+    )
 
 
 def _parse_process(section: Mapping[str, Any]) -> Process:
@@ -618,7 +745,9 @@ def _parse_constraints(section: Mapping[str, Any], robot: Robot) -> Constraints:
         values.require(C > 0, "constraints.C", "> 0 mm", C)
     else:
         C = robot.opw.C
-    return Constraints(delta1=delta1, delta5=delta5, theta5=theta5, C=float(C))
+    clearance = values.number(_get(section, "constraints", "clearance"), "constraints.clearance")
+    values.require(clearance >= 0, "constraints.clearance", ">= 0 mm", clearance)
+    return Constraints(delta1=delta1, delta5=delta5, theta5=theta5, C=float(C), clearance=clearance)
 
 
 def _parse_redundancy(section: Mapping[str, Any]) -> Redundancy:

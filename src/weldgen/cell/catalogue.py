@@ -18,7 +18,14 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Final
 
-__all__ = ["CATALOGUE", "ArmModel", "arm_model"]
+__all__ = ["CATALOGUE", "LINK_RADII_RULE", "ArmModel", "arm_model"]
+
+LINK_RADII_RULE: Final = (
+    "estimated: (0.16, 0.12, 0.08, 0.07, 0.06, 0.045, 0.035) times L2 + L3 (upper arm plus "
+    "forearm), weldgen.cell._bodies.LINK_RADIUS_FACTORS"
+)
+"""How every built-in model's ``link_radii`` were obtained (the same rule as an arm given
+by DH rows or a URDF; there are no published link radii)."""
 
 Row = tuple[float, float, float, float]
 Pair = tuple[float, float]
@@ -49,6 +56,10 @@ class ArmModel:
         Where the numbers come from: repository@commit and file(s).
     note : str
         Source conflicts and the choice made; empty if none.
+    link_radii : seven numbers
+        mm: the radii of the base column and of links 1..6 for the clearance check
+        (docs/clearance.md). No maker publishes them and the ROS-I collision meshes were
+        not fitted: each is :data:`LINK_RADII_RULE`, rounded to 5 mm.
     """
 
     name: str
@@ -61,6 +72,7 @@ class ArmModel:
     joint_names: tuple[str, ...]
     source: str
     note: str = ""
+    link_radii: tuple[float, ...] = ()
 
 
 def _deg(*values_rad: float) -> tuple[float, ...]:
@@ -94,6 +106,7 @@ _MODELS: Final = (
         joint_limits_deg=((-180, 180),) * 6,
         joint_speed_deg_s=(180,) * 6,
         joint_names=tuple(f"q{i}" for i in range(1, 7)),
+        link_radii=(320, 240, 160, 140, 120, 90, 70),
         source="Ahmad and Luo, Table 1 (the paper's arm)",
         note="The paper gives no joint limits or speeds: the limits are weldgen's long-standing "
         "default (+-180 deg) and the speeds the default of a [robot] dh arm (180 deg/s).",
@@ -121,6 +134,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=(150, 160, 170, 320, 400, 450),
         joint_names=_ROS_NAMES,
+        link_radii=(170, 130, 85, 75, 65, 50, 40),
         source=f"{_ABB_EXP} abb_irb1600_support/urdf/irb1600_6_12_macro.xacro",
         note="Limits from the URDF (which cites ABB 3HAC023604-001 Rev M); RKC gives "
         "J2 -90/+120 and J3 -245/+65, which are the 8/1.45 variant's URDF values.",
@@ -148,6 +162,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=(180, 180, 200, 400, 400, 460),
         joint_names=_ROS_NAMES,
+        link_radii=(210, 155, 105, 90, 80, 60, 45),
         source=f"{_ABB_EXP} abb_irb1600_support/urdf/irb1600_8_145_macro.xacro",
     ),
     ArmModel(
@@ -173,6 +188,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=(175, 175, 175, 360, 360, 500),
         joint_names=_ROS_NAMES,
+        link_radii=(240, 180, 120, 105, 90, 70, 55),
         source="Jmeyer1292/opw_kinematics@8a32bda8197c50bd0d60dfe1d12ecb4c13111b72 "
         "include/opw_kinematics/opw_parameters_examples.h (makeIrb2600_12_165); "
         f"{_ABB_EXP} abb_irb2600_support/urdf/irb2600_12_165_macro.xacro",
@@ -205,6 +221,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=(156, 156, 156, 330, 330, 615),
         joint_names=tuple(f"joint_a{i}" for i in range(1, 7)),
+        link_radii=(215, 160, 110, 95, 80, 60, 45),
         source="ros-industrial/kuka_experimental@e78bbd15edb2b39c9053ff3b963ef2947e10a531 "
         "kuka_kr16_support/urdf/kr16_2_macro.xacro",
         note="The KR C2 generation; the current KR 16 is kuka_kr16_r1610_2.",
@@ -232,6 +249,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=(200, 175, 190, 430, 430, 630),
         joint_names=_ROS_NAMES,
+        link_radii=(230, 175, 115, 100, 85, 65, 50),
         source="kroshu/kuka_robot_descriptions@7766e92afcfd71c06d98cd5e54cbb857eabd015d "
         "kuka_cybertech_support/urdf/kr16_r1610_2_macro.xacro",
         note="DH rows from the catalogue's OPW set (DER from that URDF); RKC KUKA_KR16_R1610.py "
@@ -255,6 +273,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=_deg(3.67, 3.32, 3.67, 6.98, 6.98, 10.47),
         joint_names=_ROS_NAMES,
+        link_radii=(205, 150, 100, 90, 75, 55, 45),
         source=f"{_FANUC} fanuc_m10ia_support/config/opw_parameters_m10ia.yaml, "
         "fanuc_m10ia_support/urdf/m10ia_macro.xacro",
         note="Limits from the URDF (rad as written there), in ROS-I joint values: J3 is the "
@@ -284,6 +303,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=_deg(3.4034, 3.0543, 3.1416, 6.2832, 6.2832, 9.5993),
         joint_names=_ROS_NAMES,
+        link_radii=(265, 200, 135, 115, 100, 75, 60),
         source=f"{_FANUC} fanuc_m20ia_support/config/opw_parameters_m20ia.yaml, "
         "fanuc_m20ia_support/urdf/m20ia_macro.xacro",
         note="Limits from the URDF, which follows the cited manual B-82874EN/06 (J3 uncoupled, "
@@ -313,6 +333,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=(230, 200, 230, 430, 430, 630),
         joint_names=("joint_1_s", "joint_2_l", "joint_3_u", "joint_4_r", "joint_5_b", "joint_6_t"),
+        link_radii=(205, 155, 105, 90, 75, 60, 45),
         source="ros-industrial/motoman@433be15f6a27cb9a5715cc3887b1cd15ff33a8cb "
         "motoman_mh12_support/config/opw_parameters_mh12.yaml, urdf/mh12_macro.xacro "
         "(geometry; the package is for the MH12 or MA1440); limits and speeds: "
@@ -345,6 +366,7 @@ _MODELS: Final = (
         ),
         joint_speed_deg_s=(265, 210, 315, 450, 370, 630),
         joint_names=_ROS_NAMES,
+        link_radii=(135, 100, 70, 60, 50, 40, 30),
         source="ros-industrial/staubli_experimental@256a71acea2161b64e12af1a6b925a7f26695007 "
         "staubli_tx2_90_support/config/opw_parameters_tx2_90.yaml, "
         "staubli_tx2_90_support/urdf/tx2_90_macro.xacro",
