@@ -83,6 +83,7 @@ __all__ = [
     "paper_seam",
     "surface_coords",
     "surface_forms",
+    "surface_solid_forms",
     "surface_gradient_cylindrical",
     "weave_offset",
     "weave_point",
@@ -292,6 +293,46 @@ def surface_forms(surface: sp.Expr | str, alpha_ref: sp.Expr | None = None) -> t
     g_r, g_a, g_z = (e.xreplace(cart) for e in _cyl_partials(surf))
     grad = Vec([(g_r * X - g_a * Y) / rho, (g_r * Y + g_a * X) / rho, g_z])
     return surf.xreplace(cart), grad
+
+
+def surface_solid_forms(surface: sp.Expr | str) -> tuple[sp.Expr, Vec]:
+    """The surface and its gradient at any Cartesian point, for the part as a solid.
+
+    Parameters
+    ----------
+    surface
+        ``surf(r, alpha, z)`` or ``surf(x, y, z)`` (``surf < 0`` in the material).
+
+    Returns
+    -------
+    F : sympy.Expr
+        ``surf`` at ``(x, y, z)`` (part frame, mm): a Cartesian surface as it is; a
+        cylindrical one at ``r = rho = sqrt(x^2 + y^2)``, ``alpha = atan2(y, x)`` (in
+        ``(-pi, pi]``: the solid of a surface that is not ``2 pi``-periodic in ``alpha``
+        is cut at ``alpha = pi``).
+    gradF : sympy.ImmutableMatrix, 3x1
+        ``dF/d(x, y, z)``: ``F_r e_r + (F_alpha / r) e_alpha + F_z e_z`` with
+        ``e_r = (cos alpha, sin alpha, 0)``.
+
+    Notes
+    -----
+    Unlike :func:`surface_forms`, no ``x/rho``: the azimuth is kept unevaluated (SymPy
+    would turn ``cos(atan2(y, x))`` into ``x/sqrt(x^2 + y^2)``, 0/0 on the axis), so
+    ``cos alpha`` and ``sin alpha`` are ``(1, 0)`` on the axis ``rho = 0``, where
+    ``atan2(0, 0) = 0``: a surface that is regular on the axis (a plane
+    ``r*cos(alpha) - 100``) has a finite value and gradient there. A surface with a ``1/r``
+    in ``F_alpha / r`` (the tip of a cone) is still infinite on the axis; a pipe ``r - 100``
+    gets the gradient ``(1, 0, 0)`` there.
+    """
+    surf, coords = _surface(surface)
+    if coords == CARTESIAN:
+        return surf, Vec(_cart_partials(surf))
+    rho = sp.sqrt(X**2 + Y**2)
+    azimuth = sp.UnevaluatedExpr(sp.atan2(Y, X))
+    c, s = sp.cos(azimuth), sp.sin(azimuth)
+    cart = {R: rho, ALPHA: azimuth}
+    g_r, g_a, g_z = (e.xreplace(cart) for e in _cyl_partials(surf))
+    return surf.xreplace(cart), Vec([g_r * c - g_a * s, g_r * s + g_a * c, g_z])
 
 
 def eq8_normal(z_of_r_alpha: sp.Expr) -> Vec:

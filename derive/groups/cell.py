@@ -15,7 +15,10 @@ the seam:
   residual ``surf(r(lam), alpha(lam), z(lam))`` and ``|grad F|^2``, ``|dP/dlam|^2``;
 * ``surface_F(p, alpha_ref)``: ``F`` and ``grad F`` at Cartesian points near the seam
   (azimuth unwrapped next to ``alpha_ref``; unused by a Cartesian surface), for projecting
-  weave points (eq. 13).
+  weave points (eq. 13);
+* ``surface_solid(p)``: ``F`` and ``grad F`` at any Cartesian point, the azimuth
+  ``atan2(y, x)``, finite on the axis where the surface is regular there, for the part as
+  a solid (``weldgen.clearance.part_solid``).
 """
 
 from __future__ import annotations
@@ -133,8 +136,21 @@ def seam_group(
             _output("gradF", (3,), [e.xreplace(to_p) for e in gradF], "dF/d(x, y, z)"),
         ),
     )
+    F_solid, grad_solid = seam.surface_solid_forms(forms.surface)
+    surface_solid = Kernel(
+        name="surface_solid",
+        doc="surface F(x, y, z) and its gradient anywhere (the part as a solid; finite on "
+        "the axis r = 0 where the surface is regular there)",
+        derivations=(seam.surface_solid_forms,),
+        equations="eq. 7",
+        inputs=(p,),
+        outputs=(
+            _output("F", (), [F_solid.xreplace(to_p)], "surf at p (< 0 in the material)"),
+            _output("gradF", (3,), [e.xreplace(to_p) for e in grad_solid], "dF/d(x, y, z)"),
+        ),
+    )
     return KernelGroup(
         GROUP,
         "Seam and surface of one cell: weld point, sur frame, arc length, surface",
-        (seam_speed, seam_frame, surface_F),
+        (seam_speed, seam_frame, surface_F, surface_solid),
     )
