@@ -199,7 +199,7 @@ def test_emitted_c_uses_no_math_macros(bumpy_libs):
     assert "M_PI" not in c_text and "M_E" not in c_text
     manifest = json.loads((libs["c"].manifest.root / "kernels.json").read_text())
     names = [k["name"] for g in manifest["groups"] for k in g["kernels"]]
-    assert names == ["seam_speed", "seam_frame", "surface_F"]
+    assert names == ["seam_speed", "seam_frame", "surface_F", "surface_solid"]
 
 
 def test_literal_constants():

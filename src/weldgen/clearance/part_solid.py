@@ -161,9 +161,11 @@ def _marching_cubes(field: Callable[[np.ndarray], np.ndarray], extent: np.ndarra
     from skimage.measure import marching_cubes
 
     step = _grid_step(extent, MESH_NODES)
-    axes = [np.arange(lo - step, hi + 1.5 * step, step) for lo, hi in extent]
+    axes = [np.arange(lo - 0.75 * step, hi + 1.5 * step, step) for lo, hi in extent]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1)
     values = field(grid.reshape(-1, 3)).reshape(grid.shape[:3])
+    # a node exactly on the boundary makes zero-area triangles (not a closed mesh)
+    values = np.where(values == 0.0, 1e-6 * step, values)
     if not (values.min() < 0 < values.max()):
         return Mesh(frozen(np.empty((0, 3))), frozen(np.empty((0, 3), dtype=np.int64)))
     verts, faces, _, _ = marching_cubes(
