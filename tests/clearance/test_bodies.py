@@ -186,3 +186,25 @@ lam = [-150, 150]
     assert ("table_base", "table_top") in checked and ("part", "table_link1") in checked
     assert all(isinstance(s, Capsule) for s in bodies.body("table_link2").shapes)
     assert bodies.body("table_link2").frame == "table2"
+
+
+def test_catalogue_link_radii_are_the_documented_rule() -> None:
+    from weldgen.cell import CATALOGUE
+
+    factors = (0.16, 0.12, 0.08, 0.07, 0.06, 0.045, 0.035)
+    for name, model in CATALOGUE.items():
+        cell = loads_cell(f'[robot]\nmodel = "{name}"\n' + FLAT)
+        reach = cell.robot.opw.L2 + cell.robot.opw.L3
+        assert model.link_radii == tuple(5 * round(f * reach / 5) for f in factors), name
+        np.testing.assert_array_equal(cell.robot.link_radii, model.link_radii)
+
+
+FLAT = """
+[part]
+surface = "z"
+[seam]
+x = "0"
+y = "lam"
+z = "0"
+lam = [-150, 150]
+"""
