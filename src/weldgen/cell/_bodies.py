@@ -10,6 +10,7 @@ docs/clearance.md, "The bodies", lists every body, its size and its key.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import Final
 
 import numpy as np
@@ -71,7 +72,15 @@ def seam_extent(
     point: tuple[sympy.Expr, sympy.Expr, sympy.Expr], lam: tuple[float, float], grow: float
 ) -> np.ndarray | None:
     """The bounding box (3, 2) of the seam ``point(lam)`` (Part frame, mm), sampled at
-    1025 values of ``lam``, grown by ``grow`` mm on every side; None if no sample is finite."""
+    1025 values of ``lam``, grown by ``grow`` mm on every side; None if no sample is finite
+    (memoised: the layout search loads the same seam for every candidate)."""
+    box = _seam_box(tuple(point), tuple(lam))
+    return None if box is None else box + np.array([-grow, grow])
+
+
+@lru_cache(maxsize=256)
+def _seam_box(point: tuple[sympy.Expr, ...], lam: tuple[float, ...]) -> np.ndarray | None:
+    """The seam's bounding box (3, 2), read-only, or None."""
     symbol = sympy.Symbol("lam", real=True)
     grid = np.linspace(lam[0], lam[1], _SEAM_SAMPLES)
     try:
@@ -87,7 +96,9 @@ def seam_extent(
     values = values[np.isfinite(values).all(-1)]
     if not len(values):
         return None
-    return np.stack([values.min(0) - grow, values.max(0) + grow], -1)
+    box = np.stack([values.min(0), values.max(0)], -1)
+    box.setflags(write=False)
+    return box
 
 
 def _corners(extent: np.ndarray) -> np.ndarray:
