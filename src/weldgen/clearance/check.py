@@ -393,6 +393,11 @@ def _far_band(part: PartSolid, points: np.ndarray) -> float:
     return float(np.linalg.norm(outside, axis=1).max()) + diagonal + 1.0
 
 
+FAR_SAMPLES = 64
+"""Configurations, evenly spread, searched first for the minimum of a body-part pair that
+stays farther than the band; then only those whose bounding sphere could beat it."""
+
+
 class _PartPair:
     """A body against the part solid."""
 
@@ -423,13 +428,30 @@ class _PartPair:
         k = int(np.argmin(dist))
         if dist[k] < band:
             return float(dist[k]), k
-        every = np.arange(self.M.shape[0])
-        big = _far_band(self.part, self._centres(every)) + self.radius
-        ub = np.full(len(every), np.inf)
+        n = self.M.shape[0]
+        every = np.arange(n)
+        centres = self._centres(every)
+        big = _far_band(self.part, centres) + self.radius
+        # farther than the band everywhere: first the minimum over FAR_SAMPLES
+        # configurations evenly spread and the one whose bounding sphere comes closest
+        lb = signed_distance(self.part, centres, big) - self.radius
+        spread = np.linspace(0, n - 1, min(n, FAR_SAMPLES)).round().astype(np.int64)
+        some = np.unique(np.r_[spread, int(np.argmin(lb))])
+        ub = np.full(n, np.inf)
         for family in self.families:
             self.points += search_patches(
-                family, self.part, self.M, every, ub, band=big, error=self.error, shared=True
+                family, self.part, self.M, some, ub, band=big, error=self.error, shared=True
             )
+        # then every configuration whose bound could still beat that, with the best so far
+        best = int(np.argmin(ub))
+        rest = np.flatnonzero((lb < ub[best] - self.error) & ~np.isin(every, some))
+        if rest.size:
+            rest = np.r_[best, rest]
+            for family in self.families:
+                self.points += search_patches(
+                    family, self.part, self.M, rest, ub, band=big, error=self.error,
+                    shared=True,
+                )  # fmt: skip
         k = int(np.argmin(ub))
         return float(ub[k]), k
 
@@ -460,6 +482,7 @@ def check_clearance(
     band: float = 100.0,
     pairs: Sequence[tuple[str, str]] | None = None,
     error: float = PART_ERROR,
+    minima: bool = True,
 ) -> Clearance:
     """The signed distance of every pair at every configuration (module docstring).
 
@@ -476,6 +499,9 @@ def check_clearance(
         The pairs to check; ``bodies.pairs`` when omitted.
     error : float
         mm, > 0: the part pairs' sampling error.
+    minima : bool
+        Search every pair's exact minimum over the configurations (``pair_min``); without
+        it, ``pair_min`` is the smallest of ``distance`` (``>= band`` for a far pair).
 
     Returns
     -------
@@ -521,9 +547,17 @@ def check_clearance(
             assert bodies.part is not None and part_T_world is not None
             pp = _PartPair(bodies.body(other), bodies.part, part_T_world @ T[other], error)
             distance[:, p] = pp.distance(band)
-            pair_min[p], pair_argmin[p] = pp.minimum(distance[:, p], band)
+            if minima:
+                pair_min[p], pair_argmin[p] = pp.minimum(distance[:, p], band)
+            else:
+                pair_argmin[p] = int(np.argmin(distance[:, p]))
+                pair_min[p] = distance[pair_argmin[p], p]
         else:
             dist, lower, shape_pairs = _primitive_pair(placed[a], placed[b], T[a], T[b], band)
             distance[:, p] = dist
-            pair_min[p], pair_argmin[p] = _primitive_min(dist, lower, shape_pairs, band)
+            if minima:
+                pair_min[p], pair_argmin[p] = _primitive_min(dist, lower, shape_pairs, band)
+            else:
+                pair_argmin[p] = int(np.argmin(dist))
+                pair_min[p] = dist[pair_argmin[p]]
     return Clearance(names, distance, pair_min, pair_argmin, float(bodies.margin), float(band))

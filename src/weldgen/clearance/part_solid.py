@@ -39,8 +39,8 @@ from the edges of the extent box (tests/clearance/test_part_solid.py measures it
 MESH_NODES: Final = 2_000_000
 """The most grid nodes the marching cubes of :attr:`ImplicitSolid.mesh` use."""
 
-_NEWTON: Final = 3  # Newton steps onto the surface, along the gradient
-_ROUNDS: Final = 6  # tangent steps towards the foot of the perpendicular, each re-projected
+_NEWTON: Final = 2  # Newton steps onto the surface, along the gradient
+_ROUNDS: Final = 2  # tangent steps towards the foot of the perpendicular, each re-projected
 _TINY: Final = 1e-300
 _SURFACE_SAMPLES: Final = 1_000_000  # surface points of a mesh file's distance query
 

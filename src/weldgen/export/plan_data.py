@@ -2,8 +2,9 @@
 
 Only these two files are needed. Columns are checked by name, so extra columns
 (``reachable`` and any later extension) are harmless; the optional ``clearance.csv``
-(the smallest distance between the bodies per sample, mm) is read when present. :func:`read_clearance` reads ``report.json``'s optional
-``clearance`` section for the view. Units as in the files: mm, rad, s.
+(the smallest distance between the bodies per sample, mm) is read when present.
+:func:`read_clearance` reads ``report.json``'s optional ``clearance`` section for the
+view. Units as in the files: mm, rad, s.
 """
 
 from __future__ import annotations
@@ -174,8 +175,7 @@ def read_plan(folder: Path) -> PlanData:
         clearance = _columns(clearance_path, c_header, c_body, ("clearance",))["clearance"]
         if len(clearance) != len(cols["t"]):
             raise ExportError(
-                f"{clearance_path}: {len(clearance)} rows but trajectory.csv has "
-                f"{len(cols['t'])}"
+                f"{clearance_path}: {len(clearance)} rows but trajectory.csv has {len(cols['t'])}"
             )
     t = cols["t"]
     if len(t) > 1 and not (np.diff(t) > 0).all():

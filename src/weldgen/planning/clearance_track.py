@@ -22,7 +22,7 @@ from ..clearance.shapes import Bodies
 from ..geometry.arrays import FloatArray
 from ..geometry.masks import runs
 from ..geometry.rigid import rigid_inverse
-from ..kernels import STATUS_UNREACHED
+from .arm import STATUS_UNREACHED
 from .kinematics import ArmKinematics
 from .smooth import corridor
 from .track import TrackResolution
@@ -35,6 +35,7 @@ CUSHION = 0.5
 """mm: a tried position clears when every pair is at least ``margin + CUSHION`` apart
 (the smooth path between the tried positions is checked again afterwards)."""
 _SPREAD = 2  # samples on each side of a too-close stretch that are bounded too
+_TRIAL_ERROR = 0.5  # mm: the part pairs' sampling error at the tried positions
 
 
 @dataclass
@@ -51,7 +52,9 @@ class TrackMoves:
     unfixable : (U,) int
         Too-close samples where no track position of the corridor clears them.
     rounds : int
-        The re-plans made.
+        The re-plans kept.
+    tried : bool
+        Whether the track was free to move (the smooth method).
     """
 
     samples: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
@@ -59,6 +62,7 @@ class TrackMoves:
     upper: FloatArray = field(default_factory=lambda: np.zeros(0))
     unfixable: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     rounds: int = 0
+    tried: bool = False
 
     def to_json_dict(self, s: FloatArray) -> list[dict[str, Any]]:
         """One entry per stretch of bounded samples: ``first``, ``last``, ``s`` and the
@@ -134,7 +138,10 @@ def clear_bounds(
     q = np.ascontiguousarray(sol.q[rows, branch])
     reached = (sol.status[rows, branch] & STATUS_UNREACHED) == 0
     frames = body_frames(cell, table_q[rep], dd, q)
-    trial = check_clearance(bodies, frames, pairs=clearance.pairs, band=margin + CUSHION + 1.0)
+    trial = check_clearance(
+        bodies, frames, pairs=[clearance.pairs[j] for j in cols], band=margin + CUSHION + 1.0,
+        error=_TRIAL_ERROR, minima=False,
+    )  # fmt: skip
     ok = (reached & (trial.minimum >= margin + CUSHION)).reshape(len(idx), GRID)
     unfixable = []
     for row, k in enumerate(idx.tolist()):

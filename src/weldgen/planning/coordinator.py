@@ -585,35 +585,32 @@ def plan(
         chosen, cands, arm, auto=auto, allow_unreachable=allow_unreachable,
         allow_outside_limits=allow_outside_limits,
     )  # fmt: skip
-    w, sol, q, wrist, reachable = chosen.data
     requested = {
         "robot.branch": branch,
         "robot.home": None if cell.robot.home is None else [float(v) for v in cell.robot.home],
         "table.branch": cell.table.branch,
         "table.home": None if cell.table.home is None else [float(v) for v in cell.table.home],
     }
-    choices = choices_report(chosen, cands, rule, requested)
     timings["step7_ik"] = time.perf_counter() - t + ik_seconds
-    result = Plan(
-        weld=w,
-        track=sol.track,
-        track_d=sol.track.d,
-        q=q,
-        wrist=wrist,
-        H=sol.H,
-        rho=sol.rho,
-        cos_q5=arm.cos_q5(q),
-        reachable=reachable,
-        backend=lib.backend,
-        track_model=cell.track,
-        arm=arm,
-        redundancy=sol.redundancy,
-        timings=timings,
-        pair=PAIR_LABELS.index(chosen.arm[:2]),
-        choices=choices,
-    )
+
+    def plan_of(c: Candidate, why: str) -> Plan:
+        w, sol, q, wrist, reachable = c.data
+        return Plan(
+            weld=w, track=sol.track, track_d=sol.track.d, q=q, wrist=wrist, H=sol.H,
+            rho=sol.rho, cos_q5=arm.cos_q5(q), reachable=reachable, backend=lib.backend,
+            track_model=cell.track, arm=arm, redundancy=sol.redundancy, timings=timings,
+            pair=PAIR_LABELS.index(c.arm[:2]), choices=choices_report(c, cands, why, requested),
+        )  # fmt: skip
+
+    result = plan_of(chosen, rule)
     if clearance:
-        result = _with_clearance(cell, result, chosen, allow_collisions, say)
+        result = _with_clearance(cell, result, chosen, True, say)
+        if auto and result.clearance is not None and result.clearance.too_close.any():
+            result = _clearing_candidate(cell, result, chosen, cands, plan_of, say)
+        too_close = result.clearance is not None and result.clearance.too_close.any()
+        if too_close and not allow_collisions:
+            assert result.clearance is not None
+            raise _collision_error(result.clearance, result.weld.s, result.track_moves)
     try:
         return _with_weld_speed(cell, result, allow_over_limits)
     except WeldSpeedError as err:
@@ -698,10 +695,43 @@ def _with_clearance(
         moves.samples, moves.lower, moves.upper = bounded, lower[bounded], upper[bounded]
         if not clr.too_close.any():
             break
-    p.timings["clearance"] = time.perf_counter() - t
+    p.timings["clearance"] = p.timings.get("clearance", 0.0) + time.perf_counter() - t
+    moves.tried = smooth
+    out = dataclasses.replace(p, clearance=clr, track_moves=moves, clearance_bodies=bodies)
     if clr.too_close.any() and not allow_collisions:
-        raise _collision_error(clr, p.weld.s, smooth)
-    return dataclasses.replace(p, clearance=clr, track_moves=moves, clearance_bodies=bodies)
+        raise _collision_error(clr, p.weld.s, moves)
+    return out
+
+
+def _clearing_candidate(
+    cell: Cell,
+    p: Plan,
+    chosen: Candidate,
+    cands: list[Candidate],
+    plan_of: Callable[[Candidate, str], Plan],
+    say: Callable[[str], None],
+) -> Plan:
+    """With ``branch = "auto"``: where the chosen candidate's bodies stay too close, the
+    next feasible candidate (in the order of :func:`~weldgen.planning.choices.select`)
+    whose bodies clear; ``p`` itself if none does (docs/clearance.md, "Branches")."""
+    pool = [c for c in cands if c is not chosen and c.skipped is None and c.feasible]
+    while pool:
+        c, _rule = select(pool, home=cell.robot.home is not None)
+        pool.remove(c)
+        say(f"clearance: trying {c.label}")
+        trial = _with_clearance(cell, plan_of(c, ""), c, True, say)
+        assert trial.clearance is not None
+        if not trial.clearance.too_close.any():
+            why = (
+                f"the first feasible candidate, in the order of the margins, whose bodies "
+                f"clear: {chosen.label} comes closer than [constraints] clearance"
+            )
+            return dataclasses.replace(trial, choices=choices_report(c, cands, why, _requested(p)))
+    return p
+
+
+def _requested(p: Plan) -> dict[str, Any]:
+    return dict(p.choices.get("requested", {}))
 
 
 def _replanned_track(
@@ -726,7 +756,7 @@ def _replanned_track(
     )  # fmt: skip
 
 
-def _collision_error(clr: Clearance, s: FloatArray, smooth: bool) -> CollisionError:
+def _collision_error(clr: Clearance, s: FloatArray, moves: TrackMoves | None) -> CollisionError:
     """The error of the deepest stretch too close, naming the others' count."""
     found = too_close_runs(clr, s)
     worst = found[0]
@@ -745,7 +775,11 @@ def _collision_error(clr: Clearance, s: FloatArray, smooth: bool) -> CollisionEr
     if len(found) > 1:
         others = sorted({" and ".join(r["pair"]) for r in found[1:]})
         more = f"; and {len(found) - 1} more stretches ({', '.join(others[:4])})"
-    tried = "; moving the track within its corridor does not clear it" if smooth else ""
+    tried = (
+        "; moving the track within its corridor does not clear it"
+        if moves is not None and moves.tried
+        else ""
+    )
     return CollisionError(
         f"clearance: {what}{where}{more}{tried}; move the part or the table, change the "
         "torch angles or [torch] radius, or plan anyway with --allow-collisions",
