@@ -108,12 +108,13 @@ def _corners(extent: np.ndarray) -> np.ndarray:
 
 
 def default_top_radius(extent: np.ndarray, tbl_T_part: np.ndarray) -> float:
-    """The default ``[table] top.radius``: the largest distance from the table top's axis
-    (Tbl's z) of a corner of the part's extent (Part frame) placed on the top, mm (at
-    least 1 mm)."""
+    """The default ``[table] top.radius``: the largest ``|x|`` or ``|y|`` (Tbl frame) of a
+    corner of the part's extent (Part frame) placed on the top, mm (at least 1 mm): the
+    disk inscribed in the extent's footprint about the table's axis, as a faceplate under
+    the part (a disk through the footprint's corners would reach far beyond the part)."""
     pose = np.asarray(tbl_T_part, dtype=float)
     corners = _corners(extent) @ pose[:3, :3].T + pose[:3, 3]
-    return max(float(np.hypot(corners[:, 0], corners[:, 1]).max()), 1.0)
+    return max(float(np.abs(corners[:, :2]).max()), 1.0)
 
 
 def top_face_height(extent: np.ndarray, tbl_T_part: np.ndarray) -> float:

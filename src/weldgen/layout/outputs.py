@@ -182,7 +182,10 @@ def write_layout_dir(
         if not result.best.failure:  # else no layout in the bounds can be planned at all
             # What `weldgen plan best_cell.toml -o plan` writes (the same function).
             plan_cell_to_dir(folder / "best_cell.toml", folder / "plan",
-                             allow_unreachable=best_unreachable, figures=plots)  # fmt: skip
+                             allow_unreachable=best_unreachable,
+                             allow_collisions=True, figures=plots)  # fmt: skip
+            # (the search screens the clearance on a spread of samples: the plan is
+            # written even where the best layout does not clear, as its report.json says)
         if plots:
             write_plots(problem, result, folder)
 
