@@ -192,7 +192,7 @@ def test_cell_in_metres_stops(tmp_path, capsys):
         .replace('"r - (z - 1000)**2/100**2 - 100"', '"r - (z - 1)**2/0.1**2 - 0.1"')
         .replace('"(lam - 1000)**2/100**2 + 100"', '"(lam - 1)**2/0.1**2 + 0.1"')
         .replace('"2*pi/2000*lam"', '"2*pi/2*lam"').replace("lam = [0, 2000]", "lam = [0, 2]")
-        .replace("spacing = 2", "spacing = 0.002").replace("stickout = 15", "stickout = 0.015")
+        .replace("spacing = 2", "spacing = 0.02").replace("stickout = 15", "stickout = 0.015")
     )  # fmt: skip
     code, out = _plan(tmp_path, text, "--allow-unreachable", "--allow-outside-limits")
     err = capsys.readouterr().err

@@ -287,7 +287,9 @@ def test_the_wrist_example_stops_at_its_track_step_and_plans_with_speed_min(tmp_
     at the default limits the plan stops there, and with speed_min it slows down there."""
     base = tmp_path / "wrist_paper.toml"  # the paper's rule on its ++ branch (docs/examples.md)
     base.write_text(
-        (EXAMPLES / "wrist_singularity.toml").read_text().replace(
+        (EXAMPLES / "wrist_singularity.toml")
+        .read_text()
+        .replace(
             "[robot]\n",
             '[robot]\nbranch = "++-"\njoint_limits_deg = [[-180, 180], [-180, 180], [-180, 180], '
             "[-360, 360], [-360, 360], [-360, 360]]\n",

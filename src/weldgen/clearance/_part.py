@@ -12,7 +12,8 @@ neither does any point within ``sqrt(D^2 - rho^2)`` of ``K``: the patch is at le
 ``sqrt(D^2 - rho^2) - s`` from the part. Otherwise the signed distance being 1-Lipschitz
 gives ``D - rho - s``. The part solid's ``accuracy`` ``acc`` is taken off ``D`` first. A
 patch is dropped once its bound cannot come ``error + acc`` below the best corner value
-found (or cannot be below ``band``), else split in two along each dimension at least half
+found, or ``error + acc + DEPTH_SHARE depth`` once it is a penetration (or cannot be
+below ``band``), else split in two along each dimension at least half
 as wide as its widest. The result (a corner's value) is then within ``[-acc, error + acc]``
 of the true smallest value over the boundary.
 """
@@ -24,7 +25,15 @@ import numpy as np
 from ._cells import Patches
 from .shapes import PartSolid
 
-__all__ = ["search_patches", "signed_distance", "to_part"]
+__all__ = ["BEAM", "DEPTH_SHARE", "search_patches", "signed_distance", "to_part"]
+
+BEAM = 512
+"""The most patches a configuration's search keeps splitting (four times as many for a
+search shared by all configurations); see :func:`_beam`."""
+
+DEPTH_SHARE = 0.02
+"""A penetration's depth is searched to this share of it (plus ``error``): a deep collision
+needs no sub-millimetre depth, and its search would otherwise refine the whole body."""
 
 # Corners and new points of a split, as (choice along dim 0, choice along dim 1) with
 # 0 = lo, 1 = mid, 2 = hi. Corner order: (lo, lo), (hi, lo), (hi, hi), (lo, hi).
@@ -131,9 +140,12 @@ def search_patches(
         bound = np.where(dd > rho, np.sqrt(np.maximum(dd * dd - rho * rho, 0.0)), dd - rho)
         bound = bound - sag - r
         best = np.full(act.shape, ub[idx].min()) if shared else ub[act]
-        keep = (bound < np.minimum(best - error - acc, band)) & (best > -band)
+        # a penetration is wanted to DEPTH_SHARE of its depth, not to ``error``
+        slack = error + acc + DEPTH_SHARE * np.maximum(-best, 0.0)
+        keep = (bound < np.minimum(best - slack, band)) & (best > -band)
         if not keep.any():
             break
+        keep = _beam(keep, act, bound, shared)
         act, pid, lo, hi = act[keep], pid[keep], lo[keep], hi[keep]
         values, rho_k, sag_k = values[keep], rho[keep], sag[keep]
         query = band + float(np.max(rho_k + sag_k)) + r + error + acc
@@ -169,3 +181,24 @@ def search_patches(
         rho = family.cover(pid, lo, hi)
         sag = family.sagitta(pid, lo, hi)
     return count
+
+
+def _beam(keep: np.ndarray, act: np.ndarray, bound: np.ndarray, shared: bool) -> np.ndarray:
+    """``keep`` with at most :data:`BEAM` patches per configuration (all configurations
+    together when ``shared``), those of the lowest bounds: where a face lies parallel to
+    the part's boundary every patch is as close, none can be dropped, and the search
+    would split the whole face down to ``error``; the closest patches found so far stand
+    for it then (the value is still a point's, so never below the true minimum by more
+    than the part's accuracy)."""
+    idx = np.flatnonzero(keep)
+    groups = np.zeros(idx.size, dtype=np.int64) if shared else act[idx]
+    counts = np.bincount(groups)
+    if counts.max(initial=0) <= (BEAM * 4 if shared else BEAM):
+        return keep
+    order = np.lexsort((bound[idx], groups))
+    ranked = groups[order]
+    starts = np.searchsorted(ranked, ranked, side="left")
+    rank = np.arange(ranked.size) - starts
+    out = np.zeros_like(keep)
+    out[idx[order[rank < (BEAM * 4 if shared else BEAM)]]] = True
+    return out

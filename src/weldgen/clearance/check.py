@@ -393,6 +393,9 @@ def _far_band(part: PartSolid, points: np.ndarray) -> float:
     return float(np.linalg.norm(outside, axis=1).max()) + diagonal + 1.0
 
 
+CHUNK = 4096
+"""Configurations checked at a time (the search's memory grows with their number)."""
+
 FAR_SAMPLES = 64
 """Configurations, evenly spread, searched first for the minimum of a body-part pair that
 stays farther than the band; then only those whose bounding sphere could beat it."""
@@ -519,6 +522,17 @@ def check_clearance(
     if not (np.isfinite(error) and error > 0):
         raise ValueError(f"error must be a positive number of mm, not {error!r}")
     names = _pair_names(bodies, bodies.pairs if pairs is None else pairs)
+    sizes = {np.asarray(v).shape[0] for v in frames.values() if np.ndim(v) == 3}
+    if len(sizes) == 1 and (total := sizes.pop()) > CHUNK:
+        # in chunks of configurations: the search's memory grows with their number
+        parts = [
+            check_clearance(
+                bodies, {k: np.asarray(v)[a : a + CHUNK] for k, v in frames.items()},
+                band=band, pairs=names, error=error, minima=minima,
+            )
+            for a in range(0, total, CHUNK)
+        ]  # fmt: skip
+        return _joined(parts, CHUNK)
     used = sorted({name for pair in names for name in pair})
     n: int | None = None
     T: dict[str, np.ndarray] = {}
@@ -561,3 +575,16 @@ def check_clearance(
                 pair_argmin[p] = int(np.argmin(dist))
                 pair_min[p] = dist[pair_argmin[p]]
     return Clearance(names, distance, pair_min, pair_argmin, float(bodies.margin), float(band))
+
+
+def _joined(parts: list[Clearance], chunk: int) -> Clearance:
+    """One :class:`Clearance` of consecutive chunks of ``chunk`` configurations."""
+    first = parts[0]
+    distance = np.concatenate([c.distance for c in parts])
+    mins = np.stack([c.pair_min for c in parts])  # (chunks, P)
+    best = np.argmin(mins, axis=0)
+    cols = np.arange(mins.shape[1])
+    argmin = np.stack([c.pair_argmin for c in parts])[best, cols] + best * chunk
+    return Clearance(
+        first.pairs, distance, mins[best, cols], argmin.astype(np.intp), first.margin, first.band
+    )
