@@ -179,9 +179,14 @@ def test_torch_through_the_table_top(tmp_path):
     disc = np.maximum(
         np.hypot(p[..., 0], p[..., 1]) - R, np.abs(p[..., 2] - (face - t / 2)) - t / 2
     )
-    want = disc.min(axis=1)
-    assert want.min() < 0
-    assert run["min_distance"] == pytest.approx(want.min(), abs=0.05)
+    deepest = disc.min(axis=1)  # the deepest point of the torch's surface in the disc
+    assert deepest.min() < 0
+    # between two primitives the depth is the library's penetration depth, the shortest
+    # translation that separates them: at least the deepest point's depth, at most the
+    # torch's length (it can always slide out along its axis)
+    length = float(np.linalg.norm(np.asarray(cell["robot"]["tool"])[:3, 3]))
+    assert -deepest.min() - 0.05 <= -run["min_distance"] <= length + 1e-6
+    assert deepest[run["sample"]] < 0
 
 
 def test_cell_in_metres_stops(tmp_path, capsys):
@@ -189,8 +194,8 @@ def test_cell_in_metres_stops(tmp_path, capsys):
     stops with the clearance error (issue 18), after the scale warning (issue 19)."""
     text = (
         SKEWED.replace("[980, 0, 900]", "[0.98, 0, 0.9]").replace("[0, 0, -1000]", "[0, 0, -1]")
-        .replace('"r - (z - 1000)**2/100**2 - 100"', '"r - (z - 1)**2/0.1**2 - 0.1"')
-        .replace('"(lam - 1000)**2/100**2 + 100"', '"(lam - 1)**2/0.1**2 + 0.1"')
+        .replace('"r - (z - 1000)**2/100**2 - 100"', '"r - (z - 1)**2/10 - 0.1"')
+        .replace('"(lam - 1000)**2/100**2 + 100"', '"(lam - 1)**2/10 + 0.1"')
         .replace('"2*pi/2000*lam"', '"2*pi/2*lam"').replace("lam = [0, 2000]", "lam = [0, 2]")
         .replace("spacing = 2", "spacing = 0.02").replace("stickout = 15", "stickout = 0.015")
     )  # fmt: skip

@@ -36,6 +36,7 @@ CUSHION = 0.5
 (the smooth path between the tried positions is checked again afterwards)."""
 _SPREAD = 2  # samples on each side of a too-close stretch that are bounded too
 _TRIAL_ERROR = 0.5  # mm: the part pairs' sampling error at the tried positions
+_REACHABLE_SHORTFALL = 2.0  # a sample is tried where margin - distance <= this x corridor
 
 
 @dataclass
@@ -127,6 +128,12 @@ def clear_bounds(
     P_w = np.ascontiguousarray(O_T_6[:, :3, 3])
     a_w = np.ascontiguousarray(O_T_6[:, :3, 2])
     lo, hi = corridor(cell, P_w, a_w, arm, track, d_paper, idx, pair=pair)
+    # a shortfall far beyond the corridor's width: no position in it makes that up
+    shortfall = margin - dist[idx][:, cols].min(axis=1)
+    hopeful = shortfall <= _REACHABLE_SHORTFALL * (hi - lo) + CUSHION
+    idx, lo, hi = idx[hopeful], lo[hopeful], hi[hopeful]
+    if idx.size == 0:
+        return lower, upper, np.flatnonzero(close)
     frac = np.linspace(0.0, 1.0, GRID)
     grid = lo[:, None] + (hi - lo)[:, None] * frac[None, :]  # (m, GRID)
     rep = np.repeat(idx, GRID)

@@ -718,8 +718,11 @@ def _clearing_candidate(
     while pool:
         c, _rule = select(pool, home=cell.robot.home is not None)
         pool.remove(c)
+        candidate = plan_of(c, "")
+        if _screened_too_close(cell, p.clearance_bodies, candidate):
+            continue
         say(f"clearance: trying {c.label}")
-        trial = _with_clearance(cell, plan_of(c, ""), c, True, say)
+        trial = _with_clearance(cell, candidate, c, True, say)
         assert trial.clearance is not None
         if not trial.clearance.too_close.any():
             why = (
@@ -728,6 +731,21 @@ def _clearing_candidate(
             )
             return dataclasses.replace(trial, choices=choices_report(c, cands, why, _requested(p)))
     return p
+
+
+_SCREEN_SAMPLES = 128  # samples, evenly spread, of another candidate's first check
+
+
+def _screened_too_close(cell: Cell, bodies: Bodies | None, p: Plan) -> bool:
+    """Whether a pair is too close at :data:`_SCREEN_SAMPLES` samples evenly along ``p``
+    (without the track's moves: a candidate whose screen fails is not planned further)."""
+    if bodies is None:
+        return False
+    n = len(p.track_d)
+    idx = np.unique(np.linspace(0, n - 1, min(n, _SCREEN_SAMPLES)).round().astype(np.int64))
+    frames = body_frames(cell, p.weld.table_q[idx], p.track_d[idx], p.q[idx])
+    screen = check_clearance(bodies, frames, band=float(bodies.margin) + 1.0, minima=False)
+    return bool(screen.too_close.any())
 
 
 def _requested(p: Plan) -> dict[str, Any]:
