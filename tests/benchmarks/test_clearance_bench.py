@@ -1,5 +1,5 @@
 """Smoke run of ``benchmarks/bench_clearance.py --quick``: the structure of its result and
-that the stand-in plan is clear, never a timing."""
+that the example's plan clears, never a timing."""
 
 from __future__ import annotations
 
@@ -16,7 +16,9 @@ def test_quick_run():
     finally:
         sys.path.remove(str(BENCH))
     res = bench_clearance.main(["--quick"])
-    assert res["samples"] == 1094 and res["pairs"] >= 20
-    assert set(res["us_per_sample"]) == {"plan", "frames", "check"}
-    assert all(v > 0 for v in res["us_per_sample"].values())
-    assert min(res["pair_min_mm"].values()) > 0
+    (one,) = res["examples"].values()
+    assert one["samples"] == 1094 and one["pairs"] >= 20
+    assert set(one["us_per_sample"]) == {"plan_without_clearance", "bodies", "frames", "check"}
+    assert all(v > 0 for v in one["us_per_sample"].values())
+    assert one["too_close_samples"] == 0 and one["minimum_mm"] > 2.0
+    assert one["closest_pair"] == ["torch", "part"]
