@@ -66,7 +66,9 @@ def wrist(tmp_path_factory) -> Path:
     # tests measure it.
     d = tmp_path_factory.mktemp("wrist")
     text = without_motion_limits(WRIST_PP)
-    return _plan(_paper_cell(d, "wrist_singularity.toml", text), d / "out")
+    # On ++- the forearm passes through the table top (the paper's cell has no bodies):
+    # these tests measure the wrist constraint, so they plan with collisions allowed.
+    return _plan(_paper_cell(d, "wrist_singularity.toml", text), d / "out", "--allow-collisions")
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +76,7 @@ def wrist_free(tmp_path_factory) -> Path:
     d = tmp_path_factory.mktemp("wrist_free")
     text = without_motion_limits(WRIST_PP.replace("theta5 = true", "theta5 = false"))
     (d / "cell.toml").write_text(text)
-    return _plan(d / "cell.toml", d / "out", "--no-figures")
+    return _plan(d / "cell.toml", d / "out", "--no-figures", "--allow-collisions")
 
 
 def test_skewed_pipe_satisfies_every_row_property(skewed):
@@ -121,7 +123,7 @@ def test_report_and_cell_json_are_complete(skewed):
     figures = sorted(p.name for p in skewed.glob("*.png"))
     assert figures == [
         "fig07_trajectory.png", "fig08_table.png", "fig09_track.png", "fig10_11_wrist.png",
-        "fig12_limits.png",
+        "fig12_limits.png", "fig13_clearance.png",
     ]  # fmt: skip
 
 
@@ -140,7 +142,8 @@ def test_wrist_constraint_holds_and_shrinks_the_wrist_motion(wrist, wrist_free):
 
 def test_output_is_byte_identical_on_rerun(skewed, tmp_path):
     again = _plan(EXAMPLES / "skewed_pipe.toml", tmp_path / "again")
-    for name in ("trajectory.csv", "cell.json", *(p.name for p in skewed.glob("*.png"))):
+    same = ("trajectory.csv", "cell.json", "clearance.csv", "bodies.json", "part.stl")
+    for name in (*same, *(p.name for p in skewed.glob("*.png"))):
         assert (again / name).read_bytes() == (skewed / name).read_bytes(), name
     # report.json: identical bytes but for its last section, the time spent per stage
     first, second = ((d / "report.json").read_bytes() for d in (skewed, again))
@@ -150,8 +153,9 @@ def test_output_is_byte_identical_on_rerun(skewed, tmp_path):
     assert list(json.loads(first))[-1] == "time_s"
     for d in (skewed, again):
         assert sorted(p.name for p in d.iterdir()) == [
-            "cell.json", "fig07_trajectory.png", "fig08_table.png", "fig09_track.png",
-            "fig10_11_wrist.png", "fig12_limits.png", "report.json", "trajectory.csv",
+            "bodies.json", "cell.json", "clearance.csv", "fig07_trajectory.png",
+            "fig08_table.png", "fig09_track.png", "fig10_11_wrist.png", "fig12_limits.png",
+            "fig13_clearance.png", "part.stl", "report.json", "trajectory.csv",
         ]  # fmt: skip
 
 
