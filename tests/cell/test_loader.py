@@ -125,8 +125,9 @@ def test_defaults_in_cell_json() -> None:
     np.testing.assert_allclose(extent[0, 1], 300, atol=1e-9)  # r = 200 at lam = 0 and 2000
     assert -300 < extent[0, 0] < -150 and extent[1, 0] == pytest.approx(-extent[1, 1], abs=0.1)
     top = doc["table"].pop("top")
-    corner = math.hypot(abs(extent[0]).max(), abs(extent[1]).max())  # the farthest corner
-    assert top["radius"] == pytest.approx(corner, rel=1e-12)
+    # the disc inscribed in the extent's footprint: the largest |x| or |y| of a corner
+    inscribed = max(abs(extent[0]).max(), abs(extent[1]).max())
+    assert top["radius"] == pytest.approx(inscribed, rel=1e-12)
     assert top["thickness"] == pytest.approx(0.1 * top["radius"], rel=1e-12)
     assert doc["table"].pop("link_radius") == pytest.approx(0.25 * top["radius"], rel=1e-12)
     tilt, roll = math.radians(135), math.radians(720)
