@@ -201,7 +201,10 @@ def test_urdf_of_a_plan_folder_puts_the_weld_point_on_the_plans(plan_dir, tmp_pa
 
 def test_the_cell_file_and_the_cell_json_of_its_plan_give_the_same_kinematics(planned, tmp_path):
     """The two loaders (weldgen.cell for TOML, the export's cell.json reader) agree."""
-    a, b = tmp_path / "toml.urdf", tmp_path / "json.urdf"
+    # one name in two folders: the part's mesh beside each is named after the URDF
+    a, b = tmp_path / "toml" / "cell.urdf", tmp_path / "json" / "cell.urdf"
+    a.parent.mkdir()
+    b.parent.mkdir()
     assert main(["export", "urdf", str(planned.cell), "-o", str(a), "-q"]) == 0
     assert main(["export", "urdf", str(planned.plan / "cell.json"), "-o", str(b), "-q"]) == 0
     ra = yourdfpy.URDF.load(str(a), load_meshes=False, build_scene_graph=True)

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ExportError
-from ..io.atomic import check_output_file, write_binary_file, write_text_file
+from ..io.atomic import check_output_file, check_output_folder, write_binary_file, write_text_file
 
 if TYPE_CHECKING:
     from ..cell import Cell
@@ -108,6 +108,8 @@ def _write_urdf(args: argparse.Namespace, source: Path, output: Path) -> int:
     from .urdf import urdf_files
 
     check_output_file(output, force=args.force)
+    # the URDF's own error where its folder is missing, before its meshes would name theirs
+    check_output_folder(output)
     geometry, seam, bodies = _urdf_source(source)
     files = urdf_files(geometry, seam=seam, bodies=bodies, stem=output.stem)
     for name in files.meshes:

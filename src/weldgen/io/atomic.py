@@ -12,6 +12,7 @@ the user sees: docs/errors.md, "How errors are reported" and ``OutputError``.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import shutil
@@ -28,6 +29,7 @@ from ..errors import Interrupted, OutputError
 __all__ = [
     "check_output_dir",
     "check_output_file",
+    "check_output_folder",
     "csv_text",
     "interrupts_as_errors",
     "write_binary_file",
@@ -266,6 +268,22 @@ def check_output_file(path: Path, *, force: bool = False) -> None:
         raise OutputError(f"output {path} is a folder; give a file name")
     if path.exists() and not force:
         raise OutputError(f"output file {path} exists; use --force to replace it")
+
+
+def check_output_folder(path: Path) -> None:
+    """Refuse, before any work, an output file whose folder does not exist, with the
+    message :func:`write_text_file` would give (a file written beside it, such as a
+    URDF's meshes, would otherwise be refused first, under its own name).
+
+    Raises
+    ------
+    OutputError
+        ``path``'s parent is not a folder.
+    """
+    path = Path(path)
+    if not path.parent.is_dir():
+        missing = FileNotFoundError(errno.ENOENT, os.strerror(errno.ENOENT), str(path.parent))
+        raise _cannot_write("output file", path, missing)
 
 
 def _write_one_file(path: Path, content: str | bytes, force: bool) -> Path:
