@@ -5,7 +5,6 @@ own DH code, tests/support/dh_reference.py); the part mesh loads as a collision 
 from __future__ import annotations
 
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +12,7 @@ import pytest
 from tests.export.test_urdf import TRICKY
 from tests.support.bodies import hand_bodies, skewed_pipe_mesh
 from tests.support.dh_reference import chain, track_pose
+from tests.support.plans import before_clearance
 from weldgen.cell import load_cell
 from weldgen.clearance.shapes import Box, Capsule, Cylinder, Mesh
 from weldgen.cli import main
@@ -160,15 +160,6 @@ def _metres_to_mm(T) -> np.ndarray:
     return T
 
 
-def _old_plan(plan_dir: Path, folder: Path) -> Path:
-    """A copy of ``plan_dir`` as a plan written before the clearance check: no bodies."""
-    shutil.copytree(plan_dir, folder)
-    (folder / "bodies.json").unlink()
-    for stl in folder.glob("*.stl"):
-        stl.unlink()
-    return folder
-
-
 def test_a_plan_folder_with_bodies_exports_them(plan_dir, tmp_path):
     """bodies.json and part.stl in the plan folder (write_bodies) reach the URDF of
     ``weldgen export urdf DIR``, the meshes beside it; without them, none."""
@@ -206,7 +197,7 @@ def test_a_plan_folder_with_bodies_exports_them(plan_dir, tmp_path):
     assert main(["export", "urdf", str(folder / "cell.json"), "-o", str(json_out), "-q"]) == 0
     assert (tmp_path / "json.part.stl").is_file()
     old = tmp_path / "old.urdf"
-    old_plan = _old_plan(plan_dir, tmp_path / "old_plan")
+    old_plan = before_clearance(plan_dir, tmp_path / "old_plan")
     assert main(["export", "urdf", str(old_plan), "-o", str(old), "-q"]) == 0
     assert "<collision" not in old.read_text() and not (tmp_path / "old.part.stl").exists()
     # A plan folder of today's weldgen plan carries its own bodies.
@@ -233,7 +224,7 @@ def test_bodies_file_round_trip(tmp_path, plan_dir):
                 for field in vars(sa):
                     np.testing.assert_array_equal(getattr(sa, field), getattr(sb, field))
     _same_mesh(bodies.part.mesh, back.part.mesh)
-    assert read_bodies(_old_plan(plan_dir, tmp_path / "old_plan")) is None
+    assert read_bodies(before_clearance(plan_dir, tmp_path / "old_plan")) is None
     assert read_bodies(plan_dir) is not None  # weldgen plan writes them
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.support.plans import MOVING_JOINTS
+from tests.support.plans import MOVING_JOINTS, before_clearance
 from weldgen.cli import main
 
 WIDTH, HEIGHT = 1280, 800
@@ -71,6 +71,16 @@ def page(plan_dir, tmp_path_factory) -> Path:
     return out
 
 
+@pytest.fixture(scope="module")
+def old_page(plan_dir, tmp_path_factory) -> Path:
+    """The page of the plan as written before the clearance check: no bodies drawn over
+    the arm (test_chromium_draws_the_bodies_and_marks_the_too_close_stretch draws them)."""
+    d = tmp_path_factory.mktemp("view_old")
+    out = d / "view.html"
+    assert main(["view", str(before_clearance(plan_dir, d / "plan")), "-o", str(out), "-q"]) == 0
+    return out
+
+
 def test_the_page_is_self_contained(page):
     html = page.read_text(encoding="utf-8")
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//)""", html, re.I)
@@ -95,7 +105,14 @@ def test_frames_are_decimated_by_the_stated_rule():
             assert keep == list(range(n))
 
 
-def test_chromium_renders_the_scene_without_errors(page, tmp_path):
+def test_chromium_renders_the_scene_without_errors(page, old_page, tmp_path):
+    # The plan's own page, with its bodies, renders without errors ...
+    dom = _run_browser(page, tmp_path / "profile-new", "--virtual-time-budget=5000", "--dump-dom")
+    body = re.search(r"<body[^>]*>", dom)[0]
+    assert 'data-rendered="1"' in body and 'data-bodies="0"' not in body, body
+    assert 'data-errors="0"' in body, re.search(r'<pre id="errors">(.*?)</pre>', dom, re.S)[1]
+    # ... and without them (the translucent bodies tint the arm) shows arm, table and seam.
+    page = old_page
     dom = _run_browser(page, tmp_path / "profile-dom", "--virtual-time-budget=5000", "--dump-dom")
     body = re.search(r"<body[^>]*>", dom)[0]
     assert 'data-rendered="1"' in body, body
@@ -251,7 +268,7 @@ def test_the_bodies_the_part_mesh_and_the_clearance_are_embedded(clearance_page,
     assert data["clearance"]["margin"] == 10.0
     assert len(page.read_bytes()) < 500_000
     # A plan folder without bodies or clearance (before issue 18) gives neither.
-    old = _data_of(plan_dir, page.parent / "old.html")
+    old = _data_of(before_clearance(plan_dir, page.parent / "old"), page.parent / "old.html")
     assert old["bodies"] is None and old["clearance"] is None
     assert old["frames"]["clearance"] is None
 

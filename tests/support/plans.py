@@ -62,3 +62,21 @@ def plan_dir(planned_example: Callable[[int], PlannedExample]) -> Path:
     A module that needs another spacing defines its own ``plan_dir``.
     """
     return planned_example(20).plan
+
+
+def before_clearance(plan: Path, folder: Path) -> Path:
+    """A copy of the plan folder ``plan`` in ``folder`` as ``weldgen plan`` wrote it before
+    the clearance check (issue 18): no ``bodies.json``, no STL files, no ``clearance.csv``
+    or ``fig13_clearance.png``, no ``clearance`` section in ``report.json``."""
+    import json
+    import shutil
+
+    shutil.copytree(plan, folder)
+    for name in ("bodies.json", "clearance.csv", "fig13_clearance.png"):
+        (folder / name).unlink(missing_ok=True)
+    for stl in folder.glob("*.stl"):
+        stl.unlink()
+    report = json.loads((folder / "report.json").read_text())
+    report.pop("clearance", None)
+    (folder / "report.json").write_text(json.dumps(report, indent=1))
+    return folder
