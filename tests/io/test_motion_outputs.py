@@ -92,7 +92,7 @@ def test_the_limits_report_agrees_with_the_columns_and_cell_json(which, plan_dir
     section = report["limits"]
     judged = _judge_axes(cell, cols)
     assert list(section["axes"]) == list(judged)
-    assert list(report)[-3:] == ["limits", "speed", "time_s"]
+    assert list(report)[-4:] == ["limits", "speed", "clearance", "time_s"]
     s = cols["s"]
     out = []
     for name, (column, (lo, hi), v_max, a_max) in judged.items():
