@@ -58,13 +58,18 @@ def _report_codes(out: Path) -> list[tuple[str, str]]:
 #: motion limits, to see their warnings.
 STOP_AT_THEIR_TRACK_STEP = ("skewed_pipe_poor_layout.toml", "wrist_singularity.toml")
 
+#: The layout search's poor start collides by design (the part goes through the arm's
+#: base, docs/examples.md): planned here with collisions allowed, to see its warnings.
+COLLIDE = ("skewed_pipe_poor_layout.toml",)
+
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
 def test_the_examples_plan_without_warnings(path: Path, tmp_path: Path, capsys) -> None:
     text = path.read_text()
     if path.name in STOP_AT_THEIR_TRACK_STEP:
         text = without_motion_limits(text)
-    code, stdout, err, out = _plan(tmp_path, text, capsys, "--strict")
+    extra = ("--allow-collisions",) if path.name in COLLIDE else ()
+    code, stdout, err, out = _plan(tmp_path, text, capsys, "--strict", *extra)
     assert code == 0, err
     assert _warned(err) == [] and _report_codes(out) == []
     side = json.loads((out / "report.json").read_text())["welded_side"]
@@ -72,8 +77,11 @@ def test_the_examples_plan_without_warnings(path: Path, tmp_path: Path, capsys) 
 
 
 def test_a_pipe_welded_from_inside(tmp_path: Path, capsys) -> None:
+    # (the forearm passes through the pipe: planned with collisions allowed)
     text = contract_cell(make_seam("200 - r", "200", "lam/200", "lam", "[0, 200]"))
-    code, stdout, err, out = _plan(tmp_path, text, capsys, "--allow-unreachable")
+    code, stdout, err, out = _plan(
+        tmp_path, text, capsys, "--allow-unreachable", "--allow-collisions"
+    )
     assert code == 0, err
     assert "welding the inside of the part" in stdout
     (line,) = [w for w in _warned(err) if "[part] surface" in w]
@@ -89,7 +97,9 @@ def test_a_pipe_welded_from_inside(tmp_path: Path, capsys) -> None:
 
 def test_strict_refuses_and_writes_nothing(tmp_path: Path, capsys) -> None:
     text = contract_cell(make_seam("200 - r", "200", "lam/200", "lam", "[0, 200]"))
-    code, stdout, err, out = _plan(tmp_path, text, capsys, "--allow-unreachable", "--strict")
+    code, stdout, err, out = _plan(
+        tmp_path, text, capsys, "--allow-unreachable", "--allow-collisions", "--strict"
+    )
     assert code == 2 and stdout == "" and not out.exists()
     (line,) = err.splitlines()
     assert line.startswith("weldgen: error: ") and "[part] surface" in line
@@ -131,8 +141,8 @@ def test_weld_points_below_the_floor_and_in_the_base(tmp_path: Path, capsys) -> 
     assert ("weld-below-floor", "table.base") in _report_codes(out)
     cols, _, _ = load(out)
     assert np.asarray(cols["world_z"], dtype=float).min() < -1.0  # the judge's own reading
-    near = _edit("[980, 0, 900]", "[100, 0, 500]")
-    code, _, err, out = _plan(tmp_path, near, capsys, "--allow-unreachable")
+    near = _edit("[980, 0, 900]", "[100, 0, 500]")  # the part in the arm's base: it collides
+    code, _, err, out = _plan(tmp_path, near, capsys, "--allow-unreachable", "--allow-collisions")
     assert code == 0, err
     assert ("weld-inside-base", "table.base") in _report_codes(out)
     (line,) = [w for w in _warned(err) if "inside the arm's base" in w]
