@@ -110,19 +110,27 @@ def test_unreachable_and_non_downhand_candidates_rank_below_every_plannable_one(
     doc = _doc(spacing=20.0)
     doc["table"]["base"]["rpy_deg"] = [30, 0, 90]  # a tilted table: not every mounting works
     problem = LayoutProblem(doc, "poor", keys, weights=w)
-    worst_soft = sum(dataclasses.astuple(w)[1:])
+    hard = ("unreachable", "collision")  # each above every soft term's sum
+    soft = [f.name for f in dataclasses.fields(w) if f.name not in hard]
+    worst_soft = sum(getattr(w, name) for name in soft)
     far = problem.evaluate([5000.0, 0.0])  # the table 5 m away: out of reach
     assert far.metrics is not None and far.metrics.unreachable_samples > 0
-    assert far.objective >= w.unreachable > worst_soft
+    assert far.objective >= w.unreachable > worst_soft and w.collision > worst_soft
     farther = problem.evaluate([6000.0, 0.0])
     assert farther.objective > far.objective  # the deficit grows: the search can climb out
     tilted = problem.evaluate([1000.0, 90.0])  # the part rolled 90 deg: not down-hand
     assert tilted.metrics is None and "down-hand" in tilted.failure
     assert tilted.objective >= 10 * w.unreachable > farther.objective
-    ok = problem.evaluate([1000.0, 0.0])
+    # At 1000 mm the part goes through the arm (the poor layout's collision): planned, but
+    # ranked as a colliding candidate; at 1800 mm it clears (12 mm at 20 mm spacing).
+    bump = problem.evaluate([1000.0, 0.0])
+    assert bump.metrics is not None and bump.metrics.unreachable_samples == 0
+    assert bump.terms["collision"] >= w.collision > worst_soft
+    ok = problem.evaluate([1800.0, 0.0])
     assert ok.objective < worst_soft
-    for term, weight in zip(dataclasses.fields(w)[1:], dataclasses.astuple(w)[1:], strict=True):
-        assert 0.0 <= ok.terms[term.name] <= weight
+    assert ok.terms["unreachable"] == ok.terms["collision"] == 0.0
+    for name in soft:
+        assert 0.0 <= ok.terms[name] <= getattr(w, name), name
 
 
 def test_the_evaluation_is_the_full_coordinator_on_the_candidate_cell() -> None:
