@@ -55,11 +55,15 @@ def optimised(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_the_poor_example_really_is_poor(tmp_path: Path) -> None:
-    # At the default limits its track's step at s = 1866 mm stops the plan (WeldSpeedError).
+    # At the default limits its track's step at s = 1866 mm stops the plan (WeldSpeedError);
+    # its part goes through the arm (CollisionError): planned with collisions allowed.
     cell = tmp_path / "poor.toml"
     cell.write_text(without_motion_limits(POOR.read_text()))
-    assert main(["plan", str(cell), "-o", str(tmp_path / "p"), "--no-figures", "-q"]) == 0
+    argv = ["plan", str(cell), "-o", str(tmp_path / "p"), "--no-figures", "-q"]
+    assert main(argv) == 2  # it collides
+    assert main([*argv, "--allow-collisions", "--force"]) == 0
     cols, cell, report = load_plan(tmp_path / "p")
+    assert report["clearance"]["too_close"] and report["clearance"]["minimum"]["distance"] < 0
     case = np.array(cols["case"])
     lo, _hi = cell["track"]["limits"]
     assert (case == "q5").sum() > 500  # the wrist constraint decides most of the seam
@@ -87,6 +91,10 @@ def test_the_optimised_skewed_pipe_has_no_active_constraint_and_no_limit_hit(
     for name in ("unreachable_samples", "wrist_active_samples", "shoulder_active_samples",
                  "track_limit_samples"):  # fmt: skip
         assert best[name] == 0, name
+    # The start collides, the best clears, at every sample of its plan.
+    assert start["too_close_share"] > 0 and best["too_close_share"] == 0
+    assert best["min_clearance_mm"] >= cell["constraints"]["clearance"]
+    assert _report["clearance"]["too_close"] == []
 
 
 def test_outputs_are_consistent_and_the_best_cell_plans_to_the_searched_result(
@@ -171,8 +179,22 @@ def _documented_objective(cell, p, w: Weights) -> float:
     m_reach = (reach - H.max()) / (reach / 2)
     m_track = np.minimum(d - lo, hi - d).min() / ((hi - lo) / 2)
     deficit = max(0.0, H.max() - reach)
+    # The clearance at 128 samples evenly along the seam (docs/clearance.md, "In the layout
+    # search"): the share too close, the smallest distance (at most the check's band).
+    from weldgen.clearance.bodies import cell_bodies
+    from weldgen.clearance.check import check_clearance
+    from weldgen.clearance.frames import body_frames
+
+    idx = np.unique(np.linspace(0, n - 1, min(n, 128)).round().astype(int))
+    bodies = cell_bodies(cell)
+    band = c.clearance + 200.0
+    frames = body_frames(cell, p.weld.table_q[idx], d[idx], q[idx])
+    dist = check_clearance(bodies, frames, band=band).distance.min(axis=1)
+    share, closest = float((dist < c.clearance).mean()), min(float(dist.min()), band)
     return float(
         (w.unreachable * (1 + u / n + s(deficit / reach)) if u else 0.0)
+        + (w.collision * (1 + share + s(max(-closest, 0.0) / 10)) if share else 0.0)
+        + w.clearance / (1 + max(closest - c.clearance, 0.0) / 50)
         + w.activations / 3 * (act(n_wrist) + act(n_shoulder) + act(n_limit))
         + w.shoulder / (1 + m_shoulder)
         + w.wrist / (1 + m_wrist)
@@ -204,7 +226,8 @@ def test_the_start_layout_is_in_the_first_generation_so_the_best_is_never_worse(
     free = dataclasses.replace(
         cell, constraints=dataclasses.replace(cell.constraints, theta5=False)
     )
-    documented = _documented_objective(cell, plan(free, allow_unreachable=True), Weights())
+    screened = plan(free, allow_unreachable=True, clearance=False)  # (checked on 128 samples)
+    documented = _documented_objective(cell, screened, Weights())
     assert r.start_objective_in_search == pytest.approx(documented, rel=1e-9)
     # ... and by a fresh problem built from that file.
     fresh = LayoutProblem(tomllib.loads(path.read_text(encoding="utf-8")), str(path),
