@@ -12,8 +12,10 @@ import pytest
 
 from tests.support.cells import SPIRAL, cell_toml
 from tests.support.plan_check import check_plan, load
+from weldgen.cell import load_cell
 from weldgen.errors import CellError, JointLimitError, UnreachableError
 from weldgen.io.plan_command import plan_cell_to_dir
+from weldgen.planning.coordinator import plan
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 WRIST = (EXAMPLES / "wrist_singularity.toml").read_text()
@@ -77,36 +79,45 @@ def test_an_asked_branch_is_planned_and_judged(tmp_path: Path) -> None:
     assert cell["robot"]["branch"] == "-++"
     with pytest.raises(JointLimitError, match=r"q5 needs .*\[robot\] joint_limits_deg"):
         _plan(tmp_path, _with(WRIST, "robot", 'branch = "++-"'), name="q")
+    # (on ++- the forearm passes through the table top: collisions allowed)
     out = _plan(tmp_path, _with(WRIST, "robot", 'branch = "++-"'), name="r",
-                allow_outside_limits=True)  # fmt: skip
+                allow_outside_limits=True, allow_collisions=True)  # fmt: skip
     assert load(out)[0]["branch"][0] == "++-"
 
 
 def test_home_picks_the_feasible_branch_nearest_it(tmp_path: Path) -> None:
     """With home_deg at the first sample of one feasible alternative, that one is chosen,
-    with turns that put its first sample nearest home."""
+    with turns that put its first sample nearest home; among those whose bodies clear,
+    when the clearance is checked (on +++ the forearm passes through the pipe)."""
     auto = _plan(tmp_path, (EXAMPLES / "skewed_pipe.toml").read_text().replace(
-        'branch = "++-"', 'branch = "auto"'), name="auto")  # fmt: skip
+        'branch = "+--"', 'branch = "auto"'), name="auto")  # fmt: skip
     report = load(auto)[2]
     feasible = [c for c in report["choices"]["candidates"] if c["feasible"]]
     assert len(feasible) >= 2
     target = next(c for c in feasible if c["arm_branch"] == "+++")
     asked = _plan(
         tmp_path,
-        (EXAMPLES / "skewed_pipe.toml").read_text().replace('branch = "++-"', 'branch = "+++"'),
+        (EXAMPLES / "skewed_pipe.toml").read_text().replace('branch = "+--"', 'branch = "+++"'),
         name="asked",
+        allow_collisions=True,
     )
     home = np.degrees([load(asked)[0][f"q{k}"][0] for k in range(1, 7)])
     text = (
         (EXAMPLES / "skewed_pipe.toml")
         .read_text()
-        .replace('branch = "++-"', "home_deg = [" + ", ".join(repr(float(v)) for v in home) + "]")
+        .replace('branch = "+--"', "home_deg = [" + ", ".join(repr(float(v)) for v in home) + "]")
     )
+    # Home's rule alone: the clearance stage off.
+    (tmp_path / "home.toml").write_text(text)
+    p = plan(load_cell(tmp_path / "home.toml"), clearance=False)
+    assert p.choices["chosen"]["arm_branch"] == "+++" == target["arm_branch"]
+    assert p.choices["chosen"]["home_distance_rad"] <= 1e-9
+    # As weldgen plan plans it: +++ collides, the next feasible candidate that clears.
     out = _plan(tmp_path, text, name="home")
     check_plan(out)
     cols, cell, report = load(out)
-    assert cols["branch"][0] == "+++" == target["arm_branch"]
-    assert report["choices"]["chosen"]["home_distance_rad"] <= 1e-9
+    assert cols["branch"][0] == "+--" == report["choices"]["chosen"]["arm_branch"]
+    assert "clear" in report["choices"]["rule"]
     assert np.allclose(cell["robot"]["home"], np.radians(home))
 
 
@@ -117,10 +128,12 @@ def test_the_table_branch_key_and_home(tmp_path: Path) -> None:
     # the arm's joints may turn +-360 deg: on the "+" table no branch of it fits +-180
     wide = "[robot]\njoint_limits_deg = [" + ", ".join(["[-360, 360]"] * 6) + "]\n"
 
+    # (its arm passes through the table top: these tests judge the table's branch, so
+    # every plan here allows collisions)
     def text(line: str) -> str:
         return cell_toml(SPIRAL, extra=wide).replace("[table]\n", f"[table]\n{line}\n", 1)
 
-    out = _plan(tmp_path, text('branch = "+"'), name="plus")
+    out = _plan(tmp_path, text('branch = "+"'), name="plus", allow_collisions=True)
     check_plan(out)
     cols, cell, report = load(out)
     assert report["choices"]["chosen"]["table_branch"] == "+" == cell["table"]["branch"]
@@ -128,8 +141,9 @@ def test_the_table_branch_key_and_home(tmp_path: Path) -> None:
     # the pitch passes 180 deg = -180 deg, as in the paper's Fig. 8
     assert np.ptp(pitch) > 300 and (np.abs(pitch) >= 179).any()
     with pytest.raises(UnreachableError, match="table -"):
-        _plan(tmp_path, text('branch = "-"'), name="minus")
-    minus = _plan(tmp_path, text('branch = "-"'), name="minus2", allow_unreachable=True)
+        _plan(tmp_path, text('branch = "-"'), name="minus", allow_collisions=True)
+    minus = _plan(tmp_path, text('branch = "-"'), name="minus2", allow_unreachable=True,
+                  allow_collisions=True)  # fmt: skip
     firsts = {
         sign: [float(np.degrees(load(d)[0][f"tbl_q{k}"][0])) for k in (2, 3)]
         for sign, d in (("+", out), ("-", minus))
@@ -137,11 +151,11 @@ def test_the_table_branch_key_and_home(tmp_path: Path) -> None:
     for sign in "+-":
         home = f"home_deg = [0, {firsts[sign][0]!r}, {firsts[sign][1]!r}]"
         out = _plan(tmp_path, text(home), name=f"h{sign}",
-                    allow_unreachable=True)  # fmt: skip
+                    allow_unreachable=True, allow_collisions=True)  # fmt: skip
         choices = load(out)[2]["choices"]
         assert choices["chosen"]["table_branch"] == sign
         assert len({c["table_branch"] for c in choices["candidates"]}) == 1
-    auto = load(_plan(tmp_path, text(""), name="auto"))[2]["choices"]
+    auto = load(_plan(tmp_path, text(""), name="auto", allow_collisions=True))[2]["choices"]
     assert auto["chosen"]["table_branch"] == "+"
     assert any(c["table_branch"] == "-" and c["unreachable_samples"] for c in
                auto["candidates"])  # fmt: skip

@@ -117,9 +117,11 @@ def _cell(
     return path
 
 
-def _plan(cell: Path, out: Path, capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+def _plan(
+    cell: Path, out: Path, capsys: pytest.CaptureFixture[str], *extra: str
+) -> tuple[int, str]:
     capsys.readouterr()
-    code = main(["plan", str(cell), "-o", str(out), "-q", "--no-figures"])
+    code = main(["plan", str(cell), "-o", str(out), "-q", "--no-figures", *extra])
     return code, capsys.readouterr().err.strip()
 
 
@@ -160,7 +162,7 @@ def test_a_cell_within_its_limits_keeps_the_constant_weld_speed(free):
     works, axis = _max_constant_speed(free, 10, free)
     assert speed["max_constant_speed_axis"] == axis
     assert speed["max_constant_speed_mm_s"] == pytest.approx(works, rel=1e-9)
-    assert list(report)[-3:] == ["limits", "speed", "time_s"]
+    assert list(report)[-4:] == ["limits", "speed", "clearance", "time_s"]
 
 
 def test_speed_min_changes_nothing_where_every_axis_follows(free, tmp_path, capsys):
@@ -287,7 +289,9 @@ def test_the_wrist_example_stops_at_its_track_step_and_plans_with_speed_min(tmp_
     at the default limits the plan stops there, and with speed_min it slows down there."""
     base = tmp_path / "wrist_paper.toml"  # the paper's rule on its ++ branch (docs/examples.md)
     base.write_text(
-        (EXAMPLES / "wrist_singularity.toml").read_text().replace(
+        (EXAMPLES / "wrist_singularity.toml")
+        .read_text()
+        .replace(
             "[robot]\n",
             '[robot]\nbranch = "++-"\njoint_limits_deg = [[-180, 180], [-180, 180], [-180, 180], '
             "[-360, 360], [-360, 360], [-360, 360]]\n",
@@ -295,14 +299,17 @@ def test_the_wrist_example_stops_at_its_track_step_and_plans_with_speed_min(tmp_
         )
         + '\n[redundancy]\nmethod = "paper"\n'
     )
-    code, err = _plan(_cell(tmp_path, "wrist", spacing=2, base=base), tmp_path / "o", capsys)
+    # (on ++- the forearm passes through the table top, which the clearance check would
+    # report first: collisions allowed, to see the weld speed's own error)
+    allow = "--allow-collisions"
+    code, err = _plan(_cell(tmp_path, "wrist", spacing=2, base=base), tmp_path / "o", capsys, allow)
     assert code == 2
     found = ERROR.match(err)
     assert found, err
     assert found["axis"] == "track" and (found["i"], found["j"]) == ("122", "123")
     assert found["key"] == "[track] accel" and float(found["works"]) == 3.885
     cell = _cell(tmp_path, "wrist_min", spacing=2, speed_min=2, base=base)
-    assert _plan(cell, tmp_path / "p", capsys) == (0, "")
+    assert _plan(cell, tmp_path / "p", capsys, allow) == (0, "")
     _assert_within_limits(tmp_path / "p")
     cols, _, report = load(tmp_path / "p")
     ds_dt = np.diff(cols["s"]) / np.diff(cols["t"])
