@@ -91,11 +91,11 @@ def cell_text(
     )
 
 
-def plan(tmp_path: Path, text: str, name: str = "out") -> Path:
+def plan(tmp_path: Path, text: str, name: str = "out", *extra: str) -> Path:
     cell = tmp_path / f"{name}.toml"
     cell.write_text(text)
     out = tmp_path / name
-    code = main(["plan", str(cell), "-o", str(out), "-q", "--no-figures", "--force"])
+    code = main(["plan", str(cell), "-o", str(out), "-q", "--no-figures", "--force", *extra])
     assert code == 0, text
     return out
 
@@ -209,12 +209,15 @@ def test_the_wv15_on_the_opw_kernels_plans_what_its_own_kernels_plan(monkeypatch
     from weldgen.planning.kinematics import opw_kinematics
 
     example = Path(__file__).resolve().parents[2] / "examples" / "skewed_pipe.toml"
-    cell = loads_cell(example.read_text() + '\n[redundancy]\nmethod = "paper"\n')
-    own = coordinator.plan(cell)
+    # The paper's elbow (the WV15's +, cos theta3 >= 0), on which the forearm passes
+    # through the pipe (the example takes +--): the kernels are compared, collisions allowed.
+    text = example.read_text().replace('branch = "+--"', 'branch = "++-"')
+    cell = loads_cell(text + '\n[redundancy]\nmethod = "paper"\n')
+    own = coordinator.plan(cell, allow_collisions=True)
     monkeypatch.setattr(
         coordinator, "arm_kinematics", lambda robot, lib: opw_kinematics(robot.opw, lib, wv15=False)
     )
-    opw = coordinator.plan(cell)
+    opw = coordinator.plan(cell, allow_collisions=True)
     assert own.arm.wv15 and not opw.arm.wv15
     assert np.abs(own.track_d - opw.track_d).max() <= 1e-6
     assert np.abs(own.H - opw.H).max() <= 1e-6
@@ -281,13 +284,16 @@ def test_both_constraints_hold_on_catalogue_arms(
     # The default smooth method passes the judge; where it crosses the wrist constraint's
     # forbidden interval it says so (tests/planning/test_smooth.py). The rows below are
     # the paper's rule, which keeps both constraints on every row.
-    smooth = plan(tmp_path, text, "smooth")
+    # (on +++ these arms' upper arm passes through the table top: these tests judge the
+    # constraints, so collisions are allowed)
+    smooth = plan(tmp_path, text, "smooth", "--allow-collisions")
     check_plan(smooth)
     _, _, smooth_report = load(smooth)
     red = smooth_report["redundancy"]
     assert smooth_report["constraints"]["wrist_infeasible_samples"] == red["wrist_not_kept_samples"]
     # (at the default limits its track step across the wrist's interval stops the plan)
-    out = plan(tmp_path, without_motion_limits(text) + '\n[redundancy]\nmethod = "paper"\n')
+    paper = without_motion_limits(text) + '\n[redundancy]\nmethod = "paper"\n'
+    out = plan(tmp_path, paper, "out", "--allow-collisions")
     check_plan(out)
     cols, _, report = load(out)
     assert report["cases"][active] >= 10

@@ -60,7 +60,9 @@ def _cell_cache():
 
 
 def _columns(cell) -> dict[str, np.ndarray]:
-    cols = trajectory_columns(plan(cell))
+    # (the paper's spiral layout collides with the default bodies: these tests compare
+    # the seam's forms, so collisions are allowed)
+    cols = trajectory_columns(plan(cell, allow_collisions=True))
     return {k: np.asarray(v, dtype=float) for k, v in cols.items() if k not in ("case", "branch")}
 
 

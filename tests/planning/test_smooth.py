@@ -23,18 +23,21 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 PAPER = '\n[redundancy]\nmethod = "paper"\n'
 
 
-def _plan(tmp_path: Path, text: str, name: str) -> Path:
+def _plan(tmp_path: Path, text: str, name: str, *extra: str) -> Path:
     cell = tmp_path / f"{name}.toml"
     cell.write_text(text)
     out = tmp_path / name
-    assert main(["plan", str(cell), "-o", str(out), "-q", "--no-figures", "--force"]) == 0
+    argv = ["plan", str(cell), "-o", str(out), "-q", "--no-figures", "--force", *extra]
+    assert main(argv) == 0
     return out
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.toml")))
 def test_every_example_plans_smoothly_within_the_judge(tmp_path: Path, name: str) -> None:
     """The default method on every example: the judge's corridor, limits and smooth rows."""
-    out = _plan(tmp_path, (EXAMPLES / f"{name}.toml").read_text(), name)
+    # (the layout search's poor start collides by design: planned with collisions allowed)
+    extra = ("--allow-collisions",) if name == "skewed_pipe_poor_layout" else ()
+    out = _plan(tmp_path, (EXAMPLES / f"{name}.toml").read_text(), name, *extra)
     check_plan(out)
     cell = json.loads((out / "cell.json").read_text())
     assert cell["redundancy"] == {"method": "smooth", "tolerance": 1.0}
@@ -52,8 +55,9 @@ def test_the_wrist_example_crosses_instead_of_jumping(tmp_path: Path) -> None:
         "[-360, 360], [-360, 360], [-360, 360]]\n",
         1,
     ).replace("[process]\n", "[process]\nspeed_min = 2\n", 1)  # the wrist joints need it there
-    smooth = _plan(tmp_path, text, "smooth")
-    paper = _plan(tmp_path, text + PAPER, "paper")
+    # (on ++- the forearm passes through the table top: collisions allowed)
+    smooth = _plan(tmp_path, text, "smooth", "--allow-collisions")
+    paper = _plan(tmp_path, text + PAPER, "paper", "--allow-collisions")
     cols, cell, report = load(smooth)
     pcols, _, preport = load(paper)
     dt = cols["t"][1] - cols["t"][0]
