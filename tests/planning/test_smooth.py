@@ -49,12 +49,17 @@ def test_the_wrist_example_crosses_instead_of_jumping(tmp_path: Path) -> None:
     few samples where the constraint cannot hold on the way. On the paper's ++ branch,
     where the constraint acts ("auto" takes -++, where it does not; the wrist's limits
     widened as that branch needs)."""
-    text = (EXAMPLES / "wrist_singularity.toml").read_text().replace(
-        "[robot]\n",
-        '[robot]\nbranch = "++-"\njoint_limits_deg = [[-180, 180], [-180, 180], [-180, 180], '
-        "[-360, 360], [-360, 360], [-360, 360]]\n",
-        1,
-    ).replace("[process]\n", "[process]\nspeed_min = 2\n", 1)  # the wrist joints need it there
+    text = (
+        (EXAMPLES / "wrist_singularity.toml")
+        .read_text()
+        .replace(
+            "[robot]\n",
+            '[robot]\nbranch = "++-"\njoint_limits_deg = [[-180, 180], [-180, 180], [-180, 180], '
+            "[-360, 360], [-360, 360], [-360, 360]]\n",
+            1,
+        )
+        .replace("[process]\n", "[process]\nspeed_min = 2\n", 1)
+    )  # the wrist joints need it there
     # (on ++- the forearm passes through the table top: collisions allowed)
     smooth = _plan(tmp_path, text, "smooth", "--allow-collisions")
     paper = _plan(tmp_path, text + PAPER, "paper", "--allow-collisions")
