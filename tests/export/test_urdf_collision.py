@@ -12,6 +12,7 @@ import pytest
 from tests.export.test_urdf import TRICKY
 from tests.support.bodies import hand_bodies, skewed_pipe_mesh
 from tests.support.dh_reference import chain, track_pose
+from tests.support.plans import before_clearance
 from weldgen.cell import load_cell
 from weldgen.clearance.shapes import Box, Capsule, Cylinder, Mesh
 from weldgen.cli import main
@@ -196,8 +197,13 @@ def test_a_plan_folder_with_bodies_exports_them(plan_dir, tmp_path):
     assert main(["export", "urdf", str(folder / "cell.json"), "-o", str(json_out), "-q"]) == 0
     assert (tmp_path / "json.part.stl").is_file()
     old = tmp_path / "old.urdf"
-    assert main(["export", "urdf", str(plan_dir), "-o", str(old), "-q"]) == 0
-    assert "<collision" not in old.read_text()
+    old_plan = before_clearance(plan_dir, tmp_path / "old_plan")
+    assert main(["export", "urdf", str(old_plan), "-o", str(old), "-q"]) == 0
+    assert "<collision" not in old.read_text() and not (tmp_path / "old.part.stl").exists()
+    # A plan folder of today's weldgen plan carries its own bodies.
+    new = tmp_path / "new.urdf"
+    assert main(["export", "urdf", str(plan_dir), "-o", str(new), "-q"]) == 0
+    assert "<collision" in new.read_text() and (tmp_path / "new.part.stl").is_file()
 
 
 def test_bodies_file_round_trip(tmp_path, plan_dir):
@@ -218,7 +224,8 @@ def test_bodies_file_round_trip(tmp_path, plan_dir):
                 for field in vars(sa):
                     np.testing.assert_array_equal(getattr(sa, field), getattr(sb, field))
     _same_mesh(bodies.part.mesh, back.part.mesh)
-    assert read_bodies(plan_dir) is None
+    assert read_bodies(before_clearance(plan_dir, tmp_path / "old_plan")) is None
+    assert read_bodies(plan_dir) is not None  # weldgen plan writes them
 
 
 def _same_mesh(a: Mesh, b: Mesh) -> None:
