@@ -315,9 +315,7 @@ def _fine_seam_child(backend: str, spacing: float, repeats: int) -> list[dict]:
         lambda b=backend, c=fine, t=fine_stages: t.append(plan(c, backend=b).timings), repeats
     )
     kept: list[Plan] = []
-    ns_kept = time_repeated(
-        lambda b=backend, c=fine, k=kept: k.append(plan(c, backend=b)), repeats
-    )
+    ns_kept = time_repeated(lambda b=backend, c=fine, k=kept: k.append(plan(c, backend=b)), repeats)
     kept.clear()
     rows.append({
         "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",
@@ -331,9 +329,7 @@ def _fine_seam_child(backend: str, spacing: float, repeats: int) -> list[dict]:
     })  # fmt: skip
     # The peers' problem (world torch poses in, seven joints out): Steps 2-7 with Step 1
     # given, on the same fine seam.
-    ns = time_repeated(
-        lambda b=backend, c=fine, w=fine_weld: plan(c, backend=b, weld=w), repeats
-    )
+    ns = time_repeated(lambda b=backend, c=fine, w=fine_weld: plan(c, backend=b, weld=w), repeats)
     rows.append({
         "who": "weldgen", "method": f"plan {backend}", "axes": 7, "mode": "batch fine seam",
         "what": "track + arm (Steps 2-7, Step 1 given)", "n": n_fine, **stats_us(ns, n_fine),
@@ -390,8 +386,13 @@ def bench_coordinator(pb: Problem, st: Settings) -> list[dict]:
 # --------------------------------------------------------------------------- peers
 
 
-def _run_solver(solver: peers.Solver, targets: FloatArray, seeds: FloatArray | None,
-                fk: Callable[[FloatArray], FloatArray], first: FloatArray) -> dict:
+def _run_solver(
+    solver: peers.Solver,
+    targets: FloatArray,
+    seeds: FloatArray | None,
+    fk: Callable[[FloatArray], FloatArray],
+    first: FloatArray,
+) -> dict:
     """Solve every target; ``seeds=None`` means tracking (previous solution as seed)."""
     native = [solver.target(T) for T in targets]
     for T in native[:3]:  # warm-up
@@ -455,10 +456,12 @@ def bench_rmrc(pb: Problem, st: Settings, plan_c_us: float) -> list[dict]:
     (``plan_c_us``: our time per sample, measured once by :func:`bench_coordinator`)."""
     rows = []
     for substeps, gain, feedback in st.rmrc:
-        fwd = rmrc.run_rmrc(pb.chain, pb.seam, pb.q7[0], substeps=substeps, gain=gain,
-                            feedback=feedback)
-        back = rmrc.run_rmrc(pb.chain, pb.seam[::-1], fwd.q[-1], substeps=substeps, gain=gain,
-                             feedback=feedback)
+        fwd = rmrc.run_rmrc(
+            pb.chain, pb.seam, pb.q7[0], substeps=substeps, gain=gain, feedback=feedback
+        )
+        back = rmrc.run_rmrc(
+            pb.chain, pb.seam[::-1], fwd.q[-1], substeps=substeps, gain=gain, feedback=feedback
+        )
         rows.append({
             "who": "rmrc", "method": "pinv" + (" + Yoshikawa" if gain else ""),
             "substeps": substeps, "gain": gain, "feedback": feedback, "n": len(pb.seam),
@@ -557,8 +560,10 @@ def verdicts(ours_ik: list[dict], coord: list[dict], peer_rows: list[dict]) -> t
         entry: dict = {"fastest_peer": None if peer is None else
                        f"{peer['who']}.{peer['method']} {peer['setting']}"}  # fmt: skip
         if peer is None:
-            entry["note"] = (f"no peer setting reaches {REACH_MM:g} mm on {QUALIFY:.0%} of poses"
-                             f"; best median error {_best_error(peer_rows, axes, mode)} mm")
+            entry["note"] = (
+                f"no peer setting reaches {REACH_MM:g} mm on {QUALIFY:.0%} of poses"
+                f"; best median error {_best_error(peer_rows, axes, mode)} mm"
+            )
         else:
             entry["peer_median_us"] = peer["median_us"]
             for name, r in ours_rows.items():
@@ -630,13 +635,17 @@ def markdown(res: dict) -> str:
     """The results as markdown tables (also pasted into docs/benchmarks.md)."""
     out = []
     m = res["machine"]
-    out.append(f"Run {res['date']} ({'quick' if res['quick'] else 'full'}) on {m['cpu_model']}, "
-               f"{m['cores']} cores (pinned to cpu {m['pinned_cpu']}), Python {m['python']}, "
-               f"NumPy {m['numpy']}, peers {m['peers']}, load average {m['load_average']}.")
+    out.append(
+        f"Run {res['date']} ({'quick' if res['quick'] else 'full'}) on {m['cpu_model']}, "
+        f"{m['cores']} cores (pinned to cpu {m['pinned_cpu']}), Python {m['python']}, "
+        f"NumPy {m['numpy']}, peers {m['peers']}, load average {m['load_average']}."
+    )
     ik = res["ik"]
-    out.append("\n**Per-pose IK** (median and p95 per pose; 7-axis = track free for the peers, "
-               "ours = the whole coordinator per sample; 6-axis = track locked at our value, "
-               "targets in B; ours = all eight closed-form branches)\n")
+    out.append(
+        "\n**Per-pose IK** (median and p95 per pose; 7-axis = track free for the peers, "
+        "ours = the whole coordinator per sample; 6-axis = track locked at our value, "
+        "targets in B; ours = all eight closed-form branches)\n"
+    )
     out.append(_table(
         ["who", "method", "setting", "axes", "mode", "n", "median us", "p95 us", "success",
          "<= 1e-9 mm", "median err mm", "max err mm"],
@@ -645,8 +654,9 @@ def markdown(res: dict) -> str:
           r.get("err_mm_median"), r.get("err_mm_max")]
          for r in ik["ours"] + ik["coordinator"] + ik["peers"]],
     ))  # fmt: skip
-    out.append("\n**FK agreement of the peers with ours** (max abs difference at seeded random "
-               "joints)\n")
+    out.append(
+        "\n**FK agreement of the peers with ours** (max abs difference at seeded random joints)\n"
+    )
     out.append(_table(["peer", "axes", "samples", "pos mm", "rot", "ok"],
                       [[c["peer"], c["axes"], c["samples"], c["pos_mm"], c["rot"], c["ok"]]
                        for c in ik["fk_check"]]))  # fmt: skip
@@ -658,11 +668,14 @@ def markdown(res: dict) -> str:
             rows.append([label, e["fastest_peer"], e.get("peer_median_us"), k, v])
         if not extra:
             rows.append([label, e["fastest_peer"], None, e.get("note", ""), None])
-    out.append(_table(["problem", "fastest peer reaching 1e-9 mm", "peer us", "ours", "ratio"],
-                      rows))
-    out.append("\n**Pseudoinverse baseline (RMRC, eqs. 1-5) vs ours along the seam** "
-               "(repeatability: the seam forward then back, joint difference at the return; "
-               "ours: the reversed seam planned on its own)\n")
+    out.append(
+        _table(["problem", "fastest peer reaching 1e-9 mm", "peer us", "ours", "ratio"], rows)
+    )
+    out.append(
+        "\n**Pseudoinverse baseline (RMRC, eqs. 1-5) vs ours along the seam** "
+        "(repeatability: the seam forward then back, joint difference at the return; "
+        "ours: the reversed seam planned on its own)\n"
+    )
     out.append(_table(
         ["method", "substeps", "gain", "feedback", "us/sample", "drift mm max", "drift deg max",
          "repeat track mm", "repeat joint deg", "min sigma_min", "min w mm^3", "min rho mm",
@@ -674,8 +687,12 @@ def markdown(res: dict) -> str:
           r["outside_track_limits"]] for r in res["rmrc"]],
     ))  # fmt: skip
     out.append("\n**Goals** (checked here, never by a timed test)\n")
-    out.append(_table(["goal", "measured", "unit", "met"],
-                      [[g["goal"], g["measured"], g["unit"], g["met"]] for g in res["goals"]]))
+    out.append(
+        _table(
+            ["goal", "measured", "unit", "met"],
+            [[g["goal"], g["measured"], g["unit"], g["met"]] for g in res["goals"]],
+        )
+    )
     sc = res.get("scaling")
     if sc:
         out.append(f"\n**Scaling** (`plan`, {sc['backend']} kernels, each N in a fresh process)\n")
@@ -693,13 +710,19 @@ def markdown(res: dict) -> str:
                 f"RSS (exponent {_g(f['rss_bytes']['exponent_top3'])}), "
                 f"{f['tracemalloc_bytes']['per_sample']:.0f} B/sample traced (exponent "
                 f"{_g(f['tracemalloc_bytes']['exponent_top3'])}); exponents fitted on log-log "
-                "over the largest three N.")
+                "over the largest three N."
+            )
         g = sc["generated_c"]
-        out.append(f"\nGenerated C sources: {g['c_bytes']} bytes (+ {g['h_bytes']} of headers) "
-                   f"against IKFast's 1.3-2.5 MB for 6-axis arms "
-                   f"({g['fraction_of_ikfast_low']:.1%} of the low end).")
-    out.append("\nPublished anchors (other arms and machines, for orientation only): "
-               + ", ".join(f"{k} ~{v:g} us" for k, v in ANCHORS_US.items()) + " per solve.")
+        out.append(
+            f"\nGenerated C sources: {g['c_bytes']} bytes (+ {g['h_bytes']} of headers) "
+            f"against IKFast's 1.3-2.5 MB for 6-axis arms "
+            f"({g['fraction_of_ikfast_low']:.1%} of the low end)."
+        )
+    out.append(
+        "\nPublished anchors (other arms and machines, for orientation only): "
+        + ", ".join(f"{k} ~{v:g} us" for k, v in ANCHORS_US.items())
+        + " per solve."
+    )
     return "\n".join(out) + "\n"
 
 
@@ -737,10 +760,14 @@ def main(argv: list[str] | None = None) -> dict:
         "quick": args.quick,
         "machine": machine(cpu, installed),
         "problem": {
-            "cell": str(args.cell.resolve().relative_to(ROOT)), "seam_samples": len(pb.seam),
+            "cell": str(args.cell.resolve().relative_to(ROOT)),
+            "seam_samples": len(pb.seam),
             "arm": pb.cell.robot.model or "dh",
-            "cold_poses": len(pb.cold7), "reach_mm": REACH_MM, "reach_rad": REACH_RAD,
-            "qualify_rate": QUALIFY, "peers_skipped": args.no_peers,
+            "cold_poses": len(pb.cold7),
+            "reach_mm": REACH_MM,
+            "reach_rad": REACH_RAD,
+            "qualify_rate": QUALIFY,
+            "peers_skipped": args.no_peers,
             "missing_peers": [k for k, v in installed.items() if v is None],
         },
         "ik": {"ours": ours_ik, "coordinator": coord, "peers": peer_rows, "fk_check": checks},

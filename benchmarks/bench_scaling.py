@@ -93,6 +93,7 @@ def child(n: int, length: float, backend: str) -> dict:
     """Plan the seam at ``n`` samples in this (fresh) process; time and memory."""
     from weldgen.cell import loads_cell
     from weldgen.planning.coordinator import plan
+
     # Plan anyway where an axis cannot follow the weld speed: the paper's per-sample track
     # exceeds the track's acceleration limit at a case switch at fine spacings, and the poor
     # layout at every spacing (docs/examples.md); the benchmarks time the planner, check or not.

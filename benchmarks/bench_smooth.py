@@ -39,9 +39,7 @@ def run(spacing: float, repeats: int) -> dict:
     text = (ROOT / "examples" / "skewed_pipe.toml").read_text()
     assert text.count("spacing = 2\n") == 1
     text = text.replace("spacing = 2\n", f"spacing = {spacing}\n")
-    cells = {
-        m: loads_cell(text + f'\n[redundancy]\nmethod = "{m}"\n') for m in ("paper", "smooth")
-    }
+    cells = {m: loads_cell(text + f'\n[redundancy]\nmethod = "{m}"\n') for m in ("paper", "smooth")}
     t0 = time.perf_counter()
     weld = weld_trajectory(cells["paper"], backend="c")
     step1 = time.perf_counter() - t0

@@ -197,8 +197,9 @@ def _pin(chain: Chain, track: bool) -> list[Solver]:
                     q = pin.integrate(model, q, v * dt)
                 return q, False
 
-            out.append(Solver("pinocchio", "clik", f"DT={dt:g} eps={eps:g}", track, solve, fk,
-                              target))
+            out.append(
+                Solver("pinocchio", "clik", f"DT={dt:g} eps={eps:g}", track, solve, fk, target)
+            )
     return out
 
 

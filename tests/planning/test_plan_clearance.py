@@ -199,7 +199,7 @@ def test_cell_in_metres_stops(tmp_path, capsys):
         .replace('"2*pi/2000*lam"', '"2*pi/2*lam"').replace("lam = [0, 2000]", "lam = [0, 2]")
         .replace("spacing = 2", "spacing = 0.02").replace("stickout = 15", "stickout = 0.015")
     )  # fmt: skip
-    code, out = _plan(tmp_path, text, "--allow-unreachable", "--allow-outside-limits")
+    code, _out = _plan(tmp_path, text, "--allow-unreachable", "--allow-outside-limits")
     err = capsys.readouterr().err
     assert "warning" in err
     assert code == 2 and "clearance:" in err
