@@ -713,7 +713,7 @@ def _clearing_candidate(
 ) -> Plan:
     """With ``branch = "auto"``: where the chosen candidate's bodies stay too close, the
     next feasible candidate (in the order of :func:`~weldgen.planning.choices.select`)
-    whose bodies clear; ``p`` itself if none does (docs/clearance.md, "Branches")."""
+    whose bodies clear; ``p`` itself if none does (docs/clearance.md, "The check in a plan")."""
     pool = [c for c in cands if c is not chosen and c.skipped is None and c.feasible]
     while pool:
         c, _rule = select(pool, home=cell.robot.home is not None)
