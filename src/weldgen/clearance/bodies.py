@@ -23,6 +23,7 @@ from ..cell._bodies import (
     top_face_height,
 )
 from ..geometry.arrays import frozen
+from ..geometry.rigid import frame_with_z, homogeneous
 from .part_solid import part_solid
 from .shapes import Bodies, Body, Box, Capsule, Cylinder, PartSolid
 
@@ -64,14 +65,7 @@ class _Placed:
 
 def _pose(z_axis: np.ndarray, centre: np.ndarray) -> np.ndarray:
     """A 4x4 pose with its z along ``z_axis`` (any length > 0) and origin ``centre``."""
-    z = np.asarray(z_axis, dtype=float) / np.linalg.norm(z_axis)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    pose = np.eye(4)
-    pose[:3, :3] = np.column_stack([x, np.cross(z, x), z])
-    pose[:3, 3] = centre
-    return frozen(pose)
+    return frozen(homogeneous(frame_with_z(z_axis), centre))
 
 
 def _segment_cylinder(a: np.ndarray, b: np.ndarray, radius: float) -> Cylinder:

@@ -49,7 +49,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..geometry.masks import runs
-from ..geometry.rigid import rigid_inverse
+from ..geometry.rigid import frame_with_z, homogeneous, rigid_inverse
 from ._cells import patches_of
 from ._part import search_patches, signed_distance, to_part
 from ._segments import segment_distance
@@ -188,15 +188,7 @@ def _checked_frame(name: str, value: ArrayLike, n: int | None) -> np.ndarray:
 
 def _axis_pose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """A pose (4, 4) at the midpoint of ``a``-``b`` whose z axis points from a to b."""
-    u = b - a
-    length = float(np.linalg.norm(u))
-    z = u / length if length > 0 else np.array([0.0, 0.0, 1.0])
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, np.cross(z, x), z, 0.5 * (a + b)
-    return T
+    return homogeneous(frame_with_z(b - a), 0.5 * (a + b))
 
 
 @dataclass(frozen=True, eq=False)

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-__all__ = ["frame_with_z", "quaternion", "rpy"]
+__all__ = ["quaternion", "rpy"]
 
 
 def rpy(R: np.ndarray) -> tuple[float, float, float]:
@@ -59,16 +59,3 @@ def quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
         w, x, y, z = -w, -x, -y, -z
     n = math.sqrt(w * w + x * x + y * y + z * z)
     return w / n + 0.0, x / n + 0.0, y / n + 0.0, z / n + 0.0
-
-
-def frame_with_z(direction: np.ndarray) -> np.ndarray:
-    """A 3x3 rotation whose z column is the unit vector along ``direction`` (3,).
-
-    Used to lay a cylinder (its axis is its local z in URDF) along a segment.
-    """
-    z = np.asarray(direction, dtype=float)
-    z = z / np.linalg.norm(z)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])

@@ -22,13 +22,13 @@ from .. import __version__
 from ..clearance.shapes import Bodies, Body, Box, Capsule, Cylinder, Mesh
 from ..errors import ExportError
 from ..geometry.dh import dh_fixed
-from ..geometry.rigid import homogeneous, rot_z, translation
+from ..geometry.rigid import frame_with_z, homogeneous, rot_z, translation
 from ..io.bodies_file import stl_bytes
 from .cell_geometry import CellGeometry
 from .names import TRACK_JOINT, table_joint_name
 from .sampling import frame_indices
 from .text import comment_text
-from .transforms import frame_with_z, rpy
+from .transforms import rpy
 
 __all__ = ["MM_TO_M", "SEAM_SEGMENTS_MAX", "UrdfFiles", "frame_link", "urdf_files", "urdf_text"]
 

@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 from .arrays import FloatArray
 
 __all__ = [
+    "frame_with_z",
     "homogeneous",
     "rigid_inverse",
     "rot_x",
@@ -76,6 +77,22 @@ def homogeneous(R: ArrayLike, p: ArrayLike | None = None) -> FloatArray:
         T[..., :3, 3] = p
     T[..., 3, 3] = 1.0
     return T
+
+
+def frame_with_z(direction: ArrayLike) -> FloatArray:
+    """A rotation (3, 3) whose z column is the unit vector along ``direction`` (3,), its x
+    column perpendicular to world x (or to world y where ``direction`` is nearly along x);
+    a zero ``direction`` gives the identity (z up). Lays a cylinder or a capsule (axis z)
+    along a segment."""
+    z = np.asarray(direction, dtype=float)
+    length = float(np.linalg.norm(z))
+    if length == 0.0:
+        return np.eye(3)
+    z = z / length
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
 
 
 def translation(xyz: ArrayLike) -> FloatArray:
