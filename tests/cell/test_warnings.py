@@ -172,14 +172,15 @@ def test_multiples_of_fifteen_degrees_in_radians_do(k: int, noise: float) -> Non
 
 def test_the_checks_cost_little_per_candidate() -> None:
     """The layout search validates every candidate: the seam's samples are memoised, so a
-    second load evaluates no expression (the count of calls is the test, not a time)."""
-    from weldgen.cell import _warnings
+    second load evaluates no expression, for the warnings and the default extent alike
+    (the count of calls is the test, not a time)."""
+    from weldgen.cell import _sampling
 
     loads_cell(CONTRACT_CELL)
-    before = _warnings._sample.cache_info()
+    before = _sampling.sample_seam.cache_info()
     for x in (900, 950, 1000, 1050):  # as the layout search moves the table
         loads_cell(_edit("[980, 0, 900]", f"[{x}, 0, 900]"))
-    after = _warnings._sample.cache_info()
+    after = _sampling.sample_seam.cache_info()
     assert after.misses == before.misses
 
 

@@ -16,6 +16,8 @@ from typing import Final
 import numpy as np
 import sympy
 
+from ._sampling import sample_seam
+
 __all__ = [
     "CLEARANCE",
     "EXTENT_MARGIN",
@@ -58,8 +60,6 @@ TABLE_LINK_FACTOR: Final = 0.25
 """The default ``[table] top.thickness`` and ``[table] link_radius`` as fractions of the
 table top's radius."""
 
-_SEAM_SAMPLES: Final = 1025
-
 
 def estimated_link_radii(reach: float) -> tuple[float, ...]:
     """The seven default link radii (mm) of an arm whose ``L2 + L3`` is ``reach`` (mm):
@@ -72,7 +72,8 @@ def seam_extent(
     point: tuple[sympy.Expr, sympy.Expr, sympy.Expr], lam: tuple[float, float], grow: float
 ) -> np.ndarray | None:
     """The bounding box (3, 2) of the seam ``point(lam)`` (Part frame, mm), sampled at
-    1025 values of ``lam``, grown by ``grow`` mm on every side; None if no sample is finite
+    ``SEAM_SAMPLES`` values of ``lam`` (:func:`._sampling.sample_seam`, as the load-time
+    checks), grown by ``grow`` mm on every side; None if no sample is finite
     (memoised: the layout search loads the same seam for every candidate)."""
     box = _seam_box(tuple(point), tuple(lam))
     return None if box is None else box + np.array([-grow, grow])
@@ -81,19 +82,7 @@ def seam_extent(
 @lru_cache(maxsize=256)
 def _seam_box(point: tuple[sympy.Expr, ...], lam: tuple[float, ...]) -> np.ndarray | None:
     """The seam's bounding box (3, 2), read-only, or None."""
-    symbol = sympy.Symbol("lam", real=True)
-    grid = np.linspace(lam[0], lam[1], _SEAM_SAMPLES)
-    try:
-        f = sympy.lambdify(symbol, list(point), modules="numpy")
-        with np.errstate(all="ignore"):
-            raw = f(grid)
-        cols = [np.broadcast_to(np.asarray(v), grid.shape) for v in raw]
-        if any(np.iscomplexobj(c) for c in cols):
-            return None
-        values = np.stack([c.astype(float) for c in cols], -1)
-    except Exception:  # an expression NumPy cannot sample: the planner reports it
-        return None
-    values = values[np.isfinite(values).all(-1)]
+    _, values = sample_seam(point, (lam[0], lam[1]))
     if not len(values):
         return None
     box = np.stack([values.min(0), values.max(0)], -1)

@@ -21,6 +21,7 @@ import sympy
 
 from ..errors import CellWarning
 from ._model import Cell, seam_point_exprs
+from ._sampling import sample_seam
 
 __all__ = [
     "BASE_RADIUS",
@@ -104,7 +105,6 @@ BASE_RADIUS: Final = 150.0
 
 _RADIAN_STEP = math.pi / 12  # 15 degrees: the angles people type, in radians
 _RADIAN_TOLERANCE = 0.005  # rad: 3.14, 1.57, 0.785 and 0.52 are caught, 0.5 is not
-_SEAM_SAMPLES = 1025
 
 
 def cell_warning(key: str, code: str, source: str | None = None, **fields: object) -> CellWarning:
@@ -187,32 +187,11 @@ def _radian_warning(key: str, numbers: list[float], kind: str) -> CellWarning | 
 
 
 @lru_cache(maxsize=256)
-def _sample(
-    exprs: tuple[sympy.Expr, ...], lam: tuple[float, float]
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(lam (M,), values (M, len(exprs)))`` at the finite points of a uniform grid."""
-    symbol = sympy.Symbol("lam", real=True)
-    grid = np.linspace(lam[0], lam[1], _SEAM_SAMPLES)
-    f = sympy.lambdify(symbol, list(exprs), modules="numpy")
-    with np.errstate(all="ignore"):
-        try:
-            raw = f(grid)
-        except Exception:  # advisory: an expression the check cannot sample is left
-            return grid[:0], np.empty((0, len(exprs)))  # to the planner's own errors
-    cols = [np.broadcast_to(np.asarray(v), grid.shape) for v in raw]
-    if any(np.iscomplexobj(c) for c in cols):
-        return grid[:0], np.empty((0, len(exprs)))
-    values = np.stack([c.astype(float) for c in cols], -1)
-    ok = np.isfinite(values).all(-1)
-    return grid[ok], values[ok]
-
-
-@lru_cache(maxsize=256)
 def _seam_extent(
     point: tuple[sympy.Expr, sympy.Expr, sympy.Expr], lam: tuple[float, float]
 ) -> tuple[float, float] | None:
     """``(polyline length, bounding-box diagonal)`` of the seam in mm, or None."""
-    _, points = _sample(point, lam)
+    _, points = sample_seam(point, lam)
     if len(points) < 2:
         return None
     length = float(np.linalg.norm(np.diff(points, axis=0), axis=-1).sum())
@@ -231,7 +210,7 @@ def _alpha_warnings(alpha: sympy.Expr, lam: tuple[float, float]) -> tuple[CellWa
                 turns=_num(abs(value) / (2 * math.pi), 3),
             )
         )  # fmt: skip
-    _, values = _sample((alpha,), lam) if alpha.free_symbols else (None, np.empty((0, 1)))
+    _, values = sample_seam((alpha,), lam) if alpha.free_symbols else (None, np.empty((0, 1)))
     if len(values) >= 2:
         span = float(np.abs(np.diff(values[:, 0])).sum())
         turns = span / (2 * math.pi)
