@@ -19,8 +19,7 @@ import numpy as np
 
 from ..cell import Cell
 from ..clearance.bodies import cell_bodies
-from ..clearance.check import check_clearance
-from ..clearance.frames import body_frames
+from ..clearance.screen import screen_clearance
 from ..errors import LayoutError, did_you_mean
 from ..planning.coordinator import Plan
 from ..planning.track import LIMIT, Q5, T1
@@ -35,9 +34,6 @@ SHOULDER_SCALE_MM: Final = 100.0
 """Shoulder margin scale when ``delta1 = 0`` (otherwise ``delta1``), mm."""
 CLEARANCE_SCALE_MM: Final = 50.0
 """Clearance scale of the clearance term, mm beyond ``[constraints] clearance``."""
-CLEARANCE_SAMPLES: Final = 128
-"""Samples, evenly along the seam, at which a candidate's clearance is checked (the best
-layout's plan is checked at every sample)."""
 
 
 @dataclass(frozen=True)
@@ -98,9 +94,10 @@ class Metrics:
     ``*_active_samples`` count the samples where an inequality constraint decides the
     track; ``track_limit_samples`` those where the unconstrained choice (Stage 1) lies
     beyond ``[track] limits``. Margins are minima over the seam, excursions ranges.
-    ``too_close_share`` is the share of the checked samples (:data:`CLEARANCE_SAMPLES`)
-    where two bodies are closer than ``[constraints] clearance``, ``min_clearance_mm`` the
-    smallest distance there (at most the check's band).
+    ``too_close_share`` is the share of the checked samples
+    (:data:`~weldgen.clearance.screen.SCREEN_SAMPLES`) where two bodies are closer than
+    ``[constraints] clearance``, ``min_clearance_mm`` the smallest distance there (at most
+    the check's band).
     """
 
     samples: int
@@ -198,16 +195,13 @@ def measure(cell: Cell, p: Plan, *, wrist_screened: bool = False) -> Metrics:
 
 def clearance_screen(cell: Cell, p: Plan) -> tuple[float, float]:
     """``(share of the checked samples too close, smallest distance)`` (mm) of plan ``p``
-    at :data:`CLEARANCE_SAMPLES` samples evenly along the seam (docs/layout.md, "The
-    clearance")."""
-    n = len(p.track_d)
-    if n == 0:
+    at :data:`~weldgen.clearance.screen.SCREEN_SAMPLES` samples evenly along the seam
+    (docs/clearance.md, "In the layout search")."""
+    if len(p.track_d) == 0:
         return 0.0, 0.0
-    idx = np.unique(np.linspace(0, n - 1, min(n, CLEARANCE_SAMPLES)).round().astype(np.int64))
     bodies = cell_bodies(cell)
     band = float(bodies.margin) + CLEARANCE_SCALE_MM * 4
-    frames = body_frames(cell, p.weld.table_q[idx], p.track_d[idx], p.q[idx])
-    c = check_clearance(bodies, frames, band=band)
+    c = screen_clearance(cell, bodies, p.weld.table_q, p.track_d, p.q, band=band)
     return float(c.too_close.mean()), float(min(float(c.minimum.min()), band))
 
 
