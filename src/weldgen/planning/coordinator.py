@@ -24,6 +24,7 @@ from ..cell import Cell, Track
 from ..clearance.bodies import cell_bodies
 from ..clearance.check import Clearance, check_clearance
 from ..clearance.frames import body_frames
+from ..clearance.screen import screen_clearance
 from ..clearance.shapes import Bodies
 from ..errors import (
     CollisionError,
@@ -35,12 +36,11 @@ from ..errors import (
 from ..geometry.angles import TURN, place_turns, unwrap, wrapped_step
 from ..geometry.arrays import FloatArray
 from ..geometry.masks import runs
-from ..geometry.rigid import rigid_inverse
 from ..kernels import library
 from .arm import BRANCH_LABELS, STATUS_UNREACHED, STATUS_WRIST_SINGULAR
 from .choices import Candidate, choices_report, evaluate, select
 from .clearance_track import TrackMoves, clear_bounds, too_close_runs
-from .kinematics import ArmKinematics, arm_kinematics
+from .kinematics import ArmKinematics, arm_kinematics, ik_pair_on_track
 from .smooth import Smoothing, smooth_track
 from .table import TableStart
 from .track import CASES, Q5, TrackResolution, resolve_track
@@ -206,29 +206,6 @@ class _PairSolution:
     redundancy: Smoothing | None = None
 
 
-def _ik_pair(
-    arm: ArmKinematics, track: Track, O_T_6: FloatArray, d: FloatArray, pair: int
-) -> tuple[FloatArray, NDArray[np.int32], FloatArray, FloatArray]:
-    """Step 7 of ``pair`` at track positions ``d``: both wrist branches ``(q (N, 2, 6),
-    status (N, 2), H, rho)``; ``arm_ik_on_track`` for ``++``, the all-branch IK of the
-    flange in the base frame ``inv(O_T_B(d)) O_T_6`` for the others (``H`` of the pair's
-    shoulder)."""
-    if pair == PAIR:
-        origin = np.asarray(track.origin, dtype=float)
-        out = arm.ik_on_track(O_T_6, d, origin[:3, :3], origin[:3, 3], track.axis)
-        return out.q, out.status, out.H, out.rho
-    B_T_6 = np.ascontiguousarray(rigid_inverse(track.base_pose(d)) @ O_T_6)
-    sol = arm.ik(B_T_6)
-    H, rho, _ = arm.measures(
-        np.ascontiguousarray(B_T_6[:, :3, 3]), np.ascontiguousarray(B_T_6[:, :3, 2])
-    )
-    H = np.asarray(H)
-    if H.ndim == 2:
-        H = H[:, pair // 2]
-    cols = slice(2 * pair, 2 * pair + 2)
-    return sol.q[:, cols].copy(), sol.status[:, cols].copy(), H.copy(), np.asarray(rho).copy()
-
-
 def _pair_solutions(
     cell: Cell,
     weld: WeldTrajectory,
@@ -292,7 +269,7 @@ def _pair_solutions(
         acts = cell.constraints.theta5 and bool((np.abs(c5) > cell.constraints.delta5).any())
         t = time.perf_counter()
         if acts and screen:
-            _q, status, _H, _rho = _ik_pair(arm, cell.track, O_T_6, pre.d, pair)
+            _q, status, _H, _rho = ik_pair_on_track(arm, cell.track, O_T_6, pre.d, pair)
             kept = np.abs(c5) <= cell.constraints.delta5
             lost = np.flatnonzero(kept & ((status[:, 0] & STATUS_UNREACHED) != 0))
             if lost.size:
@@ -307,7 +284,7 @@ def _pair_solutions(
         res, redundancy = smooth_track(cell, P_w, a_w, arm, paper, weld.t, pair=pair, bounds=bounds)
         smoothing += time.perf_counter() - t
         t = time.perf_counter()
-        q2, status, H, rho = _ik_pair(arm, cell.track, O_T_6, res.d, pair)
+        q2, status, H, rho = ik_pair_on_track(arm, cell.track, O_T_6, res.d, pair)
         ik["seconds"] += time.perf_counter() - t
         out[pair] = _PairSolution(res, q2, status, H, rho, redundancy)
     return out, float(ik["seconds"]), smoothing
@@ -604,9 +581,10 @@ def plan(
 
     result = plan_of(chosen, rule)
     if clearance:
-        result = _with_clearance(cell, result, chosen, True, say)
+        bodies = cell_bodies(cell)
+        result = _with_clearance(cell, bodies, result, chosen, say)
         if auto and result.clearance is not None and result.clearance.too_close.any():
-            result = _clearing_candidate(cell, result, chosen, cands, plan_of, say)
+            result = _clearing_candidate(cell, bodies, result, chosen, cands, plan_of, say)
         too_close = result.clearance is not None and result.clearance.too_close.any()
         if too_close and not allow_collisions:
             assert result.clearance is not None
@@ -655,15 +633,14 @@ def _with_weld_speed(cell: Cell, p: Plan, allow_over_limits: bool) -> Plan:
 
 
 def _with_clearance(
-    cell: Cell, p: Plan, chosen: Candidate, allow_collisions: bool, say: Callable[[str], None]
+    cell: Cell, bodies: Bodies, p: Plan, chosen: Candidate, say: Callable[[str], None]
 ) -> Plan:
     """The clearance stage (docs/clearance.md): every pair's distance along ``p``; with the
     smooth method, where a pair on the track is too close, the track re-planned within
     the positions that clear it (:func:`~weldgen.planning.clearance_track.clear_bounds`,
     at most ``_CLEAR_ROUNDS`` times, each kept only if it leaves fewer samples too close
-    and the plan feasible). Raises :class:`CollisionError` unless ``allow_collisions``."""
+    and the plan feasible). The caller decides what a plan still too close means."""
     t = time.perf_counter()
-    bodies = cell_bodies(cell)
     clr = check_clearance(bodies, body_frames(cell, p.weld.table_q, p.track_d, p.q))
     moves = TrackMoves()
     smooth = cell.redundancy.method == "smooth" and p.redundancy is not None
@@ -697,14 +674,12 @@ def _with_clearance(
             break
     p.timings["clearance"] = p.timings.get("clearance", 0.0) + time.perf_counter() - t
     moves.tried = smooth
-    out = dataclasses.replace(p, clearance=clr, track_moves=moves, clearance_bodies=bodies)
-    if clr.too_close.any() and not allow_collisions:
-        raise _collision_error(clr, p.weld.s, moves)
-    return out
+    return dataclasses.replace(p, clearance=clr, track_moves=moves, clearance_bodies=bodies)
 
 
 def _clearing_candidate(
     cell: Cell,
+    bodies: Bodies,
     p: Plan,
     chosen: Candidate,
     cands: list[Candidate],
@@ -713,43 +688,30 @@ def _clearing_candidate(
 ) -> Plan:
     """With ``branch = "auto"``: where the chosen candidate's bodies stay too close, the
     next feasible candidate (in the order of :func:`~weldgen.planning.choices.select`)
-    whose bodies clear; ``p`` itself if none does (docs/clearance.md, "The check in a plan")."""
+    whose bodies clear, each screened first (:func:`~weldgen.clearance.screen.
+    screen_clearance`); ``p`` itself if none does (docs/clearance.md, "The check in a
+    plan")."""
+    why = (
+        "the first feasible candidate, in the order of the margins, whose bodies clear: "
+        f"{chosen.label} comes closer than [constraints] clearance"
+    )
+    band = float(bodies.margin) + 1.0
     pool = [c for c in cands if c is not chosen and c.skipped is None and c.feasible]
     while pool:
         c, _rule = select(pool, home=cell.robot.home is not None)
         pool.remove(c)
-        candidate = plan_of(c, "")
-        if _screened_too_close(cell, p.clearance_bodies, candidate):
+        candidate = plan_of(c, why)
+        screen = screen_clearance(
+            cell, bodies, candidate.weld.table_q, candidate.track_d, candidate.q, band=band
+        )
+        if screen.too_close.any():
             continue
         say(f"clearance: trying {c.label}")
-        trial = _with_clearance(cell, candidate, c, True, say)
+        trial = _with_clearance(cell, bodies, candidate, c, say)
         assert trial.clearance is not None
         if not trial.clearance.too_close.any():
-            why = (
-                f"the first feasible candidate, in the order of the margins, whose bodies "
-                f"clear: {chosen.label} comes closer than [constraints] clearance"
-            )
-            return dataclasses.replace(trial, choices=choices_report(c, cands, why, _requested(p)))
+            return trial
     return p
-
-
-_SCREEN_SAMPLES = 128  # samples, evenly spread, of another candidate's first check
-
-
-def _screened_too_close(cell: Cell, bodies: Bodies | None, p: Plan) -> bool:
-    """Whether a pair is too close at :data:`_SCREEN_SAMPLES` samples evenly along ``p``
-    (without the track's moves: a candidate whose screen fails is not planned further)."""
-    if bodies is None:
-        return False
-    n = len(p.track_d)
-    idx = np.unique(np.linspace(0, n - 1, min(n, _SCREEN_SAMPLES)).round().astype(np.int64))
-    frames = body_frames(cell, p.weld.table_q[idx], p.track_d[idx], p.q[idx])
-    screen = check_clearance(bodies, frames, band=float(bodies.margin) + 1.0, minima=False)
-    return bool(screen.too_close.any())
-
-
-def _requested(p: Plan) -> dict[str, Any]:
-    return dict(p.choices.get("requested", {}))
 
 
 def _replanned_track(

@@ -17,12 +17,20 @@ from typing import Any, Final
 
 import numpy as np
 
-from ..cell import Robot
+from ..cell import Robot, Track
 from ..geometry.arrays import FloatArray
 from ..geometry.opw_class import OPWParameters
+from ..geometry.rigid import rigid_inverse
 from ..kernels import KernelLibrary
 
-__all__ = ["EPS_ANG", "EPS_LEN", "ArmKinematics", "arm_kinematics", "opw_kinematics"]
+__all__ = [
+    "EPS_ANG",
+    "EPS_LEN",
+    "ArmKinematics",
+    "arm_kinematics",
+    "ik_pair_on_track",
+    "opw_kinematics",
+]
 
 #: Default singularity tolerances: mm for rho and H, unitless for |sin q5|.
 EPS_LEN: Final = 1e-9
@@ -177,3 +185,27 @@ def opw_kinematics(params: OPWParameters, lib: KernelLibrary, *, wv15: bool) -> 
 def arm_kinematics(robot: Robot, lib: KernelLibrary) -> ArmKinematics:
     """The :class:`ArmKinematics` of a validated ``robot`` on the kernels of ``lib``."""
     return opw_kinematics(robot.opw, lib, wv15=bool(robot.is_wv15))
+
+
+def ik_pair_on_track(
+    arm: ArmKinematics, track: Track, O_T_6: FloatArray, d: FloatArray, pair: int
+) -> tuple[FloatArray, np.ndarray, FloatArray, FloatArray]:
+    """Step 7 of the (shoulder, elbow) ``pair`` (0..3 for ``++ +- -+ --``) for world flange
+    poses ``O_T_6`` (N, 4, 4) with the base at track positions ``d`` (N,): both wrist
+    branches ``(q (N, 2, 6), status (N, 2), H, rho)``; ``arm_ik_on_track`` for ``++``, the
+    all-branch IK of the flange in the base frame ``inv(O_T_B(d)) O_T_6`` for the others
+    (``H`` of the pair's shoulder)."""
+    if pair == 0:
+        origin = np.asarray(track.origin, dtype=float)
+        out = arm.ik_on_track(O_T_6, d, origin[:3, :3], origin[:3, 3], track.axis)
+        return out.q, out.status, out.H, out.rho
+    B_T_6 = np.ascontiguousarray(rigid_inverse(track.base_pose(d)) @ O_T_6)
+    sol = arm.ik(B_T_6)
+    H, rho, _ = arm.measures(
+        np.ascontiguousarray(B_T_6[:, :3, 3]), np.ascontiguousarray(B_T_6[:, :3, 2])
+    )
+    H = np.asarray(H)
+    if H.ndim == 2:
+        H = H[:, pair // 2]
+    cols = slice(2 * pair, 2 * pair + 2)
+    return sol.q[:, cols].copy(), sol.status[:, cols].copy(), H.copy(), np.asarray(rho).copy()
