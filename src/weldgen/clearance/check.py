@@ -70,11 +70,13 @@ PART = "part"
 
 @dataclass(frozen=True)
 class Collision:
-    """One run of consecutive configurations where a pair penetrates (distance < 0).
+    """One run of consecutive configurations where a pair penetrates (distance < 0), or is
+    closer than another threshold (:meth:`Clearance.stretches`).
 
     ``first``, ``last``: configuration indices (inclusive); ``s_first``, ``s_last``: their
-    ``s`` values (mm of seam, or the indices when none were given); ``depth``: the largest
-    penetration in the run, mm (> 0), at configuration ``deepest``.
+    ``s`` values (mm of seam, or the indices when none were given); ``depth``: minus the
+    smallest distance in the run, mm (the largest penetration, > 0, for a collision), at
+    configuration ``deepest``.
     """
 
     pair: tuple[str, str]
@@ -141,7 +143,13 @@ class Clearance:
         return self.minimum < 0.0
 
     def collisions(self, s: ArrayLike | None = None) -> list[Collision]:
-        """The runs of penetration of every pair, by pair order then configuration.
+        """The runs of penetration of every pair (:meth:`stretches` below 0)."""
+        return self.stretches(0.0, s)
+
+    def stretches(self, below: float, s: ArrayLike | None = None) -> list[Collision]:
+        """The runs of consecutive configurations where a pair is closer than ``below``
+        (mm), by pair order then configuration; ``depth`` is minus the run's smallest
+        distance (a penetration where positive).
 
         ``s`` (N,): the configurations' arc lengths (mm) for the runs' ``s_first`` and
         ``s_last``; the indices when omitted. Raises ValueError for another shape.
@@ -153,7 +161,7 @@ class Clearance:
         out: list[Collision] = []
         for p, pair in enumerate(self.pairs):
             col = self.distance[:, p]
-            for a, b in runs(col < 0.0):
+            for a, b in runs(col < below):
                 k = a + int(np.argmin(col[a:b]))
                 out.append(
                     Collision(pair, a, b - 1, float(sv[a]), float(sv[b - 1]), float(-col[k]), k)

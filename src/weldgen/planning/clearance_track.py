@@ -21,9 +21,8 @@ from ..clearance.frames import body_frames
 from ..clearance.shapes import Bodies
 from ..geometry.arrays import FloatArray
 from ..geometry.masks import runs
-from ..geometry.rigid import rigid_inverse
 from .arm import STATUS_UNREACHED
-from .kinematics import ArmKinematics
+from .kinematics import ArmKinematics, ik_pair_on_track
 from .smooth import corridor
 from .track import TrackResolution
 
@@ -138,12 +137,13 @@ def clear_bounds(
     grid = lo[:, None] + (hi - lo)[:, None] * frac[None, :]  # (m, GRID)
     rep = np.repeat(idx, GRID)
     dd = grid.ravel()
-    B_T_6 = np.ascontiguousarray(rigid_inverse(cell.track.base_pose(dd)) @ O_T_6[rep])
-    sol = arm.ik(B_T_6)
-    branch = 2 * pair + np.asarray(wrist, dtype=np.int64)[rep]
+    q2, status, _H, _rho = ik_pair_on_track(
+        arm, cell.track, np.ascontiguousarray(O_T_6[rep]), dd, pair
+    )
+    branch = np.asarray(wrist, dtype=np.int64)[rep]
     rows = np.arange(len(rep))
-    q = np.ascontiguousarray(sol.q[rows, branch])
-    reached = (sol.status[rows, branch] & STATUS_UNREACHED) == 0
+    q = np.ascontiguousarray(q2[rows, branch])
+    reached = (status[rows, branch] & STATUS_UNREACHED) == 0
     frames = body_frames(cell, table_q[rep], dd, q)
     trial = check_clearance(
         bodies, frames, pairs=[clearance.pairs[j] for j in cols], band=margin + CUSHION + 1.0,
@@ -173,17 +173,15 @@ def moving_pairs(bodies: Bodies) -> list[tuple[str, str]]:
 
 
 def too_close_runs(clearance: Clearance, s: FloatArray) -> list[dict[str, Any]]:
-    """Every stretch where a pair is closer than the margin: ``pair``, ``first``, ``last``,
+    """Every stretch where a pair is closer than the margin
+    (:meth:`~weldgen.clearance.check.Clearance.stretches`): ``pair``, ``first``, ``last``,
     ``s`` (mm, both ends), ``min_distance`` (mm, negative: the penetration depth) and its
     ``sample``; the deepest first (``report.json``'s ``clearance.too_close``)."""
-    out: list[dict[str, Any]] = []
-    dist = clearance.distance
-    for j, pair in enumerate(clearance.pairs):
-        for a, b in runs(dist[:, j] < clearance.margin):
-            k = a + int(np.argmin(dist[a:b, j]))
-            out.append({
-                "pair": list(pair), "first": a, "last": b - 1,
-                "s": [float(s[a]), float(s[b - 1])],
-                "min_distance": float(dist[k, j]), "sample": k,
-            })  # fmt: skip
+    out = [
+        {
+            "pair": list(r.pair), "first": r.first, "last": r.last, "s": [r.s_first, r.s_last],
+            "min_distance": -r.depth, "sample": r.deepest,
+        }
+        for r in clearance.stretches(clearance.margin, s)
+    ]  # fmt: skip
     return sorted(out, key=lambda r: (r["min_distance"], r["first"]))

@@ -100,6 +100,12 @@ class _Frame:
     u: FloatArray
     pair: int
 
+    @classmethod
+    def of(cls, cell: Cell, pair: int) -> _Frame:
+        """The track's frame at ``d = 0`` and axis, with the arm's branch ``pair``."""
+        origin = np.asarray(cell.track.origin, dtype=float)
+        return cls(origin[:3, :3].copy(), origin[:3, 3].copy(), np.asarray(cell.track.axis), pair)
+
 
 def _measures(arm: ArmKinematics, P_w, a_w, d, fr: _Frame):
     H, rho, c5 = arm.track_eval(P_w, a_w, np.asarray(d, dtype=float), fr.R_o, fr.o, fr.u)
@@ -179,8 +185,7 @@ def corridor(
     """The smooth method's corridor ``(lower, upper)`` (mm, each (len(idx),)) at the samples
     ``idx``, around the paper's positions ``d_paper`` (N,) of the resolution ``res``
     (docs/redundancy.md, "The corridor")."""
-    origin = np.asarray(cell.track.origin, dtype=float)
-    fr = _Frame(origin[:3, :3].copy(), origin[:3, 3].copy(), np.asarray(cell.track.axis), pair)
+    fr = _Frame.of(cell, pair)
     return _corridor(cell, arm, P_w, a_w, res, np.asarray(d_paper, dtype=float), idx, fr)
 
 
@@ -419,8 +424,7 @@ def smooth_track(
     n = len(res.d)
     if cell.redundancy.method == "paper" or n < 3:
         return res, _paper(cell, res)
-    origin = np.asarray(cell.track.origin, dtype=float)
-    fr = _Frame(origin[:3, :3].copy(), origin[:3, 3].copy(), np.asarray(cell.track.axis), pair)
+    fr = _Frame.of(cell, pair)
     h = float(t[1] - t[0])
     v_max, a_max = float(cell.track.speed), float(cell.track.accel)
     tol = float(cell.redundancy.tolerance)
