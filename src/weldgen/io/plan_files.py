@@ -169,7 +169,7 @@ def clearance_columns(p: Plan) -> dict[str, Any]:
     labels = np.array(["|".join(pair) for pair in c.pairs])
     return {
         "s": p.weld.s,
-        "clearance": np.round(c.minimum, 6),
+        "clearance": np.round(np.minimum(c.minimum, c.band), 6),
         "pair": labels[np.asarray(c.closest, dtype=np.int64)].tolist(),
     }
 
