@@ -68,18 +68,6 @@ def _seam_of_cell(cell: Cell) -> np.ndarray | None:
     return np.array(points) if len(points) > 1 else None
 
 
-def _bodies_of_cell(cell: Cell) -> Bodies | None:
-    """The bodies of a loaded cell file (``weldgen.clearance.bodies.cell_bodies``); None
-    while this weldgen has no body builder."""
-    try:
-        from ..clearance.bodies import cell_bodies  # type: ignore[import-not-found]
-    except ModuleNotFoundError as exc:
-        if exc.name != "weldgen.clearance.bodies":
-            raise
-        return None
-    return cell_bodies(cell)
-
-
 def _urdf_source(source: Path) -> tuple[CellGeometry, np.ndarray | None, Bodies | None]:
     """The cell of ``weldgen export urdf SOURCE``, each file read once, the seam drawn and
     the bodies.
@@ -90,6 +78,7 @@ def _urdf_source(source: Path) -> tuple[CellGeometry, np.ndarray | None, Bodies 
     :func:`_seam_of_cell` and its bodies built anew. Part frame, mm.
     """
     from ..cell import load_cell
+    from ..clearance.bodies import cell_bodies
     from ..io.bodies_file import read_bodies
     from .cell_geometry import from_cell, read_cell_json
     from .plan_data import read_plan
@@ -100,7 +89,7 @@ def _urdf_source(source: Path) -> tuple[CellGeometry, np.ndarray | None, Bodies 
     if source.suffix.lower() == ".json":
         return read_cell_json(source), None, read_bodies(source.parent)
     cell = load_cell(source)
-    return from_cell(cell), _seam_of_cell(cell), _bodies_of_cell(cell)
+    return from_cell(cell), _seam_of_cell(cell), cell_bodies(cell)
 
 
 def _write_urdf(args: argparse.Namespace, source: Path, output: Path) -> int:
