@@ -148,10 +148,10 @@ def test_part_inside_the_arm_base(tmp_path, capsys):
     assert text != SKEWED
     code, out = _plan(tmp_path, text, "--allow-collisions", "--allow-unreachable",
                       "--allow-outside-limits")  # fmt: skip
-    if code == 0:
-        report = json.loads((out / "report.json").read_text())
-        hits = [r for r in report["clearance"]["too_close"] if "arm_base" in r["pair"]]
-        assert hits and min(r["min_distance"] for r in hits) < 0
+    assert code == 0
+    report = json.loads((out / "report.json").read_text())
+    hits = [r for r in report["clearance"]["too_close"] if "arm_base" in r["pair"]]
+    assert hits and min(r["min_distance"] for r in hits) < 0
     code, _ = _plan(tmp_path, text, "--allow-unreachable", "--allow-outside-limits", name="stop")
     err = capsys.readouterr().err
     assert code == 2 and "clearance:" in err and "collide" in err
