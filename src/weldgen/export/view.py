@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..clearance.shapes import Bodies, Box, Capsule, Cylinder, Mesh, Shape
+from ..clearance.shapes import Bodies, Mesh, Shape
+from ..io.bodies_file import primitive_json
 from .kinematics import tool_pose
 from .names import moving_joint_names
 from .plan_data import PlanData
@@ -94,18 +95,7 @@ def _mesh_json(mesh: Mesh) -> dict[str, Any]:
 
 
 def _shape_json(shape: Shape) -> dict[str, Any]:
-    if isinstance(shape, Capsule):
-        return {"type": "capsule", "a": _r(shape.a), "b": _r(shape.b), "radius": _r(shape.radius)}
-    if isinstance(shape, Box):
-        return {"type": "box", "pose": _r(shape.pose), "half": _r(shape.half)}
-    if isinstance(shape, Cylinder):
-        return {
-            "type": "cylinder",
-            "pose": _r(shape.pose),
-            "radius": _r(shape.radius),
-            "half_length": _r(shape.half_length),
-        }
-    return {"type": "mesh", **_mesh_json(shape)}
+    return primitive_json(shape, _r) or {"type": "mesh", **_mesh_json(shape)}
 
 
 def _bodies_json(bodies: Bodies) -> dict[str, Any]:

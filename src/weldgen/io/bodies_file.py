@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,7 @@ __all__ = [
     "FORMAT",
     "PART_FILE",
     "StoredPart",
+    "primitive_json",
     "read_bodies",
     "read_stl",
     "stl_bytes",
@@ -108,27 +110,30 @@ def _mesh_file(body: Body, k: int, n_meshes: int) -> str:
     return f"{stem}.stl" if n_meshes == 1 else f"{stem}_{k}.stl"
 
 
-def _shape_json(shape: Shape, file: str | None) -> dict[str, Any]:
-    def plain(a: np.ndarray) -> Any:
-        return (np.asarray(a, dtype=float) + 0.0).tolist()
+def _plain(a: Any) -> Any:
+    return (np.asarray(a, dtype=float) + 0.0).tolist()
 
+
+def primitive_json(shape: Shape, number: Callable[[Any], Any] = _plain) -> dict[str, Any] | None:
+    """The JSON fields of a capsule, box or cylinder (``bodies.json``'s, the view's), each
+    number written by ``number``; None for a mesh (each writer has its own form)."""
     if isinstance(shape, Capsule):
         return {
-            "type": "capsule",
-            "a": plain(shape.a),
-            "b": plain(shape.b),
-            "radius": float(shape.radius),
-        }
+            "type": "capsule", "a": number(shape.a), "b": number(shape.b),
+            "radius": number(shape.radius),
+        }  # fmt: skip
     if isinstance(shape, Box):
-        return {"type": "box", "pose": plain(shape.pose), "half": plain(shape.half)}
+        return {"type": "box", "pose": number(shape.pose), "half": number(shape.half)}
     if isinstance(shape, Cylinder):
         return {
-            "type": "cylinder",
-            "pose": plain(shape.pose),
-            "radius": float(shape.radius),
-            "half_length": float(shape.half_length),
-        }
-    return {"type": "mesh", "file": file}
+            "type": "cylinder", "pose": number(shape.pose), "radius": number(shape.radius),
+            "half_length": number(shape.half_length),
+        }  # fmt: skip
+    return None
+
+
+def _shape_json(shape: Shape, file: str | None) -> dict[str, Any]:
+    return primitive_json(shape) or {"type": "mesh", "file": file}
 
 
 def write_bodies(folder: Path, bodies: Bodies) -> list[str]:
